@@ -1,0 +1,204 @@
+"""Every number of the method in one place.
+
+Units throughout the project: millimetres (mm) for lengths, seconds (s) for
+times, mm/s for speeds, radians for angles.
+
+The numbers of the seed paper (Table I, Sec. V: n_E = 3000, n_l = 100,
+tau_exit = 7.69 s, 150 / 250 agents, the phases of Table II) are defaults
+here; the numbers the paper does not give (zone width, encounter threshold,
+arena sizes, time step, persistence rule) are chosen here and documented.
+Every dataclass is frozen: override a value with ``dataclasses.replace``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+#: Natural-motion mean time before leaving the wall (paper Sec. V), s.
+TAU_EXIT_NM = 7.69
+#: tau_exit of pure wall following (never leave the wall), s.
+TAU_EXIT_WF = math.inf
+#: tau_exit of pure random walk (leave the wall at once), s.
+TAU_EXIT_RW = 0.0
+
+#: Motion-model names and their tau_exit, s.
+MOTION_TAU_EXIT: dict[str, float] = {
+    "NM": TAU_EXIT_NM,
+    "WF": TAU_EXIT_WF,
+    "RW": TAU_EXIT_RW,
+}
+
+
+@dataclass(frozen=True)
+class ZoneParams:
+    """One row of the paper's Table I (one zone of the motion model)."""
+
+    speed: float  # mean speed, mm/s
+    tau_stop: float  # mean time of motion before a stop, s
+    p_short: float  # probability that a stop is short
+    tau_short: float  # mean duration of a short stop, s
+    tau_long: float  # mean duration of a long stop, s
+
+
+@dataclass(frozen=True)
+class MotionParams:
+    """The cockroach finite state machine (paper Sec. III, Table I)."""
+
+    #: Central zone C: diffusive random walk (Table I row C).
+    central: ZoneParams = ZoneParams(speed=15.0, tau_stop=20.0, p_short=0.93, tau_short=0.5, tau_long=20.0)
+    #: Peripheral zone P: wall following (Table I row P).
+    peripheral: ZoneParams = ZoneParams(speed=10.0, tau_stop=20.0, p_short=0.93, tau_short=0.5, tau_long=20.0)
+    #: Mean straight-segment length of the random walk l*, mm (Table I).
+    segment_length: float = 30.0
+    #: Mean time on the wall before leaving, s (7.69 = natural motion).
+    tau_exit: float = TAU_EXIT_NM
+    #: Width of the peripheral zone r_p, mm (not in the paper: about two
+    #: body lengths of Blattella germanica, ~12 mm long).
+    r_p: float = 20.0
+    #: Distance of the wall-following track from the wall, mm.  Agents walk
+    #: along the boundary of the arena shrunk by this much; a random walker
+    #: that reaches that track is caught by the wall.  Must be < r_p.
+    wall_offset: float = 10.0
+    #: Body width of an agent, mm: passages narrower than this are refused.
+    body_width: float = 8.0
+    #: Integration time step, s (1.5 mm of random walk per step).
+    dt: float = 0.1
+
+
+@dataclass(frozen=True)
+class EncounterParams:
+    """When two agents count as meeting (paper Sec. IV.B)."""
+
+    #: Encounter threshold T_e, mm: a pair closer than this is in contact.
+    threshold: float = 25.0
+    #: Re-arm time, s: a pair that was in contact records a new event only
+    #: after it has been out of contact for at least this long.  A pair in
+    #: continuous contact is one event (at its onset), whatever this value.
+    rearm: float = 0.0
+
+
+@dataclass(frozen=True)
+class InitParams:
+    """Initial placement of the swarm (paper Sec. V: 'in close proximity')."""
+
+    #: 'cluster' (all agents in a disc around ``start``) or 'uniform'.
+    mode: str = "cluster"
+    #: Radius of the starting cluster, mm.
+    cluster_radius: float = 80.0
+
+
+@dataclass(frozen=True)
+class TopologyParams:
+    """The encounter-complex pipeline (paper Sec. IV, V.A)."""
+
+    #: Events used as witnesses, subsampled from the window (paper: 3000).
+    n_events: int = 3000
+    #: Landmarks chosen by maxmin (paper: 100).
+    n_landmarks: int = 100
+    #: Lazy witness parameter nu (0, 1 or 2; javaPlex's default is 1).
+    nu: int = 1
+    #: Time window, s: only events in the last ``window`` seconds before the
+    #: estimate are used.  The event metric is space-time (d >= |t_i - t_j|),
+    #: so long windows thicken the point cloud in time and small holes fade
+    #: (see ../docs/topology.md).  None = use every event.
+    window: float | None = 80.0
+    #: A bar is persistent if its length is at least this fraction of the
+    #: filtration range (largest finite edge value of the landmark complex).
+    min_persistence_fraction: float = 0.25
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One phase of a switching schedule: a motion model on [t_start, t_end], s."""
+
+    name: str
+    motion: str
+    t_start: float
+    t_end: float
+
+    @property
+    def tau_exit(self) -> float:
+        return MOTION_TAU_EXIT[self.motion]
+
+
+#: The switching experiment of the paper's Table II (on arena D3).
+TABLE_II_PHASES: tuple[Phase, ...] = (
+    Phase("I", "NM", 0.0, 40.0),
+    Phase("II", "WF", 40.0, 150.0),
+    Phase("III", "RW", 150.0, 300.0),
+    Phase("IV", "WF", 300.0, 400.0),
+)
+#: What the paper found in each phase of Table II, (beta_0, beta_1).
+TABLE_II_PAPER_BETTI: tuple[tuple[int, int], ...] = ((1, 0), (1, 1), (1, 1), (2, 2))
+#: Agents of the switching experiment (paper Sec. V.B).
+TABLE_II_AGENTS: int = 250
+
+
+@dataclass(frozen=True)
+class Case:
+    """One of the paper's cases 1-4 (Sec. V.A)."""
+
+    number: int
+    arena: str
+    motion: str
+    agents: int
+    duration: float  # s
+    paper_betti: tuple[int, int]
+
+
+#: Cases 1-4 of Sec. V.A: 150 agents, NM or WF, on D1 (no hole) or D2 (hole).
+PAPER_CASES: dict[int, Case] = {
+    1: Case(1, "d1", "NM", 150, 100.0, (1, 0)),
+    2: Case(2, "d2", "NM", 150, 100.0, (1, 1)),
+    3: Case(3, "d1", "WF", 150, 100.0, (1, 1)),
+    4: Case(4, "d2", "WF", 150, 100.0, (2, 2)),
+}
+
+
+@dataclass(frozen=True)
+class ArenaSizes:
+    """Sizes of the built-in arenas, mm (paper Figs. 6 and 9 give shapes, not sizes)."""
+
+    #: D1 and D2: apothem (centre to side) of the outer regular octagon.
+    octagon_apothem: float = 400.0
+    #: D2: apothem of the central octagonal hole (240 mm across).
+    hole_apothem: float = 120.0
+    #: D3: apothem of each of the two octagons (left plain, right with hole).
+    d3_apothem: float = 300.0
+    #: D3: apothem of the hole of the right octagon.
+    d3_hole_apothem: float = 100.0
+    #: D3: width of the passage between the octagons (a few body widths).
+    d3_passage_width: float = 50.0
+    #: D3: length of the passage (gap between the two octagons' facing sides).
+    d3_passage_length: float = 100.0
+
+
+ARENA_SIZES = ArenaSizes()
+MOTION = MotionParams()
+ENCOUNTER = EncounterParams()
+INIT = InitParams()
+TOPOLOGY = TopologyParams()
+
+
+@dataclass(frozen=True)
+class RosParams:
+    """Defaults of the ROS 2 node graph."""
+
+    #: Topic of the encounter tags (every biobot publishes on it).
+    tag_topic: str = "/encounter_tags"
+    #: Topic of the barcodes (transient local: a late subscriber gets the last).
+    barcode_topic: str = "/barcodes"
+    #: Topic of the controller's current phase (transient local).
+    phase_topic: str = "/controller/phase"
+    #: Sim-time period of the base station's barcodes, s.
+    barcode_period: float = 10.0
+    #: Depth of the reliable tag QoS history.
+    tag_qos_depth: int = 10000
+
+
+ROS = RosParams()
+
+
+def biobot_name(index: int) -> str:
+    """Node name of biobot ``index`` (``biobot_000`` ...)."""
+    return f"biobot_{index:03d}"

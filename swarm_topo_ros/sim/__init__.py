@@ -1,0 +1,1 @@
+"""Cockroach-swarm simulator (pure numpy/shapely, no rclpy)."""

@@ -1,0 +1,153 @@
+"""The wall-following track: the arena's boundary rings shrunk by the wall offset.
+
+Agents in the peripheral zone walk along this track, ``wall_offset`` mm from
+the wall, so they follow the boundary they are on (outer boundary or a
+hole's) around corners.  A random walker that reaches the track is caught by
+the wall.  The track is stored as one flat list of M segments with an
+arclength coordinate per ring, so that moving and locating many agents is a
+handful of vectorised numpy calls.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.polygon import orient
+
+from swarm_topo_ros.sim.arena import Arena, ArenaError
+
+#: Intersections closer than this to a leg's start (as a fraction of the
+#: leg) are ignored: an agent leaving the wall starts on the track.
+_EPS_U = 1e-9
+
+
+def _cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+@dataclass
+class Track:
+    """Segments of the wall-following track, mm.
+
+    Attributes:
+        region: the shrunk arena (Polygon/MultiPolygon): where random walkers live.
+        start: (M, 2) segment start points.
+        vec: (M, 2) segment vectors (end - start).
+        length: (M,) segment lengths.
+        ring: (M,) ring index of each segment.
+        s0: (M,) arclength of each segment start within its ring.
+        gstart: (M,) arclength of each segment start along all rings concatenated.
+        ring_length: (R,) perimeter of each ring.
+        ring_offset: (R,) start of each ring on the concatenated arclength axis.
+    """
+
+    region: Polygon | MultiPolygon
+    start: np.ndarray
+    vec: np.ndarray
+    length: np.ndarray
+    ring: np.ndarray
+    s0: np.ndarray
+    gstart: np.ndarray
+    ring_length: np.ndarray
+    ring_offset: np.ndarray
+
+    @classmethod
+    def from_arena(cls, arena: Arena, wall_offset: float) -> "Track":
+        region = arena.geometry.buffer(-wall_offset, join_style="mitre", mitre_limit=10.0)
+        if region.is_empty:
+            raise ArenaError(arena.source, f"nothing is left of the arena {wall_offset:g} mm from its walls")
+        polys = list(region.geoms) if isinstance(region, MultiPolygon) else [region]
+        polys = [orient(p, sign=1.0) for p in polys]
+        region = MultiPolygon(polys) if len(polys) > 1 else polys[0]
+        rings = []
+        for p in polys:
+            rings.append(np.asarray(p.exterior.coords))
+            rings.extend(np.asarray(r.coords) for r in p.interiors)
+        starts, vecs, ring_ids, s0s, lens = [], [], [], [], []
+        ring_length = []
+        for r, coords in enumerate(rings):
+            a, b = coords[:-1], coords[1:]
+            v = b - a
+            ln = np.hypot(v[:, 0], v[:, 1])
+            keep = ln > 1e-9
+            a, v, ln = a[keep], v[keep], ln[keep]
+            starts.append(a)
+            vecs.append(v)
+            lens.append(ln)
+            ring_ids.append(np.full(len(a), r))
+            s0s.append(np.concatenate([[0.0], np.cumsum(ln)[:-1]]))
+            ring_length.append(ln.sum())
+        ring_length = np.asarray(ring_length)
+        ring_offset = np.concatenate([[0.0], np.cumsum(ring_length)[:-1]])
+        ring = np.concatenate(ring_ids)
+        s0 = np.concatenate(s0s)
+        shapely.prepare(region)
+        return cls(region=region, start=np.concatenate(starts), vec=np.concatenate(vecs),
+                   length=np.concatenate(lens), ring=ring, s0=s0, gstart=ring_offset[ring] + s0,
+                   ring_length=ring_length, ring_offset=ring_offset)
+
+    @property
+    def n_rings(self) -> int:
+        return int(self.ring_length.size)
+
+    def locate(self, ring: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points at arclength ``s`` (mm) on rings ``ring``: positions (k, 2) and unit tangents (k, 2).
+
+        ``s`` is wrapped modulo the ring's perimeter; tangents point in the
+        ring's direction (region on the left).
+        """
+        g = self.ring_offset[ring] + np.mod(s, self.ring_length[ring])
+        k = np.searchsorted(self.gstart, g, side="right") - 1
+        k = np.clip(k, 0, self.gstart.size - 1)
+        # a point wrapped past the last segment of a ring belongs to that ring's last segment
+        bad = self.ring[k] != ring
+        if np.any(bad):
+            k[bad] = np.searchsorted(self.ring, ring[bad], side="right") - 1
+        tan = self.vec[k] / self.length[k, None]
+        pos = self.start[k] + tan * np.clip(g - self.gstart[k], 0.0, self.length[k])[:, None]
+        return pos, tan
+
+    def first_hit(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """First crossing of each leg p0 -> p1 (k, 2) with the track.
+
+        Returns ``(hit, seg, along)``: (k,) bool, whether the leg reaches the
+        track; (k,) segment index of the first crossing (-1 if none); (k,)
+        arclength of the crossing within its ring, mm.
+        """
+        k = p0.shape[0]
+        if k == 0:
+            return np.zeros(0, bool), np.zeros(0, np.int64), np.zeros(0)
+        rx = (p1[:, 0] - p0[:, 0])[:, None]
+        ry = (p1[:, 1] - p0[:, 1])[:, None]
+        sx, sy = self.vec[None, :, 0], self.vec[None, :, 1]
+        qx = self.start[None, :, 0] - p0[:, 0, None]
+        qy = self.start[None, :, 1] - p0[:, 1, None]
+        denom = _cross(rx, ry, sx, sy)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = _cross(qx, qy, sx, sy) / denom
+            v = _cross(qx, qy, rx, ry) / denom
+        ok = (denom != 0) & (u > _EPS_U) & (u <= 1.0) & (v >= 0.0) & (v <= 1.0)
+        u = np.where(ok, u, np.inf)
+        seg = np.argmin(u, axis=1)
+        rows = np.arange(k)
+        hit = np.isfinite(u[rows, seg])
+        vv = np.where(hit, v[rows, seg], 0.0)
+        along = self.s0[seg] + vv * self.length[seg]
+        return hit, np.where(hit, seg, -1), along
+
+    def inside(self, pos: np.ndarray) -> np.ndarray:
+        """(k,) bool: points (k, 2) strictly inside the region random walkers live in."""
+        return shapely.contains_xy(self.region, pos[:, 0], pos[:, 1])
+
+    def nearest(self, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Nearest track point of each of (k, 2) points: (ring (k,), arclength (k,))."""
+        # distance from every point to every segment, vectorised
+        d = pos[:, None, :] - self.start[None, :, :]
+        u = np.clip((d * self.vec[None]).sum(-1) / (self.length[None] ** 2), 0.0, 1.0)
+        foot = self.start[None] + u[..., None] * self.vec[None]
+        dist = np.hypot(*(pos[:, None, :] - foot).transpose(2, 0, 1))
+        seg = np.argmin(dist, axis=1)
+        rows = np.arange(pos.shape[0])
+        return self.ring[seg], self.s0[seg] + u[rows, seg] * self.length[seg]

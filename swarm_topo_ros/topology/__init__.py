@@ -1,0 +1,1 @@
+"""Encounter-complex topology estimation (pure numpy/scipy/gudhi, no rclpy)."""
