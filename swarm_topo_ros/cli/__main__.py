@@ -1,0 +1,5 @@
+import sys
+
+from swarm_topo_ros.cli import main
+
+sys.exit(main())
