@@ -1,0 +1,19 @@
+# Persistence barcode estimated by the base station from encounter tags.
+# Units: seconds for all times and filtration values.
+
+std_msgs/Header header          # stamp = sim time at which the estimate was made; frame_id empty
+float64 window_start            # s, first event time used
+float64 window_end              # s, last event time used
+uint32 n_events_window          # events in the window
+uint32 n_events                 # events used (subsampled, witnesses)
+uint32 n_landmarks              # landmarks of the lazy witness complex
+uint8 nu                        # lazy witness parameter
+float64 persistence_threshold   # s; bars at least this long are persistent
+float64 filtration_end          # s; largest finite filtration value
+PersistenceInterval[] intervals # dims 0 and 1
+uint32[] betti                  # persistent Betti numbers, index = dimension
+string phase                    # controller phase name when computed ("" if none)
+string motion                   # NM / WF / RW / "" (none)
+bool phase_end                  # true if published at the end of a controller phase
+uint64 tags_received            # cumulative tags received by the base station
+uint64 tags_dropped             # malformed tags counted and dropped
