@@ -1,0 +1,130 @@
+"""Persistent homology (dimensions 0 and 1) of a flag complex given by edge values.
+
+The filtration: every vertex at 0, edge ``[a, b]`` at ``E[a, b]`` (only finite
+values are inserted: an infinite edge never enters), triangles at the largest
+of their edges (flag complex, gudhi ``SimplexTree.expansion(2)``).  No
+threshold cut is applied, so a finite bar stays finite.  Coefficients Z/2.
+Filtration values are in the unit of ``E`` (s for the event metric).
+
+Persistence rule (scale-free): let ``filtration_end`` be the largest finite
+edge value.  A bar is *persistent* if it is infinite or if
+``death - birth >= fraction * filtration_end`` (``fraction`` =
+``TopologyParams.min_persistence_fraction``).  Infinite dimension-0 bars are
+the connected components of the whole complex (components of the event graph
+that received a landmark); infinite dimension-1 bars cannot occur because
+each component ends as a full simplex.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gudhi
+import numpy as np
+
+from ..defaults import TOPOLOGY
+
+__all__ = ["Barcode", "flag_persistence", "persistence_threshold", "persistent_betti", "describe"]
+
+
+@dataclass(frozen=True)
+class Barcode:
+    """Persistence intervals of dimensions 0 and 1.
+
+    Attributes:
+        h0: (k0, 2) float64 (birth, death) pairs of dimension 0; death may be inf.
+        h1: (k1, 2) float64 (birth, death) pairs of dimension 1.
+        filtration_end: largest finite edge value (0 if there is none).
+    """
+
+    h0: np.ndarray
+    h1: np.ndarray
+    filtration_end: float
+
+    def intervals(self, dim: int) -> np.ndarray:
+        """(k, 2) intervals of dimension ``dim`` (0 or 1)."""
+        if dim == 0:
+            return self.h0
+        if dim == 1:
+            return self.h1
+        raise ValueError(f"only dimensions 0 and 1 are computed, got {dim}")
+
+    def lengths(self, dim: int) -> np.ndarray:
+        """(k,) bar lengths death - birth of dimension ``dim`` (inf for infinite bars)."""
+        iv = self.intervals(dim)
+        return iv[:, 1] - iv[:, 0]
+
+    @staticmethod
+    def empty() -> "Barcode":
+        return Barcode(np.zeros((0, 2)), np.zeros((0, 2)), 0.0)
+
+
+def _as_intervals(x) -> np.ndarray:
+    arr = np.asarray(x, dtype=np.float64).reshape(-1, 2)
+    if arr.size:
+        arr = arr[np.lexsort((arr[:, 0], -(arr[:, 1] - arr[:, 0])))]  # longest first
+    return arr
+
+
+def flag_persistence(edges: np.ndarray) -> Barcode:
+    """Barcode of the flag complex of an edge-value matrix.
+
+    Args:
+        edges: (n_l, n_l) symmetric edge entry values; the diagonal is ignored
+            (vertices enter at 0); ``inf`` = the edge never enters.
+
+    Returns:
+        :class:`Barcode`, bars sorted longest first.  Zero-length bars are
+        dropped (gudhi's ``min_persistence=0`` keeps only death > birth).
+    """
+    edges = np.asarray(edges, dtype=np.float64)
+    n = edges.shape[0]
+    if n == 0:
+        return Barcode.empty()
+    if edges.shape != (n, n):
+        raise ValueError(f"edges must be square, got {edges.shape}")
+    st = gudhi.SimplexTree()
+    st.insert_batch(np.arange(n, dtype=np.int32).reshape(1, n), np.zeros(n))
+    iu, ju = np.triu_indices(n, 1)
+    vals = edges[iu, ju]
+    keep = np.isfinite(vals)
+    if np.any(vals[keep] < 0):
+        raise ValueError("edge values must be >= 0")
+    end = float(vals[keep].max()) if keep.any() else 0.0
+    if keep.any():
+        st.insert_batch(np.vstack([iu[keep], ju[keep]]).astype(np.int32), vals[keep])
+        st.expansion(2)
+    # persistence_dim_max=False skips the top dimension: needed for H0 of a
+    # complex that is only vertices, and for H1 if no triangle exists.
+    st.compute_persistence(homology_coeff_field=2, persistence_dim_max=st.dimension() < 2)
+    return Barcode(
+        h0=_as_intervals(st.persistence_intervals_in_dimension(0)),
+        h1=_as_intervals(st.persistence_intervals_in_dimension(1)),
+        filtration_end=end,
+    )
+
+
+def persistence_threshold(barcode: Barcode, fraction: float = TOPOLOGY.min_persistence_fraction) -> float:
+    """Minimum length of a persistent finite bar: ``fraction * filtration_end``."""
+    return float(fraction) * barcode.filtration_end
+
+
+def persistent_betti(
+    barcode: Barcode, fraction: float = TOPOLOGY.min_persistence_fraction
+) -> tuple[int, int]:
+    """(b0, b1): counts of persistent bars (see the module docstring)."""
+    thr = persistence_threshold(barcode, fraction)
+    out = []
+    for dim in (0, 1):
+        lengths = barcode.lengths(dim)
+        out.append(int(np.sum(np.isinf(lengths) | (lengths >= thr) & (lengths > 0))))
+    return out[0], out[1]
+
+
+def _plural(k: int, word: str, plural: str) -> str:
+    return f"{k} {word if k == 1 else plural}"
+
+
+def describe(betti: tuple[int, int]) -> str:
+    """Plain-words Betti numbers: (1, 1) -> "1 component, 1 hole"."""
+    b0, b1 = int(betti[0]), int(betti[1])
+    return f"{_plural(b0, 'component', 'components')}, {_plural(b1, 'hole', 'holes')}"

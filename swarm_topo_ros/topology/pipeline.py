@@ -1,0 +1,251 @@
+"""The encounter-complex pipeline (paper Sec. IV, V.A; Fig. 5).
+
+``estimate(events)``:
+
+1. window: events with ``t_end - window <= t <= t_end`` (s);
+2. the event graph of ALL window events and its shortest-path metric (s);
+3. ``n_events`` witnesses, a seeded uniform subsample of the window events;
+4. ``n_landmarks`` maxmin landmarks among the witnesses, distances measured
+   on the full window graph (never on a subgraph of the witnesses);
+5. lazy witness edges (nu) with every witness, flag complex, persistence;
+6. persistent Betti numbers by the rule of :mod:`.persistence`.
+
+JSON: :meth:`TopologyEstimate.to_dict` returns only JSON-native values; an
+infinite float is written as the string ``"inf"`` (``"-inf"`` for minus
+infinity) and a NaN as ``null``, so ``json.dumps(d, allow_nan=False)`` works and
+the output is strict JSON.  :meth:`TopologyEstimate.from_dict` reverses it.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..defaults import TOPOLOGY, TopologyParams
+from ..events import Events
+from .event_graph import build_event_graph
+from .landmarks import maxmin_landmarks
+from .persistence import Barcode, describe, flag_persistence, persistent_betti
+from .witness import lazy_witness_edges
+
+__all__ = ["TopologyEstimate", "estimate", "to_jsonable", "from_jsonable"]
+
+STAGES = ("graph", "maxmin", "witness", "persistence")
+
+
+@dataclass
+class TopologyEstimate:
+    """The result of :func:`estimate`.
+
+    Attributes:
+        betti: (b0, b1) persistent Betti numbers.
+        barcode: the full :class:`Barcode` (filtration values in s).
+        threshold: minimum length of a persistent finite bar, s.
+        filtration_end: largest finite lazy-witness edge value, s.
+        window: (t0, t1) the event window used, s.
+        n_events_window: events in the window.
+        n_events_used: witnesses (subsample of the window events).
+        n_landmarks: landmarks actually chosen (may be < the parameter).
+        nu: lazy witness parameter.
+        landmark_index: (n_l,) int64 indices of the landmarks into the window
+            events (``events.in_window(t0, t1)`` order).
+        landmark_distances: (n_l, n_l) graph distances between landmarks, s.
+        edges: (n_l, n_l) lazy witness edge values, s (inf = never enters).
+        covering_radius: max over witnesses of the distance to the nearest
+            landmark, s (inf if a component received no landmark).
+        timings: seconds per stage: graph, maxmin, witness, persistence.
+        witness_distances: (n_l, n_w) landmark-to-witness distances, s (kept
+            for pictures; left out of :meth:`to_dict` unless asked).
+    """
+
+    betti: tuple[int, int]
+    barcode: Barcode
+    threshold: float
+    filtration_end: float
+    window: tuple[float, float]
+    n_events_window: int
+    n_events_used: int
+    n_landmarks: int
+    nu: int
+    landmark_index: np.ndarray
+    landmark_distances: np.ndarray
+    edges: np.ndarray
+    covering_radius: float
+    timings: dict[str, float] = field(default_factory=dict)
+    witness_distances: np.ndarray | None = None
+
+    @property
+    def description(self) -> str:
+        """e.g. "1 component, 1 hole"."""
+        return describe(self.betti)
+
+    def to_dict(self, include_witness_distances: bool = False) -> dict:
+        """JSON-native dict (inf -> "inf", nan -> None; see the module docstring)."""
+        d = {
+            "betti": list(self.betti),
+            "description": self.description,
+            "barcode": {"h0": self.barcode.h0, "h1": self.barcode.h1,
+                        "filtration_end": self.barcode.filtration_end},
+            "threshold": self.threshold,
+            "filtration_end": self.filtration_end,
+            "window": list(self.window),
+            "n_events_window": self.n_events_window,
+            "n_events_used": self.n_events_used,
+            "n_landmarks": self.n_landmarks,
+            "nu": self.nu,
+            "landmark_index": self.landmark_index,
+            "landmark_distances": self.landmark_distances,
+            "edges": self.edges,
+            "covering_radius": self.covering_radius,
+            "timings": dict(self.timings),
+        }
+        if include_witness_distances and self.witness_distances is not None:
+            d["witness_distances"] = self.witness_distances
+        return to_jsonable(d)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TopologyEstimate":
+        """Inverse of :meth:`to_dict`."""
+        bc = d["barcode"]
+
+        def arr(x, shape2=None) -> np.ndarray:
+            a = np.asarray(from_jsonable(x), dtype=np.float64)
+            return a.reshape(-1, shape2) if shape2 else a
+
+        n_l = int(d["n_landmarks"])
+        wd = d.get("witness_distances")
+        return cls(
+            betti=(int(d["betti"][0]), int(d["betti"][1])),
+            barcode=Barcode(arr(bc["h0"], 2), arr(bc["h1"], 2), float(from_jsonable(bc["filtration_end"]))),
+            threshold=float(from_jsonable(d["threshold"])),
+            filtration_end=float(from_jsonable(d["filtration_end"])),
+            window=(float(from_jsonable(d["window"][0])), float(from_jsonable(d["window"][1]))),
+            n_events_window=int(d["n_events_window"]),
+            n_events_used=int(d["n_events_used"]),
+            n_landmarks=n_l,
+            nu=int(d["nu"]),
+            landmark_index=np.asarray(d["landmark_index"], dtype=np.int64).reshape(-1),
+            landmark_distances=arr(d["landmark_distances"]).reshape(n_l, n_l),
+            edges=arr(d["edges"]).reshape(n_l, n_l),
+            covering_radius=float(from_jsonable(d["covering_radius"])),
+            timings={k: float(v) for k, v in d["timings"].items()},
+            witness_distances=None if wd is None else arr(wd).reshape(n_l, -1),
+        )
+
+
+def _float_json(x: float):
+    if math.isnan(x):
+        return None
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return x
+
+
+def to_jsonable(obj):
+    """Recursively turn numpy arrays/scalars into JSON-native values (inf -> "inf", nan -> None)."""
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return _float_json(float(obj))
+    return obj
+
+
+def from_jsonable(obj):
+    """Inverse of :func:`to_jsonable` for numbers: "inf"/"-inf" -> +-inf, None -> nan."""
+    if isinstance(obj, list):
+        return [from_jsonable(v) for v in obj]
+    if obj is None:
+        return math.nan
+    if obj == "inf":
+        return math.inf
+    if obj == "-inf":
+        return -math.inf
+    return obj
+
+
+def _window(events: Events, params: TopologyParams, t_end: float | None) -> tuple[float, float]:
+    if t_end is None:
+        t_end = float(events.t.max()) if len(events) else 0.0
+    if params.window is None:
+        t0 = float(events.t.min()) if len(events) else t_end
+        t0 = min(t0, t_end)
+    else:
+        t0 = t_end - float(params.window)
+    return t0, float(t_end)
+
+
+def estimate(
+    events: Events,
+    params: TopologyParams = TOPOLOGY,
+    t_end: float | None = None,
+    seed: int = 0,
+) -> TopologyEstimate:
+    """Persistent topology of the encounter complex of ``events``.
+
+    Args:
+        events: all encounter events (times in s).
+        params: n_events, n_landmarks, nu, window (s), min_persistence_fraction.
+        t_end: end of the window, s (default: the last event time).
+        seed: seeds the witness subsample and the first maxmin landmark.
+
+    Returns:
+        :class:`TopologyEstimate`.  No events in the window gives betti (0, 0);
+        fewer distinct events than ``n_landmarks`` uses them all as landmarks.
+    """
+    if params.nu not in (0, 1, 2):
+        raise ValueError(f"nu must be 0, 1 or 2, got {params.nu}")
+    timings = {s: 0.0 for s in STAGES}
+    t0, t1 = _window(events, params, t_end)
+
+    tic = time.perf_counter()
+    win = events.in_window(t0, t1)
+    n_win = len(win)
+    graph = build_event_graph(win)
+    timings["graph"] = time.perf_counter() - tic
+
+    rng = np.random.default_rng(seed)
+    if n_win > params.n_events:
+        witnesses = np.sort(rng.choice(n_win, size=params.n_events, replace=False))
+    else:
+        witnesses = np.arange(n_win)
+
+    tic = time.perf_counter()
+    lm = maxmin_landmarks(graph, witnesses, params.n_landmarks, seed=seed)
+    timings["maxmin"] = time.perf_counter() - tic
+
+    tic = time.perf_counter()
+    edges = lazy_witness_edges(lm.distances, params.nu)
+    timings["witness"] = time.perf_counter() - tic
+
+    tic = time.perf_counter()
+    barcode = flag_persistence(edges)
+    betti = persistent_betti(barcode, params.min_persistence_fraction)
+    timings["persistence"] = time.perf_counter() - tic
+
+    return TopologyEstimate(
+        betti=betti,
+        barcode=barcode,
+        threshold=params.min_persistence_fraction * barcode.filtration_end,
+        filtration_end=barcode.filtration_end,
+        window=(t0, t1),
+        n_events_window=n_win,
+        n_events_used=int(witnesses.size),
+        n_landmarks=int(lm.index.size),
+        nu=params.nu,
+        landmark_index=witnesses[lm.index],
+        landmark_distances=lm.distances[:, lm.index],
+        edges=edges,
+        covering_radius=lm.covering_radius if witnesses.size else 0.0,
+        timings=timings,
+        witness_distances=lm.distances,
+    )

@@ -1,0 +1,116 @@
+"""Lazy witness complex, javaPlex definition (de Silva & Carlsson 2004).
+
+Given a landmark-to-witness distance matrix ``D`` (n_l, n_w) in s and an
+integer ``nu`` in {0, 1, 2}:
+
+* ``m_w`` = distance from witness w to its nu-th nearest landmark
+  (``m_w = 0`` for ``nu = 0``);
+* the edge ``[a, b]`` enters at
+  ``E[a, b] = max(0, min_w (max(D[a, w], D[b, w]) - m_w))``;
+* every vertex enters at 0, and the complex is the flag (clique) complex of
+  these edges (a simplex enters when its last edge does).
+
+``inf`` entries are allowed: a witness in another component does not see the
+landmark, and a pair no witness sees with finite distances never enters
+(``E = inf``).  This is NOT gudhi's ``WitnessComplex``/``StrongWitnessComplex``
+(those are not flag complexes).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["nu_distance", "lazy_witness_edges", "lazy_witness_edges_bruteforce"]
+
+#: Bytes of the (n_l, chunk) float64 work buffer: witnesses are processed in
+#: column blocks of this size so memory stays O(n_l * chunk).
+_CHUNK_BYTES = 8 * 2**20
+
+
+def nu_distance(dist: np.ndarray, nu: int) -> np.ndarray:
+    """m_w: distance, s, from each witness to its nu-th nearest landmark.
+
+    Args:
+        dist: (n_l, n_w) landmark-to-witness distances, s.
+        nu: 0, 1 or 2 (0 gives zeros; nu > n_l gives inf).
+
+    Returns:
+        (n_w,) float64.
+    """
+    n_l, n_w = dist.shape
+    if nu < 0:
+        raise ValueError(f"nu must be >= 0, got {nu}")
+    if nu == 0:
+        return np.zeros(n_w)
+    if nu > n_l:
+        return np.full(n_w, np.inf)
+    return np.partition(dist, nu - 1, axis=0)[nu - 1].astype(np.float64)
+
+
+def lazy_witness_edges(dist: np.ndarray, nu: int = 1, chunk: int | None = None) -> np.ndarray:
+    """Entry values of the lazy witness edges.
+
+    Args:
+        dist: (n_l, n_w) landmark-to-witness distances, s (inf allowed).
+        nu: the lazy witness parameter (0, 1, 2).
+        chunk: witnesses per vectorised block (default: an ~8 MB work buffer).
+
+    Returns:
+        (n_l, n_l) float64 symmetric matrix of edge filtration values, s; 0 on
+        the diagonal; ``inf`` for pairs never witnessed.
+    """
+    dist = np.asarray(dist, dtype=np.float64)
+    n_l, n_w = dist.shape
+    edges = np.full((n_l, n_l), np.inf)
+    if n_l:
+        np.fill_diagonal(edges, 0.0)
+    if n_l < 2 or n_w == 0:
+        return edges
+    m = nu_distance(dist, nu)
+    # F[a, w] = D[a, w] - m_w; max(D_a, D_b) - m = max(F_a, F_b).  Where
+    # D = inf the witness does not see the landmark: F = inf (never nan: for
+    # nu <= 2 a witness seeing two landmarks has a finite m_w, and one seeing
+    # fewer contributes nothing finite).
+    with np.errstate(invalid="ignore"):
+        f = dist - m[None, :]
+    f[~np.isfinite(dist)] = np.inf
+    f[np.isnan(f)] = np.inf
+    if chunk is None:
+        chunk = max(1, _CHUNK_BYTES // (8 * n_l))
+    buf = np.empty((n_l, min(chunk, n_w)))
+    for s in range(0, n_w, chunk):
+        x = f[:, s:s + chunk]  # (n_l, c)
+        for a in range(n_l - 1):
+            # row a against every b > a: min_w max(F[a, w], F[b, w])
+            blk = buf[: n_l - a - 1, : x.shape[1]]
+            np.maximum(x[a + 1:], x[a][None, :], out=blk)
+            vals = blk.min(axis=1)
+            row = edges[a, a + 1:]
+            np.minimum(row, vals, out=row)
+    iu = np.triu_indices(n_l, 1)
+    edges[(iu[1], iu[0])] = edges[iu]
+    np.maximum(edges, 0.0, out=edges)
+    np.fill_diagonal(edges, 0.0)
+    return edges
+
+
+def lazy_witness_edges_bruteforce(dist: np.ndarray, nu: int = 1) -> np.ndarray:
+    """The definition as a literal triple loop (tests only; O(n_l^2 n_w) Python)."""
+    dist = np.asarray(dist, dtype=np.float64)
+    n_l, n_w = dist.shape
+    m = []
+    for w in range(n_w):
+        col = sorted(dist[:, w].tolist())
+        m.append(0.0 if nu == 0 else (col[nu - 1] if nu <= n_l else np.inf))
+    edges = np.full((n_l, n_l), np.inf)
+    for a in range(n_l):
+        edges[a, a] = 0.0
+        for b in range(a + 1, n_l):
+            best = np.inf
+            for w in range(n_w):
+                da, db = dist[a, w], dist[b, w]
+                if np.isinf(da) or np.isinf(db):
+                    continue
+                best = min(best, max(da, db) - m[w])
+            val = max(0.0, best) if np.isfinite(best) else np.inf
+            edges[a, b] = edges[b, a] = val
+    return edges

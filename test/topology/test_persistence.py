@@ -1,0 +1,83 @@
+"""Flag-complex persistence and the persistence rule on Euclidean samples."""
+import numpy as np
+import pytest
+from scipy.spatial.distance import cdist
+
+from swarm_topo_ros.topology.persistence import Barcode, describe, flag_persistence, persistent_betti
+
+
+def circle(rng, n=60, centre=(0.0, 0.0), r=1.0, noise=0.03, jitter=0.3):
+    """n points at jittered, evenly spread angles with Gaussian position noise."""
+    th = (np.arange(n) + rng.uniform(-jitter, jitter, n)) * 2 * np.pi / n
+    p = np.c_[np.cos(th), np.sin(th)] * r + np.asarray(centre)
+    return p + rng.normal(0, noise, p.shape)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_circle_one_long_h1_bar(seed):
+    p = circle(np.random.default_rng(seed))
+    bc = flag_persistence(cdist(p, p))
+    lengths = bc.lengths(1)
+    assert lengths[0] > 1.4  # born near the spacing (~0.1), dies near sqrt(3) r
+    assert lengths[0] > 10 * (lengths[1] if lengths.size > 1 else 0.0)
+    assert np.isinf(bc.h0[:, 1]).sum() == 1
+    assert np.all(np.isfinite(bc.h1))
+    assert persistent_betti(bc) == (1, 1)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_two_disjoint_circles(seed):
+    rng = np.random.default_rng(seed)
+    # The rule compares bars with the filtration end (here the diameter, 4 r + gap), so the
+    # geometry must satisfy gap >= 0.25 (4 r + gap) (H0) and L1 >= 0.25 (4 r + gap) (H1, L1 ~ 1.6 r):
+    # radius 1, gap 1.75 -> end ~5.8, threshold ~1.44, gap bar 1.75, H1 bars ~1.6.
+    p = np.vstack([circle(rng, jitter=0.15, noise=0.01), circle(rng, centre=(3.75, 0.0), jitter=0.15, noise=0.01)])
+    bc = flag_persistence(cdist(p, p))
+    assert persistent_betti(bc) == (2, 2)
+    # disconnected version: inf between the circles -> two infinite bars
+    d = cdist(p, p)
+    d[:60, 60:] = d[60:, :60] = np.inf
+    bc = flag_persistence(d)
+    assert np.isinf(bc.h0[:, 1]).sum() == 2
+    assert persistent_betti(bc) == (2, 2)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_filled_disc(seed):
+    rng = np.random.default_rng(seed)
+    r = np.sqrt(rng.uniform(0, 1, 200))
+    th = rng.uniform(0, 2 * np.pi, 200)
+    p = np.c_[r * np.cos(th), r * np.sin(th)]
+    bc = flag_persistence(cdist(p, p))
+    assert persistent_betti(bc) == (1, 0)
+    assert bc.lengths(1).max(initial=0.0) < 0.15 * bc.filtration_end
+
+
+def test_threshold_cut_not_applied():
+    # a square 0-1-2-3 with sides 0.5, diagonals 2: H1 bar [0.5, 2) must stay finite
+    e = np.array([[0, 0.5, 2, 0.5], [0.5, 0, 0.5, 2], [2, 0.5, 0, 0.5], [0.5, 2, 0.5, 0]])
+    bc = flag_persistence(e)
+    assert bc.h1.tolist() == [[0.5, 2.0]]
+    assert bc.filtration_end == 2.0
+    assert np.sort(bc.h0[:, 1]).tolist() == [0.5, 0.5, 0.5, np.inf]
+    assert persistent_betti(bc, 0.75) == (1, 1)
+    assert persistent_betti(bc, 0.76) == (1, 0)
+    assert persistent_betti(bc, 0.25) == (4, 1)
+
+
+def test_infinite_edges_never_enter():
+    e = np.full((3, 3), np.inf)
+    np.fill_diagonal(e, 0)
+    e[0, 1] = e[1, 0] = 2.0
+    bc = flag_persistence(e)
+    assert sorted(bc.h0[:, 1].tolist()) == [2.0, np.inf, np.inf]
+    assert bc.filtration_end == 2.0
+
+
+def test_empty_and_describe():
+    assert persistent_betti(flag_persistence(np.zeros((0, 0)))) == (0, 0)
+    assert persistent_betti(flag_persistence(np.zeros((1, 1)))) == (1, 0)
+    assert persistent_betti(Barcode.empty()) == (0, 0)
+    assert describe((1, 1)) == "1 component, 1 hole"
+    assert describe((2, 2)) == "2 components, 2 holes"
+    assert describe((1, 0)) == "1 component, 0 holes"
