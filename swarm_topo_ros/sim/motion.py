@@ -55,6 +55,7 @@ class StepLog:
     exited: np.ndarray  # bool: left the wall this step
     exit_angle: np.ndarray  # rad in (0, pi) from the wall tangent, NaN where not exited
     turned: np.ndarray  # bool: started a new random-walk segment this step
+    stop_drawn: np.ndarray  # duration of a stop that started this step, s (NaN where none)
 
 
 class Swarm:
@@ -93,7 +94,7 @@ class Swarm:
         self.exit_left = np.full(n, np.inf)
         self.stop_left = np.zeros(n)
         self.until_stop = self.rng.exponential(params.central.tau_stop, n)
-        self.last = StepLog(np.zeros(n, bool), np.zeros(n, bool), np.full(n, np.nan), np.zeros(n, bool))
+        self.last = StepLog(np.zeros(n, bool), np.zeros(n, bool), np.full(n, np.nan), np.zeros(n, bool), np.full(n, np.nan))
 
     # ------------------------------------------------------------------ setup
     def _initial_positions(self, init: InitParams, start) -> np.ndarray:
@@ -155,7 +156,7 @@ class Swarm:
         p = self.params
         dt = p.dt
         n = self.n
-        log = StepLog(np.zeros(n, bool), np.zeros(n, bool), np.full(n, np.nan), np.zeros(n, bool))
+        log = StepLog(np.zeros(n, bool), np.zeros(n, bool), np.full(n, np.nan), np.zeros(n, bool), np.full(n, np.nan))
 
         # time budget of this step: first finish stops, then move, then maybe stop again
         budget = np.full(n, dt)
@@ -178,6 +179,7 @@ class Swarm:
         if stop_idx.size:
             rest = budget[stop_idx] - move_time[stop_idx]
             self._start_stops(stop_idx)
+            log.stop_drawn[stop_idx] = self.stop_left[stop_idx]
             self.stop_left[stop_idx] = np.maximum(self.stop_left[stop_idx] - rest, 0.0)
         self._refresh_wall_positions()
         self.t = round(self.t + dt, 9)
@@ -230,16 +232,25 @@ class Swarm:
         p0 = self.pos[idx]
         h = self.heading[idx]
         p1 = p0 + length[:, None] * np.column_stack([np.cos(h), np.sin(h)])
-        hit, seg, along = self.track.first_hit(p0, p1)
-        # numerical safety: a leg that ends outside the region without a detected
-        # crossing (e.g. exactly through a vertex) is caught at the nearest track point
-        miss = ~hit & ~self.track.inside(p1)
-        if np.any(miss):
-            ring, s = self.track.nearest(p1[miss])
-            seg_m = np.searchsorted(self.track.gstart, self.track.ring_offset[ring] + s, side="right") - 1
-            seg[miss] = seg_m
-            along[miss] = s
-            hit = hit | miss
+        # only a leg that ends outside the walkable region can have reached the
+        # track (a leg is <= speed * dt = 1.5 mm; at a reflex corner of the track a
+        # leg may cut across the track's corner by less than that, still
+        # wall_offset mm away from the wall itself)
+        out = ~self.track.inside(p1)
+        hit = np.zeros(idx.size, dtype=bool)
+        seg = np.full(idx.size, -1, dtype=np.int64)
+        along = np.zeros(idx.size)
+        if np.any(out):
+            hit_o, seg_o, along_o = self.track.first_hit(p0[out], p1[out])
+            # numerical safety: a leg that ends outside with no detected crossing
+            # (e.g. exactly through a vertex) is caught at the nearest track point
+            miss = ~hit_o
+            if np.any(miss):
+                ring, s_m = self.track.nearest(p1[out][miss])
+                seg_o[miss] = np.searchsorted(self.track.gstart, self.track.ring_offset[ring] + s_m,
+                                              side="right") - 1
+                along_o[miss] = s_m
+            hit[out], seg[out], along[out] = True, seg_o, along_o
         self.pos[idx[~hit]] = p1[~hit]
         c = idx[hit]
         if c.size:

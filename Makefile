@@ -1,0 +1,39 @@
+# Two commands: `make demo` and `make test`. Both set up .venv first (idempotent, fast when nothing changed).
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+MSG_SRC := $(wildcard msg_defs/msg/*.msg) msg_defs/CMakeLists.txt msg_defs/package.xml msg_defs/pyproject.toml
+
+.PHONY: setup test demo bench clean
+
+setup: $(VENV)/.stamp-pkg
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+
+$(VENV)/.stamp-deps: requirements.txt | $(BIN)/python
+	$(BIN)/pip install -q -r requirements.txt
+	touch $@
+
+# rosidl interface package, built with the pip-installed ROS tools (see msg_defs/README.md)
+$(VENV)/.stamp-msgs: $(VENV)/.stamp-deps $(MSG_SRC)
+	$(BIN)/pip install -q --no-build-isolation ./msg_defs
+	touch $@
+
+$(VENV)/.stamp-pkg: $(VENV)/.stamp-msgs setup.py setup.cfg package.xml
+	$(BIN)/pip install -q --no-build-isolation --no-deps -e .
+	touch $@
+
+test: setup
+	$(BIN)/python -m pytest
+
+# The paper's switching experiment (Table II) through the ROS 2 node graph.
+demo: setup
+	$(BIN)/swarm-topo run --scenario switching --out out/demo
+
+bench: setup
+	$(BIN)/python bench/bench_simulator.py
+
+clean:
+	rm -rf $(VENV) out build *.egg-info
