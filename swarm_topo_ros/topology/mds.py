@@ -43,7 +43,7 @@ def classical_mds_connected(dist: np.ndarray, dim: int = 2) -> np.ndarray:
         return out
     if not np.all(np.isfinite(d)):
         raise ValueError("classical_mds_connected needs finite distances; use classical_mds")
-    d2 = 0.5 * (d + d.T) ** 2
+    d2 = (0.5 * (d + d.T)) ** 2
     b = -0.5 * (d2 - d2.mean(axis=0)[None, :] - d2.mean(axis=1)[:, None] + d2.mean())
     k = min(dim, n)
     w, v = eigh(b, subset_by_index=[n - k, n - 1])

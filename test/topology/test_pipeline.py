@@ -1,0 +1,117 @@
+"""End-to-end estimates on synthetic streams, few-event cases and JSON."""
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from swarm_topo_ros.defaults import TOPOLOGY
+from swarm_topo_ros.events import Events
+from swarm_topo_ros.topology.event_graph import build_event_graph
+from swarm_topo_ros.topology.mds import classical_mds
+from swarm_topo_ros.topology.pipeline import TopologyEstimate, estimate
+from swarm_topo_ros.topology.synthetic import circle_stream, random_walk_stream
+
+# 96 agents on a circle of radius 200 mm at 10 mm/s, half counter-clockwise (paper Fig. 4),
+# events within 25 mm; a 40 s window (the hole needs a window short against the
+# 125 s revolution, see docs/topology notes on long windows).
+CIRCLE = dict(n_agents=96, radius=200.0, speed=10.0, duration=100.0, threshold=25.0)
+PARAMS = dataclasses.replace(TOPOLOGY, window=40.0)
+
+
+@pytest.mark.parametrize("seed,nu", [(0, 1), (1, 1), (2, 2)])
+def test_circle_stream_gives_one_hole(seed, nu):
+    ev = circle_stream(**CIRCLE, seed=seed)
+    est = estimate(ev, dataclasses.replace(PARAMS, nu=nu), seed=seed)
+    assert est.betti == (1, 1)
+    assert est.description == "1 component, 1 hole"
+    h1 = est.barcode.lengths(1)
+    assert h1[0] >= est.threshold > h1[1]
+    assert est.window == (pytest.approx(ev.t.max() - 40.0), pytest.approx(ev.t.max()))
+
+
+@pytest.mark.parametrize("seed,nu", [(0, 1), (3, 2)])
+def test_two_circles_give_two_components_two_holes(seed, nu):
+    ev = circle_stream(**CIRCLE, centres=((0.0, 0.0), (1000.0, 0.0)), seed=seed)
+    est = estimate(ev, dataclasses.replace(PARAMS, nu=nu), seed=seed)
+    assert est.betti == (2, 2)
+    assert np.isinf(est.barcode.h0[:, 1]).sum() == 2
+    assert np.isinf(est.landmark_distances).any()
+
+
+def test_estimate_uses_full_window_graph_and_subsample():
+    ev = random_walk_stream(n_agents=100, box=500.0, duration=60.0, seed=2)
+    p = dataclasses.replace(TOPOLOGY, n_events=400, n_landmarks=30, window=30.0)
+    est = estimate(ev, p, seed=5)
+    win = ev.in_window(*est.window)
+    assert est.n_events_window == len(win) > 400
+    assert est.n_events_used == 400 and est.n_landmarks == 30
+    # landmark distances are full-window-graph distances between the landmark events
+    ref = build_event_graph(win).distances(est.landmark_index, targets=est.landmark_index)
+    assert np.allclose(est.landmark_distances, ref, equal_nan=False)
+    assert est.edges.shape == (30, 30)
+    assert set(est.timings) == {"graph", "maxmin", "witness", "persistence"}
+    again = estimate(ev, p, seed=5)
+    assert np.array_equal(again.landmark_index, est.landmark_index) and again.betti == est.betti
+
+
+def test_few_and_no_events():
+    est = estimate(Events.empty())
+    assert est.betti == (0, 0) and est.n_landmarks == 0
+    one = estimate(Events.from_arrays([3.0], [0], [1]))
+    assert one.betti == (1, 0) and one.n_landmarks == 1
+    # two disjoint pairs of agents: two events, two components
+    two = estimate(Events.from_arrays([1.0, 2.0], [0, 2], [1, 3]))
+    assert two.betti == (2, 0)
+    ev = random_walk_stream(n_agents=30, box=300.0, duration=10.0, seed=0)
+    assert 0 < len(ev) < TOPOLOGY.n_landmarks
+    est = estimate(ev, dataclasses.replace(TOPOLOGY, window=None))
+    assert est.n_landmarks <= len(ev)
+    assert est.betti[0] == build_event_graph(ev).components()[0]
+    # window before all events
+    assert estimate(ev, t_end=-100.0).betti == (0, 0)
+
+
+def test_json_round_trip():
+    ev = circle_stream(**CIRCLE, centres=((0.0, 0.0), (1000.0, 0.0)), seed=0)
+    est = estimate(ev, PARAMS)
+    text = json.dumps(est.to_dict(), allow_nan=False)
+    d = json.loads(text)
+    assert d["betti"] == [2, 2] and d["description"] == "2 components, 2 holes"
+    assert "inf" in text  # infinite bars and distances are encoded as "inf"
+    back = TopologyEstimate.from_dict(d)
+    assert back.betti == est.betti
+    assert np.array_equal(back.edges, est.edges)
+    assert np.array_equal(back.landmark_distances, est.landmark_distances)
+    assert np.array_equal(back.barcode.h0, est.barcode.h0)
+    assert np.array_equal(back.barcode.h1, est.barcode.h1)
+    assert back.window == est.window and back.threshold == est.threshold
+    json.dumps(estimate(Events.empty()).to_dict(), allow_nan=False)
+
+
+def test_mds_recovers_planar_distances_and_splits_components():
+    rng = np.random.default_rng(0)
+    p = rng.uniform(0, 10, (40, 2))
+    d = np.linalg.norm(p[:, None] - p[None], axis=-1)
+    x = classical_mds(d)
+    dx = np.linalg.norm(x[:, None] - x[None], axis=-1)
+    assert np.max(np.abs(dx - d)) < 1e-8
+    d2 = d.copy()
+    d2[:20, 20:] = d2[20:, :20] = np.inf
+    x2 = classical_mds(d2)
+    assert np.all(np.isfinite(x2))
+    dx2 = np.linalg.norm(x2[:20, None] - x2[None, :20], axis=-1)
+    assert np.max(np.abs(dx2 - d[:20, :20])) < 1e-8
+    assert x2[:20, 0].max() < x2[20:, 0].min()
+
+
+def test_plot_writes_png(tmp_path):
+    from swarm_topo_ros.topology.plots import plot_estimate, skeleton_scale
+
+    ev = circle_stream(**CIRCLE, seed=0)
+    est = estimate(ev, PARAMS)
+    b, d = est.barcode.h1[0]
+    assert b < skeleton_scale(est) < d
+    out = plot_estimate(est, tmp_path / "fig" / "circle.png")
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
