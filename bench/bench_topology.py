@@ -1,0 +1,82 @@
+"""Benchmark of the topology pipeline: seconds per stage vs events and landmarks.
+
+Event streams: the project simulator (``swarm_topo_ros.sim.run.simulate``,
+arena d1, 300 agents, natural motion, 400 s: ~1e5 events) when it is
+importable, else a numpy random walk of 300 agents in an 800 mm box with
+events at distance < 25 mm.  For n events the LAST n events of the stream are
+used (what a trailing window sees) with ``window=None``; the graph distances
+are on the full graph of those n events, witnesses are a 3000-event
+subsample (TopologyParams.n_events).  Prints a Markdown table.
+
+    .venv/bin/python bench/bench_topology.py
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import platform
+import resource
+import time
+
+import numpy as np
+
+from swarm_topo_ros.defaults import TOPOLOGY
+from swarm_topo_ros.events import Events
+from swarm_topo_ros.topology.pipeline import estimate
+
+SIZES = (3_000, 10_000, 30_000, 100_000)
+LANDMARKS = (100, 200)
+REPEATS = 3  # best of
+
+
+def event_stream() -> tuple[Events, str]:
+    """~1e5+ time-sorted events and a description of where they came from."""
+    try:
+        from swarm_topo_ros.sim.arena import builtin_arena
+        from swarm_topo_ros.sim.run import simulate
+    except ImportError:
+        simulate = None
+    if simulate is not None:
+        duration = 400.0
+        while True:
+            res = simulate(builtin_arena("d1"), 300, duration, "NM", seed=0)
+            if len(res.events) >= max(SIZES) or duration > 3000:
+                return res.events.canonical(), f"simulate(d1, 300 agents, NM, {duration:.0f} s)"
+            duration *= 1.5
+    from swarm_topo_ros.topology.synthetic import random_walk_stream
+
+    ev = random_walk_stream(n_agents=300, box=800.0, duration=800.0)
+    return ev, "numpy random walk, 300 agents, 800 mm box, 800 s"
+
+
+def main() -> None:
+    tic = time.perf_counter()
+    stream, origin = event_stream()
+    print(f"# topology benchmark ({platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"{time.strftime('%Y-%m-%d')})")
+    print(f"stream: {origin}: {len(stream)} events ({time.perf_counter() - tic:.1f} s to generate)\n")
+    print("| events | landmarks | graph s | maxmin s | witness s | persistence s | total s | betti |")
+    print("|---|---|---|---|---|---|---|---|")
+    for n in SIZES:
+        if n > len(stream):
+            continue
+        ev = stream.take(np.arange(len(stream) - n, len(stream)))
+        for n_l in LANDMARKS:
+            p = dataclasses.replace(TOPOLOGY, n_landmarks=n_l, window=None)
+            best = None
+            for r in range(REPEATS):
+                t0 = time.perf_counter()
+                est = estimate(ev, p, seed=r)
+                total = time.perf_counter() - t0
+                if best is None or total < best[0]:
+                    best = (total, est)
+            total, est = best
+            tm = est.timings
+            print(f"| {n} | {n_l} | {tm['graph']:.3f} | {tm['maxmin']:.3f} | {tm['witness']:.3f} | "
+                  f"{tm['persistence']:.3f} | {total:.3f} | {est.betti} |")
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"\npeak RSS of the whole run: {rss:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
