@@ -13,6 +13,8 @@ import sys
 #: Subcommand modules of this package, in the order ``--help`` lists them.
 SUBCOMMANDS = [
     "simulate",
+    "case",
+    "estimate",
 ]
 
 
