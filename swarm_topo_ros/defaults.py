@@ -91,8 +91,9 @@ class InitParams:
 class TopologyParams:
     """The encounter-complex pipeline (paper Sec. IV, V.A)."""
 
-    #: Events used as witnesses, subsampled from the window (paper: 3000).
-    n_events: int = 3000
+    #: Events used as witnesses, subsampled from the window (paper: 3000);
+    #: None = every event of the window.
+    n_events: int | None = 3000
     #: Landmarks chosen by maxmin (paper: 100).
     n_landmarks: int = 100
     #: Lazy witness parameter nu (0, 1 or 2; javaPlex's default is 1).
@@ -105,6 +106,9 @@ class TopologyParams:
     #: A bar is persistent if its length is at least this fraction of the
     #: filtration range (largest finite edge value of the landmark complex).
     min_persistence_fraction: float = 0.25
+    #: Event-graph components holding fewer than this fraction of the
+    #: window's events are dropped before witnesses/landmarks are chosen.
+    min_component_fraction: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -171,6 +175,9 @@ class ArenaSizes:
     d3_passage_width: float = 50.0
     #: D3: length of the passage (gap between the two octagons' facing sides).
     d3_passage_length: float = 100.0
+    #: A passage narrower than this separates two regions in the ground-truth
+    #: map (Arena.truth_map), mm: twice D3's passage width.
+    narrow_passage: float = 100.0
 
 
 ARENA_SIZES = ArenaSizes()

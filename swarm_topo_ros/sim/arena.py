@@ -105,6 +105,28 @@ class Arena:
         """What the swarm can map under a motion model: the boundary for WF, else the region."""
         return self.truth_boundary() if motion == "WF" else self.truth_interior()
 
+    def truth_map(self, passage_width: float | None = None,
+                  start: tuple[float, float] | None = None) -> dict:
+        """Regions joined by narrow passages, from the geometry (ground truth for the map).
+
+        A morphological opening by a disc of diameter ``passage_width`` (mm;
+        default ``ARENA_SIZES.narrow_passage``) removes every passage narrower
+        than that; each remaining piece is a region, listed with its number of
+        holes, the region holding ``start`` (default :meth:`default_start`)
+        first.  Returns ``{"regions": [{"holes": h}, ...], "passages": k}``.
+        """
+        w = ARENA_SIZES.narrow_passage if passage_width is None else passage_width
+        opened = self.geometry.buffer(-w / 2).buffer(w / 2)
+        pieces = [] if opened.is_empty else (list(opened.geoms) if isinstance(opened, MultiPolygon) else [opened])
+        sx, sy = start if start is not None else self.default_start()
+        pt = shapely.Point(sx, sy)
+        pieces.sort(key=lambda p: p.distance(pt))
+        removed = self.geometry.difference(opened.buffer(1e-6)) if pieces else self.geometry
+        bits = list(removed.geoms) if hasattr(removed, "geoms") else ([removed] if not removed.is_empty else [])
+        # a passage is a removed piece that touches two or more regions
+        passages = sum(1 for b in bits if sum(b.buffer(1.0).intersects(p) for p in pieces) >= 2)
+        return {"regions": [{"holes": len(p.interiors)} for p in pieces], "passages": passages}
+
     @property
     def bounds(self) -> tuple[float, float, float, float]:
         return tuple(self.geometry.bounds)  # type: ignore[return-value]

@@ -1,0 +1,1 @@
+"""Switching control of tau_exit: schedules, the adaptive policy, and the topological map (pure, no rclpy)."""

@@ -1,0 +1,117 @@
+"""Adaptive switching of tau_exit from what the base station publishes.
+
+The paper picks its phase lengths by hand (Table II) and names better
+control of the switching as future work.  This policy runs the same sequence
+of motions, NM -> WF -> RW -> WF (-> RW -> WF ...), but ends each phase as
+soon as the phase has told what it can:
+
+- its barcode is *stable*: the persistent Betti numbers of the last
+  ``stable_updates`` barcodes of the phase agree, and
+- the swarm is *mixed*: the encounter rate of the phase (events per second,
+  which falls as a crowded swarm spreads out, since the rate grows with the
+  square of the density) changed by less than ``rate_tolerance`` over those
+  updates,
+
+and not before ``min_phase`` s, nor later than ``max_phase`` s.  The run ends
+once a wall-following phase that follows a random-walk phase confirms the map
+(its boundary count agrees with the interior estimate: see
+:mod:`.map_description`), or at ``max_duration``.
+
+It sees only barcodes (Betti numbers), event counts and time: never
+positions or the arena's truth.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from swarm_topo_ros.control.map_description import PhaseBetti, describe_map
+from swarm_topo_ros.defaults import MOTION_TAU_EXIT
+
+
+@dataclass(frozen=True)
+class AdaptiveParams:
+    """Knobs of the adaptive policy (times in s)."""
+
+    #: Motions in order; after the last, the policy repeats the last two.
+    sequence: tuple[str, ...] = ("NM", "WF", "RW", "WF")
+    #: Barcodes of a phase that must agree before it may end.
+    stable_updates: int = 3
+    #: Largest relative change of the encounter rate over those barcodes.
+    rate_tolerance: float = 0.15
+    #: Shortest phase, s (a barcode needs events of the phase to stand on).
+    min_phase: float = 30.0
+    #: Longest phase, s (Table II's longest phase is 150 s).
+    max_phase: float = 150.0
+    #: Longest run, s.
+    max_duration: float = 800.0
+
+
+@dataclass
+class Observation:
+    """One barcode of the current phase: its time (s), Betti numbers, and events in its window."""
+
+    t: float
+    betti: tuple[int, int]
+    n_events: int
+    window: float  # s, length of the window the barcode used
+
+
+@dataclass
+class AdaptivePolicy:
+    """Decides, barcode by barcode, when to switch to the next motion."""
+
+    params: AdaptiveParams = field(default_factory=AdaptiveParams)
+    phase_index: int = 0
+    phase_start: float = 0.0
+    history: list[PhaseBetti] = field(default_factory=list)
+    _obs: list[Observation] = field(default_factory=list)
+    finished: bool = False
+
+    def motion(self, index: int | None = None) -> str:
+        """Motion of phase ``index`` (default: the current one)."""
+        i = self.phase_index if index is None else index
+        seq = self.params.sequence
+        if i < len(seq):
+            return seq[i]
+        tail = seq[-2:]
+        return tail[(i - len(seq)) % 2]
+
+    @property
+    def tau_exit(self) -> float:
+        return MOTION_TAU_EXIT[self.motion()]
+
+    def observe(self, obs: Observation) -> bool:
+        """Take one barcode of the current phase; True if the phase should end now."""
+        if self.finished:
+            return False
+        self._obs.append(obs)
+        age = obs.t - self.phase_start
+        if obs.t >= self.params.max_duration or age >= self.params.max_phase:
+            return True
+        if age < self.params.min_phase:
+            return False
+        k = self.params.stable_updates
+        last = self._obs[-k:]
+        if len(last) < k or len({o.betti for o in last}) != 1:
+            return False
+        rates = [o.n_events / o.window for o in last if o.window > 0]
+        if len(rates) < k or min(rates) <= 0:
+            return False
+        return (max(rates) - min(rates)) / max(rates) <= self.params.rate_tolerance
+
+    def end_phase(self, t: float, betti: tuple[int, int]) -> bool:
+        """Close the current phase at ``t`` (s) with its final Betti numbers; True if the run is over."""
+        self.history.append(PhaseBetti(self.motion(), tuple(betti), t))
+        self._obs = []
+        m = describe_map(self.history)
+        had_rw = any(p.motion == "RW" for p in self.history)
+        confirmed = self.motion() == "WF" and had_rw and bool(m.consistent)
+        self.finished = confirmed or t >= self.params.max_duration
+        if not self.finished:
+            self.phase_index += 1
+            self.phase_start = t
+        return self.finished
+
+    def map(self):
+        """The current :class:`~swarm_topo_ros.control.map_description.TopologicalMap`."""
+        return describe_map(self.history)

@@ -1,0 +1,142 @@
+"""The switching experiment in one process, without DDS: swarm -> events -> barcodes -> controller.
+
+The same decisions as the ROS node graph (the base station's barcodes every
+``barcode_period`` s over the current phase's window, the controller's
+switches at barcode times), computed in-process so that many seeds can be
+compared quickly (``bench/adaptive_vs_schedule.py``).  Both a fixed schedule
+and the :class:`~swarm_topo_ros.control.adaptive.AdaptivePolicy` run here.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
+from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
+from swarm_topo_ros.defaults import (ENCOUNTER, INIT, MOTION, ROS, TABLE_II_PHASES, TOPOLOGY, Phase,
+                                     TopologyParams)
+from swarm_topo_ros.events import Events
+from swarm_topo_ros.sim.arena import Arena
+from swarm_topo_ros.sim.encounters import EncounterDetector
+from swarm_topo_ros.sim.motion import Swarm
+from swarm_topo_ros.topology.pipeline import estimate
+
+
+@dataclass
+class PhaseRecord:
+    """One phase as it ran: name, motion, [t_start, t_end] s, final Betti numbers, events in it."""
+
+    name: str
+    motion: str
+    t_start: float
+    t_end: float
+    betti: tuple[int, int]
+    n_events: int
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self) | {"betti": list(self.betti)}
+
+
+@dataclass
+class LoopResult:
+    phases: list[PhaseRecord] = field(default_factory=list)
+    map: dict = field(default_factory=dict)
+    map_correct: bool = False
+    #: sim time (s) at which the map, as known then, first became correct and stayed so (None: never)
+    t_map_correct: float | None = None
+    sim_time: float = 0.0
+    wall_time: float = 0.0
+
+
+class _Events:
+    """Growing event list (numpy chunks)."""
+
+    def __init__(self) -> None:
+        self.t, self.i, self.j = [], [], []
+
+    def add(self, t: float, pairs: np.ndarray) -> None:
+        if pairs.size:
+            self.t.append(np.full(len(pairs), t))
+            self.i.append(pairs[:, 0])
+            self.j.append(pairs[:, 1])
+
+    def window(self, t0: float, t1: float) -> Events:
+        if not self.t:
+            return Events.empty()
+        ev = Events.from_arrays(np.concatenate(self.t), np.concatenate(self.i), np.concatenate(self.j))
+        return ev.in_window(t0, t1)
+
+
+def phase_estimate(events: _Events, t_start: float, t: float, params: TopologyParams, seed: int):
+    """The barcode at ``t`` over the phase's window [max(t_start, t - window), t]."""
+    t0 = t_start if params.window is None else max(t_start, t - params.window)
+    ev = events.window(t0, t)
+    p = dataclasses.replace(params, window=t - t0)
+    return estimate(ev, p, t_end=t, seed=seed), len(ev), t - t0
+
+
+def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
+             schedule: tuple[Phase, ...] = TABLE_II_PHASES, adaptive: AdaptiveParams = AdaptiveParams(),
+             topology: TopologyParams = TOPOLOGY, barcode_period: float = ROS.barcode_period,
+             seed: int = 0) -> LoopResult:
+    """Run the switching experiment with ``controller`` = ``schedule`` or ``adaptive``."""
+    tic = time.perf_counter()
+    policy = AdaptivePolicy(adaptive) if controller == "adaptive" else None
+    sched = list(schedule)
+    first_tau = policy.tau_exit if policy else sched[0].tau_exit
+    swarm = Swarm(arena, n_agents, dataclasses.replace(MOTION, tau_exit=first_tau), INIT, seed=seed)
+    det = EncounterDetector(n_agents, ENCOUNTER)
+    det.update(swarm.t, swarm.pos)
+    events = _Events()
+    res = LoopResult()
+    truth_map = arena.truth_map()
+    history: list[PhaseBetti] = []
+    stride = int(round(barcode_period / MOTION.dt))
+    phase_i, phase_start = 0, 0.0
+    end = adaptive.max_duration if policy else sched[-1].t_end
+    step = 0
+    while True:
+        swarm.step()
+        step += 1
+        events.add(swarm.t, det.update(swarm.t, swarm.pos))
+        t = swarm.t
+        if step % stride and not (policy is None and abs(t - sched[phase_i].t_end) < 1e-9):
+            continue
+        ends = False
+        if policy is None:
+            ends = t >= sched[phase_i].t_end - 1e-9
+            est = None
+        else:
+            est, n_ev, win = phase_estimate(events, phase_start, t, topology, seed)
+            ends = policy.observe(Observation(t, est.betti, n_ev, win))
+        if not ends:
+            continue
+        if est is None:
+            est, n_ev, _ = phase_estimate(events, phase_start, t, topology, seed)
+        motion = policy.motion() if policy else sched[phase_i].motion
+        name = sched[phase_i].name if policy is None else f"{phase_i + 1}"
+        res.phases.append(PhaseRecord(name, motion, phase_start, t, tuple(est.betti), n_ev))
+        history.append(PhaseBetti(motion, tuple(est.betti), t))
+        ok = map_matches(describe_map(history), truth_map)
+        if ok and res.t_map_correct is None:
+            res.t_map_correct = t
+        elif not ok:
+            res.t_map_correct = None
+        if policy is not None:
+            done = policy.end_phase(t, est.betti)
+        else:
+            done = phase_i == len(sched) - 1
+        if done or t >= end - 1e-9:
+            break
+        phase_i += 1
+        phase_start = t
+        swarm.set_tau_exit(slice(None), policy.tau_exit if policy else sched[phase_i].tau_exit)
+    m = describe_map(history)
+    res.map = m.to_dict()
+    res.map_correct = map_matches(m, truth_map)
+    res.sim_time = swarm.t
+    res.wall_time = time.perf_counter() - tic
+    return res

@@ -1,0 +1,82 @@
+"""A topological map of the arena from the Betti numbers of successive phases.
+
+This generalises the reasoning of the paper's Sec. V.B and conclusion:
+
+- the first interior phase (natural motion or random walk from a clustered
+  start) sees the *start region* only: its beta_1 is the holes of that region;
+- a later interior phase (random walk) that finds more holes than the first
+  one reveals a region the swarm could not reach at first: evidence of a
+  *narrow passage* to a further region, which holds the extra holes;
+- wall-following phases see the boundary: a connected region with h holes
+  has h + 1 boundary components (each a circle), which cross-checks the
+  interior estimate.
+
+Only estimated Betti numbers go in; the arena's truth is never used here
+(:func:`map_matches` compares a description with ``Arena.truth_map``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class PhaseBetti:
+    """The estimate that ended one phase: its motion (NM/WF/RW) and (beta_0, beta_1)."""
+
+    motion: str
+    betti: tuple[int, int]
+    t_end: float = 0.0
+
+
+@dataclass
+class TopologicalMap:
+    """Regions (start region first) with their holes, passages, and the boundary check."""
+
+    regions: list[dict] = field(default_factory=list)
+    passages: int = 0
+    boundary_components: int | None = None
+    consistent: bool | None = None
+    text: str = ""
+
+    def to_dict(self) -> dict:
+        return {"regions": self.regions, "passages": self.passages,
+                "boundary_components": self.boundary_components, "consistent": self.consistent,
+                "text": self.text}
+
+
+def _holes(n: int) -> str:
+    return "simply connected" if n == 0 else ("1 hole" if n == 1 else f"{n} holes")
+
+
+def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:
+    """The map implied by the phases' Betti numbers, in the order they ran."""
+    interior = [p for p in phases if p.motion in ("NM", "RW")]
+    walls = [p for p in phases if p.motion == "WF"]
+    if not interior:
+        return TopologicalMap(text="no interior phase yet: nothing is known of the regions")
+    first = interior[0].betti[1]
+    later = max((p.betti[1] for p in interior[1:]), default=first)
+    regions = [{"holes": first}]
+    passages = 0
+    if later > first:
+        regions.append({"holes": later - first})
+        passages = 1
+    total_holes = sum(r["holes"] for r in regions)
+    boundary = walls[-1].betti[0] if walls else None
+    consistent = None if boundary is None else (boundary == total_holes + 1 and walls[-1].betti[1] == boundary)
+    if passages:
+        text = (f"{len(regions)} regions joined by a narrow passage: the start region is "
+                f"{_holes(regions[0]['holes'])}, the region beyond the passage has {_holes(regions[1]['holes'])}")
+    else:
+        text = f"one region, {_holes(regions[0]['holes'])}"
+    if boundary is not None:
+        text += (f"; the walls form {boundary} closed boundar{'y' if boundary == 1 else 'ies'}"
+                 + (" (consistent)" if consistent else " (inconsistent with the interior estimate)"))
+    return TopologicalMap(regions=regions, passages=passages, boundary_components=boundary,
+                          consistent=consistent, text=text)
+
+
+def map_matches(m: TopologicalMap, truth: dict) -> bool:
+    """Whether a map has the true regions (holes of each, start region first) and passage count."""
+    return ([r["holes"] for r in m.regions] == [r["holes"] for r in truth["regions"]]
+            and m.passages == truth["passages"] and m.consistent is not False)

@@ -1,0 +1,77 @@
+"""The topological map description and the adaptive switching policy (pure)."""
+from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
+from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
+from swarm_topo_ros.sim.arena import builtin_arena
+
+
+def test_table_two_as_in_the_paper_gives_the_papers_map():
+    phases = [PhaseBetti("NM", (1, 0)), PhaseBetti("WF", (1, 1)), PhaseBetti("RW", (1, 1)),
+              PhaseBetti("WF", (2, 2))]
+    m = describe_map(phases)
+    assert [r["holes"] for r in m.regions] == [0, 1]
+    assert m.passages == 1 and m.boundary_components == 2 and m.consistent
+    assert "narrow passage" in m.text
+    assert map_matches(m, builtin_arena("d3").truth_map())
+    assert not map_matches(m, builtin_arena("d2").truth_map())
+
+
+def test_single_region_maps():
+    m = describe_map([PhaseBetti("NM", (1, 1)), PhaseBetti("WF", (2, 2))])
+    assert m.regions == [{"holes": 1}] and m.passages == 0 and m.consistent
+    assert map_matches(m, builtin_arena("d2").truth_map())
+    bad = describe_map([PhaseBetti("NM", (1, 0)), PhaseBetti("WF", (2, 2))])
+    assert bad.consistent is False and not map_matches(bad, builtin_arena("d1").truth_map())
+    assert describe_map([PhaseBetti("WF", (1, 1))]).regions == []
+
+
+def test_truth_maps_from_geometry():
+    assert builtin_arena("d1").truth_map() == {"regions": [{"holes": 0}], "passages": 0}
+    assert builtin_arena("d3").truth_map() == {"regions": [{"holes": 0}, {"holes": 1}], "passages": 1}
+
+
+def _feed(policy, t0, n, betti, rate, dt=10.0, window=40.0):
+    """Feed n barcodes from t0; returns the time of the first 'end phase' answer or None."""
+    for k in range(1, n + 1):
+        t = t0 + k * dt
+        if policy.observe(Observation(t, betti, int(rate * window), window)):
+            return t
+    return None
+
+
+def test_policy_waits_for_stable_barcode_and_rate_then_switches():
+    p = AdaptivePolicy(AdaptiveParams(stable_updates=3, rate_tolerance=0.1, min_phase=30, max_phase=150))
+    assert p.motion() == "NM"
+    # changing Betti numbers: no switch
+    for k, b in enumerate([(1, 0), (2, 0), (1, 0), (3, 0)]):
+        assert not p.observe(Observation(10.0 * (k + 1), b, 400, 40.0))
+    # stable Betti numbers and a stable rate: switch at the third agreeing barcode
+    assert _feed(p, 40.0, 5, (1, 0), 10.0) == 70.0
+    assert not p.end_phase(70.0, (1, 0))
+    assert p.motion() == "WF" and p.phase_start == 70.0
+
+
+def test_policy_does_not_switch_while_the_rate_still_falls_but_at_max_phase():
+    p = AdaptivePolicy(AdaptiveParams(stable_updates=3, rate_tolerance=0.1, min_phase=30, max_phase=100))
+    for k in range(1, 10):
+        t = 10.0 * k
+        ends = p.observe(Observation(t, (1, 0), int(4000 / k), 40.0))  # rate keeps falling
+        if t < 100:
+            assert not ends
+        else:
+            assert ends
+
+
+def test_policy_sequence_and_end_when_walls_confirm_interior():
+    p = AdaptivePolicy()
+    seq = [("NM", (1, 0)), ("WF", (1, 1)), ("RW", (1, 1))]
+    for k, (motion, b) in enumerate(seq):
+        assert p.motion() == motion
+        assert not p.end_phase(100.0 * (k + 1), b)
+    assert p.motion() == "WF"
+    assert p.end_phase(400.0, (2, 2))  # consistent with 2 regions / 1 hole: done
+    assert p.finished and p.map().passages == 1
+    q = AdaptivePolicy()
+    for k, (motion, b) in enumerate(seq):
+        q.end_phase(100.0 * (k + 1), b)
+    assert not q.end_phase(400.0, (1, 1))  # inconsistent: keep exploring
+    assert q.motion() == "RW" and q.motion(5) == "WF"
