@@ -22,9 +22,7 @@
   <depend>python3-shapely</depend>
   <depend>python3-matplotlib</depend>
   <depend>python3-yaml</depend>
-  <!-- not in rosdep's Debian keys: installed from PyPI (see README) -->
-  <depend>python3-gudhi-pip</depend>
-  <depend>python3-rosbags-pip</depend>
+  <!-- gudhi and rosbags have no rosdep keys: `pip install gudhi rosbags` (README) -->
 
   <test_depend>python3-pytest</test_depend>
 
