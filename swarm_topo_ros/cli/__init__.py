@@ -15,6 +15,7 @@ SUBCOMMANDS = [
     "simulate",
     "case",
     "estimate",
+    "study",
 ]
 
 

@@ -1,0 +1,155 @@
+"""``swarm-topo study``: P(correct Betti numbers) over many seeds, swept parameters, plots."""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+from pathlib import Path
+
+from swarm_topo_ros.defaults import MOTION_TAU_EXIT
+
+AXIS_OPTIONS = {"agents": "--agents", "n_events": "--n-events", "n_landmarks": "--n-landmarks",
+                "nu": "--nu", "window": "--window"}
+
+
+def _int_list(text: str) -> list[int]:
+    try:
+        vals = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+    if not vals:
+        raise argparse.ArgumentTypeError("empty list")
+    return vals
+
+
+def _window_list(text: str) -> list[float | None]:
+    out = []
+    for x in text.split(","):
+        x = x.strip().lower()
+        if not x:
+            continue
+        if x in ("0", "all", "none"):
+            out.append(None)
+            continue
+        try:
+            v = float(x)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected seconds, 0 or 'all', got {x!r}") from None
+        if v < 0:
+            raise argparse.ArgumentTypeError(f"a window must be >= 0 s, got {v:g}")
+        out.append(v)
+    if not out:
+        raise argparse.ArgumentTypeError("empty list")
+    return out
+
+
+def _scenario_list(text: str) -> list[str]:
+    from swarm_topo_ros.study.scenarios import SCENARIO_NAMES
+
+    names = []
+    for x in text.split(","):
+        x = x.strip().lower()
+        if x == "all":
+            names.extend(SCENARIO_NAMES)
+        elif x in SCENARIO_NAMES:
+            names.append(x)
+        elif x:
+            raise argparse.ArgumentTypeError(f"unknown scenario {x!r} (choose from {', '.join(SCENARIO_NAMES)}, all)")
+    return list(dict.fromkeys(names))
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "study", help="accuracy study: P(correct Betti numbers) over seeds and parameters",
+        description="Simulate many seeds in parallel processes (or on a Dask cluster) and tabulate P(correct "
+                    "Betti numbers), with Wilson 95% intervals, against the number of agents, n_E, n_l, nu and "
+                    "the time window; correct = equal to the truth from the arena geometry (boundary for WF, "
+                    "region otherwise). A list of one value sets the base; two or more values sweep that axis "
+                    "with the others at the base (defaults from swarm_topo_ros.defaults). Writes DIR/results.json, "
+                    "DIR/tables.md and DIR/p_correct_<axis>.png and prints the tables.")
+    p.add_argument("--scenario", type=_scenario_list, default=None,
+                   help="comma list of case1..case4 (the paper's cases), switching (Table II on d3: one estimate "
+                        "per phase, window clipped to the phase start) or all (default: all, unless --arena)")
+    p.add_argument("--arena", default=None, metavar="{d1,d2,d3,FILE}",
+                   help="also (or only) study this arena (built-in or GeoJSON/WKT file, mm) under --motion")
+    p.add_argument("--motion", choices=sorted(MOTION_TAU_EXIT), default="NM", help="motion of --arena (default NM)")
+    p.add_argument("--duration", type=float, default=None,
+                   help="simulated time, s, of --arena (default 100) and of the cases (default: the case's)")
+    p.add_argument("--seeds", type=int, default=20, help="seeds per setting (default 20)")
+    p.add_argument("--first-seed", type=int, default=0, help="seeds are FIRST..FIRST+SEEDS-1 (default 0)")
+    p.add_argument("--agents", type=_int_list, default=None,
+                   help="number of agents, comma list (default: the scenario's; 150 for --arena)")
+    p.add_argument("--n-events", type=_int_list, default=None, help="n_E, comma list (default defaults.TOPOLOGY)")
+    p.add_argument("--n-landmarks", type=_int_list, default=None, help="n_l, comma list")
+    p.add_argument("--nu", type=_int_list, default=None, help="lazy witness nu (0, 1, 2), comma list")
+    p.add_argument("--window", type=_window_list, default=None,
+                   help="time window, s, comma list; 0 or 'all' = every event (of the phase)")
+    p.add_argument("--find-minimum", action="store_true",
+                   help="for each scenario, the smallest agents / n_events / n_landmarks (each varied alone, from "
+                        "the given lists, else 50..250 / 500..3000 / 25..150) keeping P(correct) >= 0.95")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="local worker processes (default os.cpu_count(); 0 = serial in this process)")
+    p.add_argument("--dask", default=None, metavar="ADDRESS",
+                   help="submit the tasks to this running dask.distributed scheduler (e.g. tcp://host:8786) "
+                        "instead of the local pool")
+    p.add_argument("--no-plots", action="store_true", help="do not write PNG plots")
+    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from swarm_topo_ros.sim.arena import ArenaError
+    from swarm_topo_ros.study.execute import print_progress
+    from swarm_topo_ros.study.report import plot_axis, render_tables
+    from swarm_topo_ros.study.runner import MINIMUM_CANDIDATES, run_study
+    from swarm_topo_ros.study.scenarios import arena_scenario, named_scenario
+    from swarm_topo_ros.study.tasks import make_plan
+    from swarm_topo_ros.topology.pipeline import to_jsonable
+
+    if args.seeds < 1:
+        raise SystemExit("swarm-topo: --seeds must be >= 1")
+    if args.nu and any(v not in (0, 1, 2) for v in args.nu):
+        raise SystemExit("swarm-topo: --nu values must be 0, 1 or 2")
+    names = args.scenario if args.scenario is not None else ([] if args.arena else None)
+    if names is None:
+        from swarm_topo_ros.study.scenarios import SCENARIO_NAMES
+        names = list(SCENARIO_NAMES)
+    try:
+        scenarios = [named_scenario(n, duration=None if n == "switching" else args.duration) for n in names]
+        if args.arena:
+            scenarios.append(arena_scenario(args.arena, args.motion, args.duration or 100.0, 150))
+    except (ArenaError, ValueError) as exc:
+        raise SystemExit(f"swarm-topo: {exc}") from None
+    if not scenarios:
+        raise SystemExit("swarm-topo: nothing to study (give --scenario or --arena)")
+    axes = {"agents": args.agents, "n_events": args.n_events, "n_landmarks": args.n_landmarks,
+            "nu": args.nu, "window": args.window}
+    if args.find_minimum:
+        for axis, cand in MINIMUM_CANDIDATES.items():
+            if axes[axis] is None:
+                axes[axis] = list(cand)
+    plan = make_plan(scenarios, list(range(args.first_seed, args.first_seed + args.seeds)), axes)
+    # one BLAS/OpenMP thread per worker process: the workers are the parallelism
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    where = f"dask at {args.dask}" if args.dask else (f"{args.workers} local workers" if args.workers > 0 else "serial")
+    print(f"study: {len(scenarios)} scenario(s) ({', '.join(s.name for s in scenarios)}), {args.seeds} seeds, "
+          f"{len(plan.tasks)} simulations, {plan.n_estimates} estimates on {where}", file=sys.stderr, flush=True)
+    command = "swarm-topo " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["study"] else None
+    study = run_study(plan, workers=args.workers, dask=args.dask, find_min=args.find_minimum,
+                      progress=print_progress, command=command)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(to_jsonable(study), indent=1, allow_nan=False) + "\n")
+    text = render_tables(study)
+    (out / "tables.md").write_text(text)
+    if not args.no_plots:
+        for axis in study["config"]["sweeps"]:
+            plot_axis(study["tables"], axis, out / f"p_correct_{axis}.png")
+    print(text)
+    print(f"wrote {out / 'results.json'}, {out / 'tables.md'}"
+          f"{'' if args.no_plots or not plan.sweeps else ' and plots'} ({study['wall_time_s']:.1f} s)",
+          file=sys.stderr)
+    return 0

@@ -1,0 +1,106 @@
+"""Scenarios of the accuracy study: what is simulated and what the right answer is.
+
+A :class:`Scenario` carries its arena as WKB (exact coordinates), so a worker
+process or a remote Dask worker rebuilds the very same polygon without reading
+any file.  Every number comes from :mod:`swarm_topo_ros.defaults`, read when a
+scenario is built (not when this module is imported), so tuned defaults are
+picked up.
+
+Every scenario is a list of phases; an estimate is made at the end of each
+phase with its window clipped to the phase start.  A case (or an arena run)
+is one phase ``[0, duration]``; ``switching`` is the paper's Table II on d3.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import shapely
+
+from swarm_topo_ros import defaults
+from swarm_topo_ros.defaults import Phase
+from swarm_topo_ros.sim.arena import Arena, builtin_arena, load_arena
+
+#: Names accepted by :func:`named_scenario` (``all`` = every one of them).
+SCENARIO_NAMES = ("case1", "case2", "case3", "case4", "switching")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One simulated experiment.
+
+    Attributes:
+        name: ``case1`` .. ``case4``, ``switching`` or ``<arena>-<motion>``.
+        arena_name, arena_source: as in :class:`~swarm_topo_ros.sim.arena.Arena`.
+        arena_wkb: the validated, oriented arena geometry as WKB (mm).
+        agents: default number of agents.
+        duration: simulated time, s.
+        phases: motion phases; the estimates are made at each phase's end.
+        switching: True if the motion changes between phases (the run is
+            simulated with ``phases=``), False for one motion throughout.
+        paper_betti: what the paper reports, one (b0, b1) per phase (None if
+            the paper has no such experiment).
+    """
+
+    name: str
+    arena_name: str
+    arena_source: str
+    arena_wkb: bytes
+    agents: int
+    duration: float
+    phases: tuple[Phase, ...]
+    switching: bool = False
+    paper_betti: tuple[tuple[int, int], ...] | None = None
+
+    def arena(self) -> Arena:
+        """The arena, rebuilt bit-for-bit from WKB."""
+        return Arena(name=self.arena_name, geometry=shapely.from_wkb(self.arena_wkb), source=self.arena_source)
+
+    def truth(self) -> tuple[tuple[int, int], ...]:
+        """Ground truth per phase from the geometry: boundary for WF, region otherwise."""
+        arena = self.arena()
+        return tuple(arena.truth(p.motion) for p in self.phases)
+
+    @property
+    def single_phase(self) -> bool:
+        return len(self.phases) == 1
+
+
+def _from_arena(name: str, arena: Arena, agents: int, duration: float, phases, switching: bool,
+                paper) -> Scenario:
+    return Scenario(name=name, arena_name=arena.name, arena_source=arena.source,
+                    arena_wkb=shapely.to_wkb(arena.geometry), agents=int(agents), duration=float(duration),
+                    phases=tuple(phases), switching=switching,
+                    paper_betti=None if paper is None else tuple(tuple(b) for b in paper))
+
+
+def named_scenario(name: str, duration: float | None = None) -> Scenario:
+    """``case1`` .. ``case4`` (defaults.PAPER_CASES) or ``switching`` (Table II on d3).
+
+    ``duration`` overrides a case's simulated time (s); the switching run's
+    duration is fixed by its phases.
+    """
+    key = name.lower()
+    if key.startswith("case") and key[4:].isdigit() and int(key[4:]) in defaults.PAPER_CASES:
+        case = defaults.PAPER_CASES[int(key[4:])]
+        dur = float(duration) if duration else float(case.duration)
+        phase = Phase("-", case.motion, 0.0, dur)
+        return _from_arena(key, builtin_arena(case.arena), case.agents, dur, [phase], False, [case.paper_betti])
+    if key == "switching":
+        if duration:
+            raise ValueError("the switching scenario's duration is fixed by defaults.TABLE_II_PHASES")
+        phases = sorted(defaults.TABLE_II_PHASES, key=lambda p: p.t_start)
+        return _from_arena("switching", builtin_arena("d3"), defaults.TABLE_II_AGENTS, phases[-1].t_end,
+                           phases, True, defaults.TABLE_II_PAPER_BETTI)
+    raise ValueError(f"unknown scenario {name!r} (choose from {', '.join(SCENARIO_NAMES)}, all)")
+
+
+def arena_scenario(spec: str, motion: str, duration: float, agents: int) -> Scenario:
+    """Any arena (``d1|d2|d3|FILE``) under one motion model for ``duration`` s.
+
+    Raises :class:`~swarm_topo_ros.sim.arena.ArenaError` on a bad arena.
+    """
+    if motion not in defaults.MOTION_TAU_EXIT:
+        raise ValueError(f"unknown motion {motion!r} (choose from {', '.join(sorted(defaults.MOTION_TAU_EXIT))})")
+    arena = load_arena(spec)
+    return _from_arena(f"{arena.name}-{motion}", arena, agents, duration, [Phase("-", motion, 0.0, float(duration))],
+                       False, None)
