@@ -131,7 +131,9 @@ def render_tables(study: dict) -> str:
     out.append(f"Seeds: {len(cfg['seeds'])} ({cfg['seeds'][0]}..{cfg['seeds'][-1]}); base setting: agents "
                + ", ".join(f"{k} {v}" for k, v in base["agents"].items()) + "; "
                + ", ".join(f"{k} = {v}" for k, v in base["topology"].items()) + ".")
-    out.append(f"Commit {cfg.get('commit') or 'unknown'}{' (uncommitted changes in the tree)' if cfg.get('dirty') else ''}; "
+    dirty = cfg.get("dirty") or []
+    dirty_note = f" plus uncommitted changes ({'; '.join(dirty)})" if dirty else ""
+    out.append(f"Commit {cfg.get('commit') or 'unknown'}{dirty_note}; "
                f"{cfg.get('executor', '')}; wall time {study.get('wall_time_s', 0):.0f} s.")
     out.append("")
     out.append("P(correct) = fraction of seeds whose persistent (beta_0, beta_1) equal the truth from the "

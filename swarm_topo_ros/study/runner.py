@@ -23,16 +23,20 @@ MINIMUM_CANDIDATES = {
 REPO = Path(__file__).resolve().parents[2]
 
 
-def git_state(repo: Path = REPO) -> tuple[str | None, bool]:
-    """(HEAD commit, whether swarm_topo_ros/ has uncommitted changes); (None, False) outside git."""
+def git_state(repo: Path = REPO) -> tuple[str | None, list[str]]:
+    """(HEAD commit, ``git status --porcelain`` lines of swarm_topo_ros/); (None, []) outside git.
+
+    Untracked files are left out (they are not imported unless something
+    tracked imports them, and then the tracked file shows as modified).
+    """
     try:
         head = subprocess.run(["git", "-C", str(repo), "rev-parse", "HEAD"], capture_output=True, text=True,
                               timeout=10, check=True).stdout.strip()
-        st = subprocess.run(["git", "-C", str(repo), "status", "--porcelain", "--", "swarm_topo_ros"],
-                            capture_output=True, text=True, timeout=10, check=True).stdout
-        return head, bool(st.strip())
+        st = subprocess.run(["git", "-C", str(repo), "status", "--porcelain", "--untracked-files=no", "--",
+                             "swarm_topo_ros"], capture_output=True, text=True, timeout=10, check=True).stdout
+        return head, [line.strip() for line in st.splitlines() if line.strip()]
     except (OSError, subprocess.SubprocessError):
-        return None, False
+        return None, []
 
 
 def defaults_snapshot() -> dict:
@@ -76,7 +80,7 @@ def run_study(plan: StudyPlan, workers: int = 2, dask: str | None = None, find_m
         "config": {
             "command": command,
             "commit": commit,
-            "dirty": dirty,
+            "dirty": dirty,  # uncommitted changes to tracked files under swarm_topo_ros/ when it ran
             "executor": executor,
             "scenarios": [{"name": s.name, "arena": s.arena_source, "agents": s.agents, "duration": s.duration,
                            "switching": s.switching,
