@@ -92,11 +92,22 @@ def test_phases_are_estimated_at_their_ends_with_the_window_clipped_to_the_phase
     assert rI["correct_vs_paper"] == (rI["betti"] == [1, 0])
 
 
-def test_cli_writes_results_tables_and_plots(tmp_path, capsys):
-    from swarm_topo_ros.cli import main
+def study_main(argv):
+    """``swarm-topo study ...`` without importing the other subcommands (they are not under test here)."""
+    import argparse
 
+    from swarm_topo_ros.cli import SUBCOMMANDS, study
+
+    assert "study" in SUBCOMMANDS
+    parser = argparse.ArgumentParser(prog="swarm-topo")
+    study.add_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+def test_cli_writes_results_tables_and_plots(tmp_path, capsys):
     out = tmp_path / "study"
-    assert main(["study", "--scenario", "case1", "--duration", "20", "--agents", "30,40", "--n-landmarks", "30,60",
+    assert study_main(["study", "--scenario", "case1", "--duration", "20", "--agents", "30,40", "--n-landmarks", "30,60",
                  "--seeds", "2", "--workers", "2", "--find-minimum", "--n-events", "3000", "--out", str(out)]) == 0
     study = json.loads((out / "results.json").read_text())
     assert {r["agents"] for r in study["runs"]} == {30, 40, 150}  # other axes at the base, 150
