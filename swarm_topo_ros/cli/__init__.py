@@ -16,6 +16,10 @@ SUBCOMMANDS = [
     "case",
     "estimate",
     "study",
+    "bag_info",
+    "bag_repair",
+    "analyze",
+    "replay",
 ]
 
 

@@ -1,0 +1,170 @@
+"""``swarm-topo analyze BAG --out DIR``: the topology pipeline offline on a recorded bag (no DDS)."""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import time
+from pathlib import Path
+
+from swarm_topo_ros.cli.common import write_json
+from swarm_topo_ros.cli.estimate import add_topology_args, topology_params
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("analyze", help="run the topology pipeline offline on a recorded bag",
+                       description="Read the encounter tags of a rosbag2 bag (/encounter_tags; duplicates, other "
+                                   "topics and any order are fine), run the encounter-complex pipeline on the "
+                                   "window ending at --t-end and, if the bag holds /controller/phase messages, "
+                                   "once per controller phase over that phase's window [max(t_start, t_end - "
+                                   "window), t_end] (as the base station's phase-end barcodes). Writes "
+                                   "DIR/summary.json and DIR/topology.png (+ DIR/phase_NAME.png). No ROS "
+                                   "graph is started.",
+                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("bag", type=Path, metavar="BAG", help="bag directory (a killed recorder's bag is read as far "
+                                                         "as it is intact)")
+    add_topology_args(p)
+    p.add_argument("--min-persistence-fraction", type=float, default=None,
+                   help="persistent bar: length >= this x filtration end (default from defaults.TOPOLOGY)")
+    p.add_argument("--t-end", type=float, default=None,
+                   help="end of the overall window, s of sim time (default: the last /swarm/status stamp, "
+                        "else the last tag)")
+    p.add_argument("--period", type=float, default=None,
+                   help="also estimate every PERIOD s of sim time up to t_end (the base station's periodic "
+                        "barcodes)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the witness subsample and the first landmark")
+    p.add_argument("--no-figures", action="store_true", help="write summary.json only")
+    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.set_defaults(func=run)
+
+
+def compact(est) -> dict:
+    """The JSON-native facts of an estimate that a barcode carries (no distance matrices)."""
+    d = est.to_dict()
+    return {"betti": d["betti"], "description": d["description"],
+            "intervals": {"0": d["barcode"]["h0"], "1": d["barcode"]["h1"]},
+            "threshold": d["threshold"], "filtration_end": d["filtration_end"], "window": d["window"],
+            "n_events_window": d["n_events_window"], "n_events_used": d["n_events_used"],
+            "n_landmarks": d["n_landmarks"], "nu": d["nu"], "covering_radius": d["covering_radius"],
+            "timings": d["timings"]}
+
+
+def phase_windows(phases, window: float | None, t_last: float) -> list[dict]:
+    """Controller phases of the bag (messages in receive order) -> one window per phase.
+
+    The end of a phase, as the base station takes it: its ``t_end`` if
+    finite, else the next phase's ``t_start``, else the stamp of the
+    ``finished`` message; a phase never closed in the bag ends at ``t_last``
+    (``closed`` false: the base station published no phase-end barcode for it).
+    """
+    out: list[dict] = []
+    cur = None
+    for m in phases:
+        stamp = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+        if cur is not None and not cur["closed"] and (m.index != cur["index"] or m.finished):
+            if math.isfinite(cur["t_end"]):
+                end = cur["t_end"]
+            elif not m.finished:
+                end = float(m.t_start)
+            else:
+                end = round(stamp, 9)
+            cur.update(closed=True, end=end)
+        if not m.finished and (cur is None or m.index != cur["index"]):
+            cur = {"index": int(m.index), "name": m.name, "motion": m.motion, "t_start": float(m.t_start),
+                   "t_end": float(m.t_end), "closed": False, "end": None}
+            out.append(cur)
+        elif not m.finished and cur is not None:
+            cur.update(t_start=float(m.t_start), t_end=float(m.t_end))
+    for ph in out:
+        if ph["end"] is None:
+            ph["end"] = min(ph["t_end"], t_last)
+        ph["t0"] = ph["t_start"] if window is None else max(ph["t_start"], ph["end"] - window)
+    return out
+
+
+def run(args) -> int:
+    from swarm_topo_ros.bag import BagError, open_bag, read_events, read_phases, read_statuses, read_tags
+
+    params = topology_params(args)
+    if args.min_persistence_fraction is not None:
+        params = dataclasses.replace(params, min_persistence_fraction=args.min_persistence_fraction)
+    from swarm_topo_ros.topology.pipeline import estimate
+
+    tic = time.perf_counter()
+    try:
+        bag = open_bag(args.bag)
+        n_tags = int(read_tags(bag)[0].size)
+        events = read_events(bag)
+        statuses = read_statuses(bag)
+        phases = read_phases(bag)
+    except BagError as exc:
+        raise SystemExit(f"swarm-topo: {exc}") from None
+    read_s = time.perf_counter() - tic
+    last_status = max(statuses, key=lambda m: (m.stamp.sec, m.stamp.nanosec)) if statuses else None
+    if args.t_end is not None:
+        t_end = float(args.t_end)
+    elif last_status is not None:
+        t_end = round(last_status.stamp.sec + last_status.stamp.nanosec * 1e-9, 9)
+    else:
+        t_end = float(events.t.max()) if len(events) else 0.0
+    args.out.mkdir(parents=True, exist_ok=True)
+
+    tic = time.perf_counter()
+    est = estimate(events, params, t_end=t_end, seed=args.seed)
+    overall_s = time.perf_counter() - tic
+    figures = []
+    if not args.no_figures:
+        from swarm_topo_ros.topology.plots import plot_estimate
+
+        plot_estimate(est, args.out / "topology.png", title=f"{bag.path.name}: window ending {t_end:g} s")
+        figures.append("topology.png")
+
+    per_phase = []
+    for ph in phase_windows(phases, params.window, t_end):
+        p = dataclasses.replace(params, window=ph["end"] - ph["t0"])
+        tic = time.perf_counter()
+        e = estimate(events, p, t_end=ph["end"], seed=args.seed)
+        entry = {"index": ph["index"], "name": ph["name"], "motion": ph["motion"], "t_start": ph["t_start"],
+                 "t_end": ph["end"], "closed": ph["closed"], **compact(e), "estimate_s": time.perf_counter() - tic}
+        if not args.no_figures:
+            from swarm_topo_ros.topology.plots import plot_estimate
+
+            name = f"phase_{ph['index']}_{ph['name']}.png"
+            plot_estimate(e, args.out / name, title=f"phase {ph['name']} ({ph['motion']}) "
+                                                    f"[{ph['t0']:g}, {ph['end']:g}] s")
+            figures.append(name)
+        per_phase.append(entry)
+
+    periodic = []
+    if args.period:
+        k = 1
+        while k * args.period <= t_end + 1e-9:
+            T = round(k * args.period, 9)
+            periodic.append({"t_end": T, **compact(estimate(events, params, t_end=T, seed=args.seed))})
+            k += 1
+
+    summary = {
+        "bag": str(bag.path), "bag_complete": bag.complete, "bag_problems": bag.problems,
+        "n_tags": n_tags, "n_events": len(events),
+        "sim_time": [float(events.t.min()) if len(events) else None, float(events.t.max()) if len(events) else None],
+        "last_status": None if last_status is None else {
+            "stamp": round(last_status.stamp.sec + last_status.stamp.nanosec * 1e-9, 9),
+            "tags_published": int(last_status.tags_published), "n_agents": int(last_status.n_agents)},
+        "lossless": None if last_status is None else n_tags >= int(last_status.tags_published),
+        "t_end": t_end, "seed": args.seed, "parameters": dataclasses.asdict(params),
+        **compact(est),
+        "phases": per_phase,
+        "periodic": periodic,
+        "figures": figures,
+        "timings": {"read_s": read_s, "estimate_s": overall_s},
+    }
+    write_json(args.out / "summary.json", summary)
+    print(f"{bag.path}: {n_tags} tags -> {len(events)} events; window ending {t_end:g} s: betti {est.betti} "
+          f"({est.description}) [read {read_s:.2f} s, estimate {overall_s:.2f} s]")
+    for ph in per_phase:
+        print(f"  phase {ph['name']} ({ph['motion']}) [{ph['window'][0]:g}, {ph['window'][1]:g}] s: betti "
+              f"{tuple(ph['betti'])}{'' if ph['closed'] else ' (phase not closed in the bag)'}")
+    if not bag.complete:
+        print(f"  note: bag incomplete ({'; '.join(bag.problems)}); 'swarm-topo bag-repair {bag.path}' fixes it")
+    print(f"-> {args.out}/summary.json")
+    return 0

@@ -1,0 +1,244 @@
+"""The recorder node: the node graph's topics into a rosbag2 bag (metadata.yaml + MCAP, Jazzy format).
+
+``RecorderNode`` ("recorder") subscribes *serialized* (``raw=True``: the CDR
+bytes go to the bag untouched, never deserialized) to
+
+- ``/encounter_tags`` - reliable, keep_last ``tag_qos_depth`` (as the biobots publish);
+- ``/swarm/status``, ``/clock`` - reliable (the emulator's QoS);
+- ``/barcodes``, ``/controller/phase`` - reliable, transient local (so a
+  recorder started late still gets the latest ones);
+
+and appends every message to the bag as it is taken from DDS
+(:class:`swarm_topo_ros.bag.BagWriter`).  A topic enters the bag with its
+first message, with the QoS profiles its publishers offer (as
+``ros2 bag record`` does; identical profiles of many publishers are listed once).
+
+Log time of a message = its *receive time*, wall clock (system time, ns since
+the epoch), what ``ros2 bag record`` writes without ``--use-sim-time``.  The
+sim time is inside the messages (tag and status stamps) and is what every
+analysis uses; receive order is what ``swarm-topo replay`` replays.
+
+Durability of what was written: every ``flush_period`` wall seconds the
+pending MCAP chunk is written to the file.  SIGINT/SIGTERM: the node stops
+taking new work, drains what DDS has already delivered (until ``drain_s``
+wall seconds pass without a message), closes the MCAP and writes
+``metadata.yaml`` (exit 0).  SIGKILL leaves an MCAP without summary and no
+metadata.yaml; it holds everything up to the last flush, and
+``swarm-topo bag-repair BAG`` makes it a complete bag again
+(:func:`swarm_topo_ros.bag.repair_bag`).
+
+Parameters (read-only):
+    bag (str): the bag directory to create (required; must not exist).
+    flush_period (double, wall s): write the pending chunk this often (default 0.5).
+    drain_s (double, wall s): on shutdown, quiet time that ends the drain (default 0.3).
+    tag_qos_depth (int): history depth of the tag subscription (default ROS.tag_qos_depth).
+"""
+from __future__ import annotations
+
+import time
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
+
+from swarm_topo_ros.bag.types import BARCODE_TYPE, CLOCK_TYPE, PHASE_TYPE, STATUS_TYPE, TAG_TYPE
+from swarm_topo_ros.bag.writer import BagWriter
+from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.nodes.qos import (CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, phase_qos, status_qos,
+                                      tag_qos)
+
+__all__ = ["RecorderNode", "recorded_topics", "qos_to_rosbags", "main"]
+
+
+def recorded_topics(tag_depth: int = ROS.tag_qos_depth):
+    """(topic, message class, rosbag type name, subscription QoS) of every recorded topic."""
+    return [
+        (ROS.tag_topic, EncounterTag, TAG_TYPE, tag_qos(tag_depth)),
+        (STATUS_TOPIC, SwarmStatus, STATUS_TYPE, status_qos()),
+        (CLOCK_TOPIC, Clock, CLOCK_TYPE, clock_qos()),
+        (ROS.barcode_topic, Barcode, BARCODE_TYPE, barcode_qos()),
+        (ROS.phase_topic, ControllerPhase, PHASE_TYPE, phase_qos()),
+    ]
+
+
+def _ro(description: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=description, read_only=True)
+
+
+def _qtime(duration):
+    from rosbags.interfaces import QosTime
+
+    ns = int(duration.nanoseconds)
+    return QosTime(ns // 1_000_000_000, ns % 1_000_000_000)
+
+
+def qos_to_rosbags(profile):
+    """An rclpy ``QoSProfile`` as a rosbags ``Qos`` (what metadata.yaml's offered_qos_profiles lists)."""
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
+
+    def enum(cls, policy):
+        return cls.__members__.get(getattr(policy, "name", str(policy)).upper(), cls.UNKNOWN)
+
+    return Qos(enum(QosHistory, profile.history), int(profile.depth), enum(QosReliability, profile.reliability),
+               enum(QosDurability, profile.durability), _qtime(profile.deadline), _qtime(profile.lifespan),
+               enum(QosLiveliness, profile.liveliness), _qtime(profile.liveliness_lease_duration),
+               bool(profile.avoid_ros_namespace_conventions))
+
+
+class RecorderNode(Node):
+    """Topics -> bag (see the module docstring).
+
+    Args:
+        context: rclpy context (default: the global one).
+        parameter_overrides: list of ``rclpy.parameter.Parameter`` (``bag`` at least).
+
+    Attributes:
+        writer: the open :class:`~swarm_topo_ros.bag.BagWriter`.
+        received: messages written, per topic.
+        last_receive: ``time.monotonic()`` of the latest message.
+    """
+
+    def __init__(self, *, context=None, parameter_overrides=None) -> None:
+        super().__init__("recorder", context=context, parameter_overrides=parameter_overrides)
+        p = self.declare_parameter
+        bag = str(p("bag", "", _ro("bag directory to create (must not exist)")).value)
+        self.flush_period = float(p("flush_period", 0.5, _ro("wall s between chunk flushes")).value)
+        self.drain_s = float(p("drain_s", 0.3, _ro("on shutdown, quiet wall s that end the drain")).value)
+        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("history depth of the tag subscription")).value)
+        if not bag:
+            raise ValueError("recorder: parameter 'bag' (the bag directory to create) is required")
+        if not (self.flush_period > 0 and self.drain_s >= 0 and depth >= 1):
+            raise ValueError(f"bad recorder parameters: flush_period={self.flush_period} (> 0), "
+                             f"drain_s={self.drain_s} (>= 0), tag_qos_depth={depth} (>= 1)")
+        self.writer = BagWriter(bag, custom_data={
+            "swarm_topo.recorder": "swarm_topo_ros recorder node",
+            "swarm_topo.log_time": "receive time, system clock, ns since the epoch",
+        }).open()
+        self.received: dict[str, int] = {}
+        self.last_receive = time.monotonic()
+        self._types: dict[str, tuple[str, object]] = {}
+        self._closed = False
+        for topic, cls, typ, qos in recorded_topics(depth):
+            self._types[topic] = (typ, qos)
+            self.received[topic] = 0
+            self.create_subscription(cls, topic, self._callback(topic), qos, raw=True)
+        self._flush_timer = self.create_timer(self.flush_period, self.flush,
+                                              clock=RclClock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f"recording {', '.join(self._types)} into {self.writer.path} "
+                               f"(flush every {self.flush_period} s)")
+
+    @property
+    def bag_path(self):
+        return self.writer.path
+
+    def _callback(self, topic: str):
+        write = self.writer.write
+
+        def on_message(data: bytes) -> None:
+            if self._closed:
+                return
+            now = time.time_ns()
+            if not self.writer.has_topic(topic):
+                self._add_topic(topic)
+            write(topic, now, data)
+            self.received[topic] += 1
+            self.last_receive = time.monotonic()
+
+        return on_message
+
+    def _add_topic(self, topic: str) -> None:
+        typ, own_qos = self._types[topic]
+        offered = []
+        try:
+            infos = self.get_publishers_info_by_topic(topic)
+        except Exception:  # noqa: BLE001 - the graph query is best effort
+            infos = []
+        for info in infos:
+            q = qos_to_rosbags(info.qos_profile)
+            if q not in offered:
+                offered.append(q)
+        self.writer.add_topic(topic, typ, offered_qos=offered or [qos_to_rosbags(own_qos)])
+
+    def flush(self) -> None:
+        """Write the pending chunk to the file (called every ``flush_period`` s)."""
+        if not self._closed:
+            self.writer.flush()
+
+    def close(self) -> None:
+        """Close the bag (MCAP summary + metadata.yaml); later messages are ignored."""
+        if self._closed:
+            return
+        self._closed = True
+        path = self.writer.close()
+        self.get_logger().info(f"closed {path}: " + ", ".join(f"{t} {n}" for t, n in self.received.items()))
+
+    def drain(self, executor, *, max_s: float = 10.0) -> None:
+        """Serve callbacks until ``drain_s`` wall s pass without a message (or ``max_s``)."""
+        end = time.monotonic() + max_s
+        quiet_from = time.monotonic()
+        seen = sum(self.received.values())
+        while time.monotonic() < end and self.context.ok():
+            executor.spin_once(timeout_sec=0.02)
+            n = sum(self.received.values())
+            if n != seen:
+                seen, quiet_from = n, time.monotonic()
+            elif time.monotonic() - quiet_from >= self.drain_s:
+                break
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
+
+
+def main(args=None) -> int:
+    """``recorder`` console script: ``recorder [BAGDIR] [--ros-args -p bag:=BAGDIR ...]``.
+
+    Records until SIGINT/SIGTERM, then drains, closes the bag and exits 0.
+    """
+    import signal
+    import sys
+
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+    from rclpy.parameter import Parameter
+    from rclpy.signals import SignalHandlerOptions
+    from rclpy.utilities import remove_ros_args
+
+    argv = sys.argv if args is None else args
+    rest = remove_ros_args(argv)[1:]
+    overrides = [Parameter("bag", Parameter.Type.STRING, rest[0])] if rest else None
+    # our own SIGINT/SIGTERM handling: rclpy's would shut the context down before the drain
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop = {"sig": None}
+
+    def on_signal(signum, _frame):
+        stop["sig"] = signum
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    node = None
+    try:
+        try:
+            node = RecorderNode(parameter_overrides=overrides)
+        except Exception as exc:  # bad parameter, existing bag: say why, no traceback
+            rclpy.logging.get_logger("recorder").error(str(exc))
+            return 2
+        executor = EventsExecutor()
+        executor.add_node(node)
+        while stop["sig"] is None and rclpy.ok():
+            executor.spin_once(timeout_sec=0.2)
+        node.get_logger().info(f"signal {stop['sig']}: draining and closing the bag")
+        node.drain(executor)
+        node.close()
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
