@@ -60,6 +60,11 @@ def _scenario_list(text: str) -> list[str]:
     return list(dict.fromkeys(names))
 
 
+def _argv_after_study() -> list[str]:
+    argv = sys.argv[1:]
+    return argv[1:] if argv[:1] == ["study"] else argv
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "study", help="accuracy study: P(correct Betti numbers) over seeds and parameters",
@@ -137,7 +142,7 @@ def run(args) -> int:
     where = f"dask at {args.dask}" if args.dask else (f"{args.workers} local workers" if args.workers > 0 else "serial")
     print(f"study: {len(scenarios)} scenario(s) ({', '.join(s.name for s in scenarios)}), {args.seeds} seeds, "
           f"{len(plan.tasks)} simulations, {plan.n_estimates} estimates on {where}", file=sys.stderr, flush=True)
-    command = "swarm-topo " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["study"] else None
+    command = "swarm-topo study " + " ".join(shlex.quote(a) for a in _argv_after_study())
     study = run_study(plan, workers=args.workers, dask=args.dask, find_min=args.find_minimum,
                       progress=print_progress, command=command)
     out: Path = args.out
@@ -153,3 +158,15 @@ def run(args) -> int:
           f"{'' if args.no_plots or not plan.sweeps else ' and plots'} ({study['wall_time_s']:.1f} s)",
           file=sys.stderr)
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m swarm_topo_ros.cli.study ...``: this subcommand alone (same options as ``swarm-topo study``)."""
+    parser = argparse.ArgumentParser(prog="swarm-topo")
+    add_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["study", *(sys.argv[1:] if argv is None else argv)])
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -175,7 +175,7 @@ def plot_axis(rows: list[dict], axis: str, path: Path, title: str | None = None)
         else:
             x = [pos[repr(r["value"])] + 0.06 * (j - (n_lines - 1) / 2) for r in lr]
         y = [r["p"] for r in lr]
-        err = [[r["p"] - r["lo"] for r in lr], [r["hi"] - r["p"] for r in lr]]
+        err = [[max(0.0, r["p"] - r["lo"]) for r in lr], [max(0.0, r["hi"] - r["p"]) for r in lr]]
         ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=label)
     if not numeric:
         ax.set_xticks(range(len(values)))

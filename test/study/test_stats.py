@@ -139,3 +139,11 @@ def test_switching_scenario_follows_table_ii():
         named_scenario("switching", duration=50)
     with pytest.raises(ValueError):
         named_scenario("case9")
+
+
+@pytest.mark.parametrize("n", [1, 3, 7, 20, 29, 263])
+def test_wilson_interval_holds_p_without_rounding_errors(n):
+    for k in range(n + 1):
+        lo, hi = wilson_interval(k, n)
+        assert 0.0 <= lo <= k / n <= hi <= 1.0
+    assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
