@@ -103,7 +103,8 @@ def runtime_table(tasks: list[dict]) -> list[str]:
         a[3] += t["estimate_s"]
     lines = ["| scenario | agents | simulations | mean simulate s | estimates | mean estimate s |",
              "|---|---|---|---|---|---|"]
-    for (sc, ag), (ns, ts, ne, te) in agg.items():
+    scen = list(dict.fromkeys(sc for sc, _ in agg))
+    for (sc, ag), (ns, ts, ne, te) in sorted(agg.items(), key=lambda x: (scen.index(x[0][0]), x[0][1])):
         lines.append(f"| {sc} | {ag} | {ns} | {ts / ns:.2f} | {ne} | {te / max(ne, 1):.3f} |")
     return lines
 
@@ -170,8 +171,9 @@ def plot_axis(rows: list[dict], axis: str, path: Path, title: str | None = None)
     n_lines = max(len(lines), 1)
     for j, (label, lr) in enumerate(lines.items()):
         lr = sorted(lr, key=lambda r: r["value"] if numeric else pos[repr(r["value"])])
-        if numeric:
-            x = [float(r["value"]) for r in lr]
+        if numeric:  # dodge overlapping lines by 1% of the range
+            span = (max(float(v["value"]) for v in rs) - min(float(v["value"]) for v in rs)) or 1.0
+            x = [float(r["value"]) + 0.01 * span * (j - (n_lines - 1) / 2) for r in lr]
         else:
             x = [pos[repr(r["value"])] + 0.06 * (j - (n_lines - 1) / 2) for r in lr]
         y = [r["p"] for r in lr]
