@@ -31,7 +31,7 @@ import yaml
 from ..defaults import ROS
 from ..events import Events
 from .mcap_scan import McapScanError, scan
-from .types import CLOCK_TYPE, PHASE_TYPE, STATUS_TYPE, TAG_TYPE, typestore
+from .types import PHASE_TYPE, STATUS_TYPE, TAG_TYPE, typestore
 from .writer import BagWriter, build_metadata, write_metadata
 
 __all__ = ["Bag", "BagTopic", "BagError", "BagTopicError", "open_bag", "read_tags", "read_events",
