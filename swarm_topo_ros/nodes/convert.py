@@ -1,0 +1,164 @@
+"""Message <-> array conversions of the node graph (no node, no executor: reusable by recorder/replay).
+
+- times: ``builtin_interfaces/Time`` <-> integer ns <-> seconds (sim time);
+- tags: ``EncounterTag`` messages <-> ``(t_ns, observer, observed)`` arrays
+  <-> :class:`~swarm_topo_ros.events.Events` (two tags of one encounter are
+  one event ``(t, min, max)``);
+- ``TopologyEstimate`` -> ``Barcode`` message -> JSON-native dict.
+"""
+from __future__ import annotations
+
+import math
+from typing import Iterable, Sequence
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from std_msgs.msg import Header
+from swarm_topo_msgs.msg import Barcode, EncounterTag, PersistenceInterval
+
+from ..events import Events
+from ..topology.event_store import NS_PER_S, ns_to_seconds, seconds_to_ns
+
+__all__ = [
+    "time_to_ns", "ns_to_time", "seconds_to_time", "time_to_seconds", "tag_problem",
+    "make_tag", "tags_to_arrays", "tags_to_events", "estimate_to_barcode", "barcode_to_dict",
+]
+
+#: Largest agent id a tag may carry before the swarm size is known (ids beyond are malformed).
+MAX_AGENT_ID = 1_000_000
+
+
+def time_to_ns(stamp: Time) -> int:
+    """A ROS time as integer nanoseconds."""
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def ns_to_time(ns: int) -> Time:
+    """Integer nanoseconds (>= 0) as a ROS time."""
+    ns = int(ns)
+    if ns < 0:
+        raise ValueError(f"a sim time must be >= 0, got {ns} ns")
+    return Time(sec=ns // NS_PER_S, nanosec=ns % NS_PER_S)
+
+
+def seconds_to_time(t: float) -> Time:
+    """Sim time ``t`` (s, finite, >= 0) as a ROS time."""
+    if not math.isfinite(t):
+        raise ValueError(f"a stamp must be finite, got {t}")
+    return ns_to_time(seconds_to_ns(t))
+
+
+def time_to_seconds(stamp: Time) -> float:
+    """A ROS time in s (rounded to 9 decimals, like the simulator's clock)."""
+    return float(ns_to_seconds(time_to_ns(stamp)))
+
+
+def tag_problem(tag: EncounterTag, n_agents: int | None = None) -> str | None:
+    """Why ``tag`` is malformed, or None if it is fine.
+
+    Malformed: observer == observed, an id >= ``n_agents`` (or >= ``MAX_AGENT_ID``
+    when the swarm size is unknown), or a stamp that is not a valid time
+    (negative seconds, nanoseconds >= 1e9).
+    """
+    limit = MAX_AGENT_ID if n_agents is None else int(n_agents)
+    if tag.observer == tag.observed:
+        return f"observer == observed ({tag.observer})"
+    if tag.observer >= limit or tag.observed >= limit:
+        return f"agent id out of range ({tag.observer}, {tag.observed}; limit {limit})"
+    if tag.stamp.sec < 0 or tag.stamp.nanosec >= NS_PER_S:
+        return f"invalid stamp ({tag.stamp.sec} s, {tag.stamp.nanosec} ns)"
+    return None
+
+
+def make_tag(t_ns: int, observer: int, observed: int) -> EncounterTag:
+    """One tag: stamp ``t_ns`` (ns sim time), ``observer`` met ``observed``."""
+    return EncounterTag(stamp=ns_to_time(t_ns), observer=int(observer), observed=int(observed))
+
+
+def tags_to_arrays(tags: Iterable[EncounterTag]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t_ns int64, observer int64, observed int64) arrays of ``tags`` (in their order)."""
+    rows = [(time_to_ns(m.stamp), m.observer, m.observed) for m in tags]
+    if not rows:
+        z = np.zeros(0, dtype=np.int64)
+        return z, z.copy(), z.copy()
+    arr = np.asarray(rows, dtype=np.int64)
+    return arr[:, 0].copy(), arr[:, 1].copy(), arr[:, 2].copy()
+
+
+def arrays_to_tags(t_ns: Sequence[int], observer: Sequence[int], observed: Sequence[int]) -> list[EncounterTag]:
+    """Tags from parallel arrays (t in ns)."""
+    return [make_tag(t, i, j) for t, i, j in zip(np.asarray(t_ns).tolist(), np.asarray(observer).tolist(),
+                                                  np.asarray(observed).tolist())]
+
+
+def tags_to_events(tags: Iterable[EncounterTag]) -> Events:
+    """Canonical events of ``tags``: the two tags of an encounter give one event ``(t, min, max)``."""
+    t_ns, i, j = tags_to_arrays(tags)
+    return Events.from_arrays(ns_to_seconds(t_ns) if t_ns.size else np.zeros(0), i, j).canonical()
+
+
+def estimate_to_barcode(est, *, stamp_s: float | None = None, phase: str = "", motion: str = "",
+                        phase_end: bool = False, tags_received: int = 0, tags_dropped: int = 0) -> Barcode:
+    """A ``Barcode`` message from a ``TopologyEstimate`` (``topology.pipeline``).
+
+    ``header.stamp`` is ``stamp_s`` (s) or, by default, the window end: the
+    sim time the estimate is *for*, which keeps the message deterministic.
+    Intervals are dims 0 then 1, each longest first; ``death = inf`` kept.
+    """
+    t0, t1 = (float(est.window[0]), float(est.window[1]))
+    msg = Barcode()
+    msg.header = Header(stamp=seconds_to_time(t1 if stamp_s is None else stamp_s), frame_id="")
+    msg.window_start = t0
+    msg.window_end = t1
+    msg.n_events_window = int(est.n_events_window)
+    msg.n_events = int(est.n_events_used)
+    msg.n_landmarks = int(est.n_landmarks)
+    msg.nu = int(est.nu)
+    msg.persistence_threshold = float(est.threshold)
+    msg.filtration_end = float(est.filtration_end)
+    intervals = []
+    for dim in (0, 1):
+        for birth, death in np.asarray(est.barcode.intervals(dim), dtype=np.float64).reshape(-1, 2):
+            intervals.append(PersistenceInterval(dimension=dim, birth=float(birth), death=float(death)))
+    msg.intervals = intervals
+    msg.betti = [int(b) for b in est.betti]
+    msg.phase = phase
+    msg.motion = motion
+    msg.phase_end = bool(phase_end)
+    msg.tags_received = int(tags_received)
+    msg.tags_dropped = int(tags_dropped)
+    return msg
+
+
+def _num(x: float):
+    """JSON-native float: inf -> "inf", -inf -> "-inf", NaN -> None (as ``topology.pipeline.to_jsonable``)."""
+    x = float(x)
+    if math.isnan(x):
+        return None
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return x
+
+
+def barcode_to_dict(msg: Barcode) -> dict:
+    """A ``Barcode`` message as a JSON-native dict (strict JSON: inf as the string "inf")."""
+    bars: dict[str, list] = {"h0": [], "h1": []}
+    for iv in msg.intervals:
+        bars.setdefault(f"h{iv.dimension}", []).append([_num(iv.birth), _num(iv.death)])
+    return {
+        "stamp": time_to_seconds(msg.header.stamp),
+        "window": [_num(msg.window_start), _num(msg.window_end)],
+        "n_events_window": int(msg.n_events_window),
+        "n_events": int(msg.n_events),
+        "n_landmarks": int(msg.n_landmarks),
+        "nu": int(msg.nu),
+        "persistence_threshold": _num(msg.persistence_threshold),
+        "filtration_end": _num(msg.filtration_end),
+        "barcode": bars,
+        "betti": [int(b) for b in msg.betti],
+        "phase": msg.phase,
+        "motion": msg.motion,
+        "phase_end": bool(msg.phase_end),
+        "tags_received": int(msg.tags_received),
+        "tags_dropped": int(msg.tags_dropped),
+    }

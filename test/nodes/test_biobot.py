@@ -1,0 +1,102 @@
+"""Biobot nodes: tau_exit through the parameter service (from another node), accepted and refused."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+
+from _ros_helpers import spin_until
+from swarm_topo_ros.nodes.biobot import BiobotNode
+from swarm_topo_ros.nodes.emulator import EmulatorNode
+from swarm_topo_ros.sim.arena import load_arena
+from swarm_topo_ros.sim.motion import Swarm
+
+
+def _set(executor, client, param) -> "SetParametersResult":
+    fut = client.set_parameters([param])
+    assert spin_until(executor, fut.done, timeout=10.0), "no answer from the parameter service"
+    (res,) = fut.result().results
+    return res
+
+
+@pytest.fixture
+def three_biobots(ros_context, executor):
+    swarm = Swarm(load_arena("d1"), 3, seed=1)
+    bots = [BiobotNode(swarm, i, context=ros_context) for i in range(3)]
+    caller = Node("caller", context=ros_context)
+    for n in [*bots, caller]:
+        executor.add_node(n)
+    client = AsyncParameterClient(caller, "biobot_001")
+    assert spin_until(executor, client.services_are_ready, timeout=10.0)
+    yield swarm, bots, client
+    for n in [*bots, caller]:
+        n.destroy_node()
+
+
+@pytest.mark.parametrize("param, words", [
+    (Parameter("tau_exit", Parameter.Type.DOUBLE, math.nan), "NaN"),
+    (Parameter("tau_exit", Parameter.Type.DOUBLE, -1.0), ">= 0"),
+    (Parameter("tau_exit", Parameter.Type.STRING, "WF"), "type"),
+    (Parameter("tau_exit", Parameter.Type.BOOL, True), "type"),
+])
+def test_bad_tau_exit_is_refused_with_a_reason(executor, three_biobots, param, words):
+    swarm, bots, client = three_biobots
+    before = swarm.tau_exit.copy()
+    res = _set(executor, client, param)
+    assert not res.successful
+    assert words in res.reason
+    np.testing.assert_array_equal(swarm.tau_exit, before)
+    assert bots[1].get_parameter("tau_exit").value == before[1]
+
+
+def test_good_tau_exit_changes_only_that_agent(executor, three_biobots):
+    swarm, bots, client = three_biobots
+    res = _set(executor, client, Parameter("tau_exit", Parameter.Type.DOUBLE, math.inf))
+    assert res.successful, res.reason
+    assert swarm.tau_exit.tolist() == [7.69, math.inf, 7.69]
+    # an integer is accepted as a double (``tau_exit:=0``)
+    res = _set(executor, client, Parameter("tau_exit", Parameter.Type.INTEGER, 0))
+    assert res.successful, res.reason
+    assert swarm.tau_exit.tolist() == [7.69, 0.0, 7.69]
+    value = bots[1].get_parameter("tau_exit")
+    assert value.type_ == Parameter.Type.DOUBLE and value.value == 0.0
+
+
+def test_tau_exit_zero_on_one_wall_follower_makes_it_leave(ros_context, executor):
+    """WF swarm: the agent switched to tau_exit = 0 leaves the wall, the other wall followers stay."""
+    emu = EmulatorNode(context=ros_context, parameter_overrides=[
+        Parameter("arena", value="d1"), Parameter("agents", value=12), Parameter("seed", value=3),
+        Parameter("tau_exit", value=math.inf), Parameter("init", value="uniform"),
+        Parameter("duration", value=2000.0), Parameter("log_period", value=1000.0)])
+    caller = Node("caller", context=ros_context)
+    for n in [*emu.all_nodes(), caller]:
+        executor.add_node(n)
+    emu.start(executor)
+    swarm = emu.swarm
+    assert spin_until(executor, lambda: swarm.on_wall.sum() >= 3, timeout=60.0), "agents never reached the wall"
+    k = int(np.flatnonzero(swarm.on_wall)[0])
+    client = AsyncParameterClient(caller, f"biobot_{k:03d}")
+    assert spin_until(executor, client.services_are_ready, timeout=10.0)
+    res = _set(executor, client, Parameter("tau_exit", Parameter.Type.DOUBLE, 0.0))
+    assert res.successful, res.reason
+    assert swarm.tau_exit[k] == 0.0 and np.all(np.isinf(np.delete(swarm.tau_exit, k)))
+    stayers = np.flatnonzero(swarm.on_wall)
+    stayers = stayers[stayers != k]
+    assert stayers.size >= 2
+    s0 = emu.steps
+    k_on_wall, stayers_on_wall = [], []
+    while emu.steps < s0 + 100:
+        n = emu.steps
+        executor.spin_once(timeout_sec=0.1)
+        if emu.steps != n:
+            k_on_wall.append(bool(swarm.on_wall[k]))
+            stayers_on_wall.append(bool(swarm.on_wall[stayers].all()))
+    assert not k_on_wall[0], "tau_exit = 0 must make the agent leave at the next step"
+    assert np.mean(k_on_wall) < 0.5
+    assert all(stayers_on_wall), "wall followers with tau_exit = inf must stay on the wall"
+    emu.destroy_node()
+    caller.destroy_node()
