@@ -1,0 +1,328 @@
+"""The base station node: encounter tags in, persistence barcodes out.
+
+``BaseStationNode`` ("base_station", ``use_sim_time`` true unless overridden)
+subscribes to ``/encounter_tags`` (reliable, keep_last ``ROS.tag_qos_depth``),
+``/swarm/status`` and ``/controller/phase`` and publishes ``/barcodes``
+(reliable, transient local, depth 50).  It holds no science:
+
+- each tag goes through :func:`~swarm_topo_ros.nodes.convert.tag_problem`; a
+  malformed tag (observer == observed, an id >= the swarm size announced by
+  the status, an invalid stamp) is counted in ``tags_dropped`` and dropped;
+- a valid tag becomes an event ``(t, min, max)`` in an
+  :class:`~swarm_topo_ros.topology.event_store.EventStore` (the two tags of an
+  encounter are one event) and is counted by a
+  :class:`~swarm_topo_ros.topology.event_store.LosslessTracker`;
+- every ``barcode_period`` s of sim time, for the window ending at
+  ``T = k * barcode_period``, once a status with stamp >= T has been matched by
+  that many received tags (the contract's lossless condition), it runs
+  :func:`~swarm_topo_ros.topology.pipeline.estimate` and publishes a Barcode;
+- when a controller phase ends (the next phase message, or ``finished``,
+  arrives) it publishes a ``phase_end`` barcode over
+  ``[max(t_start, t_end - window), t_end]`` once that is lossless.
+
+The estimate (0.1-0.3 s) runs in a worker thread so the executor keeps
+taking tags from DDS meanwhile (a blocked executor lets the reader history
+fill, see ``bench/README.md``); barcodes are published in window order.
+
+Memory is bounded: events older than what any future window needs are
+dropped (with ``window = inf`` every event is kept).  An open-ended phase
+(``t_end = inf``) keeps at most two windows back from the confirmed time.
+
+Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``):
+    n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
+    min_persistence_fraction (double), seed (int), barcode_period (double, s of sim time),
+    tag_qos_depth (int), compute_in_thread (bool, default true).
+"""
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, replace
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
+
+from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
+from swarm_topo_ros.nodes.convert import estimate_to_barcode, tag_problem, time_to_ns, time_to_seconds
+from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos, tag_qos
+from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker, ns_to_seconds, seconds_to_ns
+from swarm_topo_ros.topology.pipeline import estimate
+
+EPS = 1e-9
+#: Events this much older than a window's start are kept anyway (float slack), s.
+WINDOW_SLACK = 1e-6
+
+
+def _ro(description: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=description, read_only=True)
+
+
+@dataclass(frozen=True)
+class _PhaseInfo:
+    index: int
+    name: str
+    motion: str
+    t_start: float
+    t_end: float
+
+
+@dataclass(frozen=True)
+class BarcodeJob:
+    """One barcode to compute: window ``[t0, t_end]`` (s)."""
+
+    t_end: float
+    t0: float
+    phase: str
+    motion: str
+    phase_end: bool
+
+
+class BaseStationNode(Node):
+    """Tags -> events -> barcodes.
+
+    Args:
+        context: rclpy context (default: the global one).
+        parameter_overrides: list of ``rclpy.parameter.Parameter`` (see the module docstring).
+
+    Attributes:
+        store: the event store; tracker: the lossless accounting.
+        tags_received: every tag taken from DDS (valid or not).
+        tags_dropped: malformed tags counted and dropped.
+        barcodes: the last 100 published Barcode messages.
+        n_agents: swarm size from the latest status (None before one).
+    """
+
+    def __init__(self, *, context=None, parameter_overrides=None) -> None:
+        super().__init__("base_station", context=context, parameter_overrides=parameter_overrides)
+        if "use_sim_time" not in self._parameter_overrides:
+            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        p = self.declare_parameter
+        window = float(p("window", math.inf if TOPOLOGY.window is None else float(TOPOLOGY.window),
+                         _ro("time window of the events used, s (inf = every event)")).value)
+        self.topology = TopologyParams(
+            n_events=int(p("n_events", TOPOLOGY.n_events, _ro("events used as witnesses")).value),
+            n_landmarks=int(p("n_landmarks", TOPOLOGY.n_landmarks, _ro("maxmin landmarks")).value),
+            nu=int(p("nu", TOPOLOGY.nu, _ro("lazy witness parameter (0, 1, 2)")).value),
+            window=None if math.isinf(window) else window,
+            min_persistence_fraction=float(p("min_persistence_fraction", TOPOLOGY.min_persistence_fraction,
+                                             _ro("persistent bar: length >= this x filtration end")).value))
+        self.seed = int(p("seed", 0, _ro("seed of the witness subsample and the first landmark")).value)
+        self.barcode_period = float(p("barcode_period", ROS.barcode_period,
+                                      _ro("sim-time period of the barcodes, s")).value)
+        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("history depth of the tag subscription")).value)
+        self.compute_in_thread = bool(p("compute_in_thread", True,
+                                        _ro("run the estimate in a worker thread")).value)
+        t = self.topology
+        if not (t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2) and window > 0
+                and self.barcode_period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1):
+            raise ValueError(f"bad base_station parameters: {t}, barcode_period={self.barcode_period}, "
+                             f"tag_qos_depth={depth}")
+        self.store = EventStore()
+        self.tracker = LosslessTracker()
+        self.tags_received = 0
+        self.tags_dropped = 0
+        self.n_agents: int | None = None
+        self.barcodes: deque[Barcode] = deque(maxlen=100)
+        self._next_T = self.barcode_period
+        self._phases: list[_PhaseInfo] = []
+        self._closed: set[int] = set()
+        self._phase_jobs: list[BarcodeJob] = []
+        self._last_confirm_wall = time.monotonic()
+        self._barcode_pub = self.create_publisher(Barcode, ROS.barcode_topic, barcode_qos())
+        self.create_subscription(EncounterTag, ROS.tag_topic, self._on_tag, tag_qos(depth))
+        self.create_subscription(SwarmStatus, STATUS_TOPIC, self._on_status, status_qos())
+        self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
+        self.create_timer(5.0, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._jobs: queue.Queue = queue.Queue()
+        self._worker = None
+        if self.compute_in_thread:
+            self._worker = threading.Thread(target=self._work, name="base_station_estimate", daemon=True)
+            self._worker.start()
+        self.get_logger().info(f"window {window} s, barcode every {self.barcode_period} s, {t}")
+
+    # ---------------------------------------------------------------- input
+    def _on_tag(self, msg: EncounterTag) -> None:
+        self.tags_received += 1
+        problem = tag_problem(msg, self.n_agents)
+        if problem is not None:
+            self.tags_dropped += 1
+            self.get_logger().warning(f"dropped a malformed tag: {problem}", throttle_duration_sec=5.0)
+            return
+        t_ns = time_to_ns(msg.stamp)
+        self.store.add_one(t_ns, msg.observer, msg.observed)
+        if self.tracker.add_tag(t_ns):
+            self._schedule()
+
+    def _on_status(self, msg: SwarmStatus) -> None:
+        self.n_agents = int(msg.n_agents)
+        if self.tracker.add_status(time_to_ns(msg.stamp), int(msg.tags_published)):
+            self._schedule()
+
+    def _on_phase(self, msg: ControllerPhase) -> None:
+        cur = self._phases[-1] if self._phases else None
+        if cur is not None and cur.index not in self._closed and (msg.index != cur.index or msg.finished):
+            if math.isfinite(cur.t_end):
+                end = cur.t_end
+            elif not msg.finished:
+                end = float(msg.t_start)
+            else:
+                end = time_to_seconds(msg.header.stamp)
+            self._closed.add(cur.index)
+            w = self.topology.window
+            t0 = cur.t_start if w is None else max(cur.t_start, end - w)
+            self._phase_jobs.append(BarcodeJob(end, t0, cur.name, cur.motion, True))
+            self._phase_jobs.sort(key=lambda j: j.t_end)
+        if not msg.finished and (cur is None or msg.index != cur.index):
+            self._phases.append(_PhaseInfo(int(msg.index), msg.name, msg.motion, float(msg.t_start),
+                                           float(msg.t_end)))
+        elif not msg.finished and cur is not None:  # an update of the current phase (e.g. new t_end)
+            self._phases[-1] = _PhaseInfo(int(msg.index), msg.name, msg.motion, float(msg.t_start),
+                                          float(msg.t_end))
+        self._schedule()
+
+    def _phase_at(self, t: float) -> tuple[str, str]:
+        """(name, motion) of the controller phase that sim time ``t`` (a window end) belongs to."""
+        for ph in reversed(self._phases):
+            if ph.t_start < t - EPS or (ph is self._phases[0] and ph.t_start <= t + EPS):
+                return ph.name, ph.motion
+        return "", ""
+
+    # ------------------------------------------------------------- schedule
+    def _schedule(self) -> None:
+        """Queue every barcode whose window is now lossless, oldest first; then trim the store."""
+        confirmed = self.tracker.confirmed
+        if confirmed is None:
+            return
+        self._last_confirm_wall = time.monotonic()
+        jobs = []
+        w = self.topology.window
+        while self._next_T <= confirmed + EPS:
+            T = self._next_T
+            name, motion = self._phase_at(T)
+            jobs.append(BarcodeJob(T, -math.inf if w is None else T - w, name, motion, False))
+            self._next_T = round(self._next_T + self.barcode_period, 9)
+        while self._phase_jobs and self._phase_jobs[0].t_end <= confirmed + EPS:
+            jobs.append(self._phase_jobs.pop(0))
+        jobs.sort(key=lambda j: (j.t_end, j.phase_end))
+        for job in jobs:
+            self._submit(job)
+        if jobs:
+            self._trim()
+
+    def _trim(self) -> None:
+        w = self.topology.window
+        if w is None:
+            return
+        lo = self._next_T - w
+        for job in self._phase_jobs:
+            lo = min(lo, job.t0)
+        if self._phases and self._phases[-1].index not in self._closed:
+            ph = self._phases[-1]
+            if math.isfinite(ph.t_end):
+                lo = min(lo, max(ph.t_start, ph.t_end - w))
+            else:
+                lo = min(lo, max(ph.t_start, (self.tracker.confirmed or 0.0) - 2 * w))
+        self.store.discard_before(lo - WINDOW_SLACK)
+
+    def _submit(self, job: BarcodeJob) -> None:
+        events = self.store.events(job.t0 - WINDOW_SLACK, job.t_end)
+        if job.phase_end:
+            params = replace(self.topology, window=job.t_end - job.t0)
+        else:
+            params = self.topology
+        if job.t0 < self.store.horizon - WINDOW_SLACK:
+            self.get_logger().warning(f"window [{job.t0:g}, {job.t_end:g}] s starts before the kept events "
+                                      f"({self.store.horizon:g} s): computed on what is kept")
+        counts = (self.tags_received, self.tags_dropped)
+        if self._worker is not None:
+            self._jobs.put((job, events, params, counts))
+        else:
+            self._compute(job, events, params, counts)
+
+    # -------------------------------------------------------------- compute
+    def _work(self) -> None:
+        while True:
+            item = self._jobs.get()
+            try:
+                if item is None:
+                    return
+                self._compute(*item)
+            except Exception as exc:  # a failed estimate must not kill the worker
+                self.get_logger().error(f"barcode for {item[0]} failed: {exc!r}")
+            finally:
+                self._jobs.task_done()
+
+    def _compute(self, job: BarcodeJob, events, params: TopologyParams, counts: tuple[int, int]) -> None:
+        tic = time.perf_counter()
+        est = estimate(events, params, t_end=job.t_end, seed=self.seed)
+        msg = estimate_to_barcode(est, phase=job.phase, motion=job.motion, phase_end=job.phase_end,
+                                  tags_received=counts[0], tags_dropped=counts[1])
+        self._barcode_pub.publish(msg)
+        self.barcodes.append(msg)
+        kind = f"phase {job.phase} end" if job.phase_end else "periodic"
+        self.get_logger().info(
+            f"barcode ({kind}) window [{est.window[0]:.1f}, {est.window[1]:.1f}] s: betti {tuple(est.betti)}, "
+            f"{est.n_events_window} events, computed in {time.perf_counter() - tic:.2f} s")
+
+    def wait_idle(self, timeout: float = 10.0) -> bool:
+        """Block until every queued barcode has been computed (for tests and clean shutdown)."""
+        end = time.monotonic() + timeout
+        while self._worker is not None and time.monotonic() < end:
+            if self._jobs.unfinished_tasks == 0:
+                return True
+            time.sleep(0.01)
+        return self._worker is None or self._jobs.unfinished_tasks == 0
+
+    def _watchdog(self) -> None:
+        missing = self.tracker.missing
+        if missing and time.monotonic() - self._last_confirm_wall > 5.0:
+            st = self.tracker.last_status
+            self.get_logger().warning(
+                f"{missing} tags missing up to sim t = {self.tracker.pending_since:g} s "
+                f"(latest status {ns_to_seconds(st[0]) if st else float('nan'):g} s); no barcode until they "
+                "arrive. Tags published before this node subscribed are lost: set the emulator's "
+                "min_tag_subscribers.")
+
+    def destroy_node(self) -> None:
+        if self._worker is not None:
+            self._jobs.put(None)
+            self._worker.join(timeout=30.0)
+            self._worker = None
+        super().destroy_node()
+
+
+def main(args=None) -> int:
+    """``base_station`` console script: spin until SIGINT/SIGTERM."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
+
+    rclpy.init(args=args)
+    node = None
+    try:
+        try:
+            node = BaseStationNode()
+        except ValueError as exc:
+            rclpy.logging.get_logger("base_station").error(str(exc))
+            return 2
+        executor = EventsExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.5)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

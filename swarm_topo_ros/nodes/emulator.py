@@ -1,0 +1,359 @@
+"""The emulator node: the physical world of the swarm, its clock, and its N biobot nodes.
+
+``EmulatorNode`` ("emulator") owns the :class:`~swarm_topo_ros.sim.motion.Swarm`
+and the :class:`~swarm_topo_ros.sim.encounters.EncounterDetector`; positions
+never leave it.  It creates one :class:`~swarm_topo_ros.nodes.biobot.BiobotNode`
+per agent (same process, same executor) and, per step of ``dt`` s:
+
+1. steps the world; for each contact onset ``(i, j)`` biobot ``i`` publishes
+   the tag ``(t, i -> j)`` and biobot ``j`` the tag ``(t, j -> i)``, stamped
+   with the sim time ``t``;
+2. publishes ``/clock`` (rosgraph_msgs/Clock) = ``t``;
+3. publishes ``SwarmStatus(stamp=t, tags_published=cumulative, n_agents, hold_until)``.
+
+It honours the holds of ``docs/ros_graph.md`` (``controller_hold``,
+``max_lead``, ``min_tag_subscribers``), paces sim time at
+``realtime_factor`` x wall time (0 = as fast as possible), stops after
+``duration`` s of sim time, and serves the biobots' parameter services between
+steps (so a ``tau_exit`` change applies between two steps, never inside one).
+
+The emulator IS the clock: its own loop runs on wall time; only its
+messages carry sim time.  Run it on ONE single-threaded executor
+(``rclpy.experimental.EventsExecutor`` in :func:`main`): the world is not
+locked, parameter callbacks and stepping must not run concurrently.
+
+Parameters (all read-only after start):
+    arena (str): d1, d2, d3 or a GeoJSON/WKT file in mm (default d2).
+    agents (int): number of biobots (default 150).
+    seed (int): seeds placement and motion (default 0).
+    duration (double, s): stop after this much sim time and exit 0 (default inf: run until stopped).
+    tau_exit (double, s): initial tau_exit of every agent (default 7.69, NM; inf = WF, 0 = RW).
+    init (str): initial placement, cluster or uniform (default cluster).
+    dt (double, s): time step (default MotionParams.dt = 0.1).
+    realtime_factor (double): 0 = as fast as possible; X = X sim s per wall s (default 0).
+    controller_hold (bool): wait for /controller/phase and never pass its t_end (default false).
+    max_lead (double, s): never more than this ahead of the newest barcode's window_end (default inf).
+    min_tag_subscribers (int): wait until every biobot's tag publisher has this many matched
+        subscriptions before the first step (default 0).
+    log_period (double, s of sim time): INFO progress log period (default 10).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
+
+from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, ROS, TAU_EXIT_NM
+from swarm_topo_ros.nodes.biobot import BiobotNode
+from swarm_topo_ros.nodes.convert import ns_to_time
+from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, phase_qos, status_qos
+from swarm_topo_ros.sim.arena import load_arena
+from swarm_topo_ros.sim.encounters import EncounterDetector
+from swarm_topo_ros.sim.motion import Swarm, validate_tau_exit
+from swarm_topo_ros.topology.event_store import seconds_to_ns
+
+#: Slack on sim-time comparisons, s (sim times are rounded to 1e-9 s).
+EPS = 1e-9
+
+
+def _ro(description: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=description, read_only=True)
+
+
+class EmulatorNode(Node):
+    """The world, the clock and the biobots.
+
+    Use: ``emu.run(executor)`` after adding :meth:`all_nodes` to one
+    ``EventsExecutor`` (or ``emu.start(executor)`` and spin it yourself).
+
+    Args:
+        context: rclpy context (default: the global one); the biobots share it.
+        parameter_overrides: list of ``rclpy.parameter.Parameter`` (see the module docstring).
+        biobot_parameter_services: start the biobots' parameter services (the
+            controller needs them; False only for benchmarks of the bare graph).
+
+    Attributes:
+        swarm, detector: the world.
+        biobots: the N biobot nodes (add them to the executor with :meth:`all_nodes`).
+        tags_published: cumulative tags published by all biobots.
+        steps: steps taken.
+        done: True once ``duration`` is reached.
+    """
+
+    #: Wall-clock period of the hold poll (restarts stepping once a hold is released), s.
+    POLL_S = 0.005
+
+    def __init__(self, *, context=None, parameter_overrides=None, biobot_parameter_services: bool = True) -> None:
+        super().__init__("emulator", context=context, parameter_overrides=parameter_overrides)
+        p = self.declare_parameter
+        arena = p("arena", "d2", _ro("d1, d2, d3 or a GeoJSON/WKT file (mm)")).value
+        n = p("agents", 150, _ro("number of biobots")).value
+        seed = p("seed", 0, _ro("random seed of placement and motion")).value
+        self.duration = float(p("duration", math.inf, _ro("sim time to run, s (inf = until stopped)")).value)
+        tau0 = p("tau_exit", TAU_EXIT_NM, _ro("initial tau_exit of every agent, s (inf = WF, 0 = RW)")).value
+        init = p("init", INIT.mode, _ro("initial placement: cluster or uniform")).value
+        dt = float(p("dt", MOTION.dt, _ro("time step, s")).value)
+        self.realtime_factor = float(p("realtime_factor", 0.0,
+                                       _ro("sim s per wall s; 0 = as fast as possible")).value)
+        self.controller_hold = bool(p("controller_hold", False,
+                                      _ro("wait for /controller/phase, never pass its t_end")).value)
+        self.max_lead = float(p("max_lead", math.inf,
+                                _ro("max sim s ahead of the newest barcode window_end")).value)
+        self.min_tag_subscribers = int(p("min_tag_subscribers", 0,
+                                         _ro("matched tag subscriptions needed before stepping")).value)
+        self.log_period = float(p("log_period", 10.0, _ro("progress log period, s of sim time")).value)
+        if not (n >= 1 and dt > 0 and self.realtime_factor >= 0 and self.duration >= 0
+                and self.max_lead >= 0 and self.log_period > 0):
+            raise ValueError(f"bad emulator parameters: agents={n} (>= 1), dt={dt} (> 0), realtime_factor="
+                             f"{self.realtime_factor} (>= 0), duration={self.duration} (>= 0), "
+                             f"max_lead={self.max_lead} (>= 0), log_period={self.log_period} (> 0)")
+        self.swarm = Swarm(load_arena(arena), int(n), replace(MOTION, tau_exit=validate_tau_exit(tau0), dt=dt),
+                           replace(INIT, mode=init), seed=int(seed))
+        self.detector = EncounterDetector(int(n), ENCOUNTER)
+        self.detector.update(self.swarm.t, self.swarm.pos)  # contacts at t0 are not onsets
+        tic = time.perf_counter()
+        self.biobots = [BiobotNode(self.swarm, i, context=context, start_parameter_services=biobot_parameter_services)
+                        for i in range(int(n))]
+        self.biobot_creation_s = time.perf_counter() - tic
+        self.tags_published = 0
+        self.steps = 0
+        self.done = self.duration <= EPS
+        self._phase_hold: float | None = None  # t_end of the current controller phase
+        self._newest_window_end = self.swarm.t
+        self._subscribers_ok = self.min_tag_subscribers <= 0
+        self._next_log = self.log_period
+        self._executor = None
+        self._chain = False
+        self._last_reason: str | None = None
+        self._last_heartbeat = time.perf_counter()
+        self._wall0 = time.perf_counter()
+        self.error: Exception | None = None
+        self._clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, clock_qos())
+        self._status_pub = self.create_publisher(SwarmStatus, STATUS_TOPIC, status_qos())
+        self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
+        self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
+        self.get_logger().info(
+            f"{n} biobots on {self.swarm.arena.name} (seed {seed}, tau_exit {tau0} s, dt {dt} s) created in "
+            f"{self.biobot_creation_s:.2f} s; duration {self.duration} s, realtime_factor {self.realtime_factor}, "
+            f"controller_hold {self.controller_hold}, max_lead {self.max_lead} s, "
+            f"min_tag_subscribers {self.min_tag_subscribers}")
+
+    # --------------------------------------------------------------- inputs
+    def _on_phase(self, msg: ControllerPhase) -> None:
+        self._phase_hold = math.inf if msg.finished else float(msg.t_end)
+        self._kick()
+
+    def _on_barcode(self, msg: Barcode) -> None:
+        if math.isfinite(msg.window_end):
+            self._newest_window_end = max(self._newest_window_end, float(msg.window_end))
+            self._kick()
+
+    # ---------------------------------------------------------------- holds
+    @property
+    def t(self) -> float:
+        """Sim time, s."""
+        return self.swarm.t
+
+    def hold_until(self) -> float:
+        """Sim time (s) the emulator will not pass until released (inf if no hold)."""
+        h = math.inf
+        if self.controller_hold:
+            h = self.swarm.t if self._phase_hold is None else self._phase_hold
+        return min(h, self._newest_window_end + self.max_lead)
+
+    def blocked(self) -> str | None:
+        """Why the next step cannot be taken now (None if it can)."""
+        if self.done:
+            return "duration reached"
+        if not self._subscribers_ok:
+            counts = [b.tag_publisher.get_subscription_count() for b in self.biobots]
+            if min(counts) < self.min_tag_subscribers:
+                return f"waiting for {self.min_tag_subscribers} tag subscribers (have {min(counts)})"
+            self._subscribers_ok = True
+        t_next = round(self.swarm.t + self.swarm.params.dt, 9)
+        if self.controller_hold and self._phase_hold is None:
+            return "waiting for the first /controller/phase"
+        if t_next > self.hold_until() + EPS:
+            return f"held at {self.hold_until():g} s"
+        return None
+
+    # ----------------------------------------------------------------- step
+    def publish_status(self) -> None:
+        """Publish /clock and the SwarmStatus for the current sim time."""
+        stamp = ns_to_time(seconds_to_ns(self.swarm.t))
+        self._clock_pub.publish(Clock(clock=stamp))
+        self._status_pub.publish(SwarmStatus(stamp=stamp, tags_published=self.tags_published,
+                                             n_agents=self.swarm.n, hold_until=float(self.hold_until())))
+
+    def step_once(self) -> int:
+        """Advance the world one step, publish its tags, the clock and the status; returns the step's tags."""
+        self.swarm.step()
+        self.steps += 1
+        t = self.swarm.t
+        t_ns = seconds_to_ns(t)
+        pairs = self.detector.update(t, self.swarm.pos)
+        n = 0
+        if pairs.size:
+            met: dict[int, list[int]] = {}
+            for i, j in pairs.tolist():
+                met.setdefault(i, []).append(j)
+                met.setdefault(j, []).append(i)
+            for i, others in met.items():
+                n += self.biobots[i].publish_tags(t_ns, others)
+        self.tags_published += n
+        self.publish_status()
+        if self.duration - t <= EPS:
+            self.done = True
+        if t + EPS >= self._next_log:
+            self._log_progress()
+            while self._next_log <= t + EPS:
+                self._next_log += self.log_period
+        return n
+
+    def _log_progress(self) -> None:
+        wall = time.perf_counter() - self._wall0
+        rate = self.swarm.t / wall if wall > 0 else math.inf
+        self.get_logger().info(f"sim t = {self.swarm.t:.1f} s, {self.tags_published} tags, "
+                               f"{rate:.1f} sim s per wall s")
+
+    def all_nodes(self) -> list[Node]:
+        """This node and its biobots (add them all to one executor)."""
+        return [self, *self.biobots]
+
+    def start(self, executor) -> None:
+        """Start stepping inside ``executor`` (call once; then spin the executor).
+
+        Each step runs as a task of the executor, queued behind every event
+        already waiting (tags for an in-process base station, parameter
+        requests, phase and barcode messages), so one process never lets its
+        DDS reader histories fill.  When a hold blocks, the chain stops and a
+        wall-clock timer (``POLL_S``) or an input callback restarts it; with
+        ``realtime_factor > 0`` a wall-clock timer paces the steps instead.
+        """
+        self._executor = executor
+        self._wall0 = time.perf_counter()
+        self.publish_status()
+        wall = RosClock(clock_type=ClockType.STEADY_TIME)
+        self._poll_timer = self.create_timer(self.POLL_S, self._poll, clock=wall)
+        if self.realtime_factor > 0:
+            self._pace_timer = self.create_timer(self.swarm.params.dt / self.realtime_factor, self._paced_step,
+                                                 clock=wall)
+        else:
+            self._kick()
+
+    def _kick(self) -> None:
+        """Queue the next step task unless one is queued, the run is paced, or not started."""
+        if self._executor is not None and not self._chain and self.realtime_factor <= 0 and not self.done:
+            self._chain = True
+            self._executor.create_task(self._chain_step)
+
+    def _chain_step(self) -> None:
+        self._chain = False
+        if self._try_step():
+            self._kick()
+
+    def _paced_step(self) -> None:
+        self._try_step()
+
+    def _try_step(self) -> bool:
+        """One step if no hold blocks it; False if blocked (or failed)."""
+        try:
+            reason = self.blocked()
+            if reason is not None:
+                if reason != self._last_reason:
+                    self.get_logger().info(f"sim t = {self.swarm.t:.1f} s: {reason}")
+                    self._last_reason = reason
+                return False
+            self._last_reason = None
+            self.step_once()
+            self._last_heartbeat = time.perf_counter()
+            return True
+        except Exception as exc:  # surfaced by run(); never lost inside a task
+            self.error = exc
+            self.done = True
+            return False
+
+    def _poll(self) -> None:
+        if self.done:
+            return
+        if time.perf_counter() - self._last_heartbeat > 1.0:  # keep late joiners informed while held
+            self.publish_status()
+            self._last_heartbeat = time.perf_counter()
+        self._kick()
+
+    def run(self, executor, *, wall_timeout: float | None = None, flush_timeout: float = 2.0) -> bool:
+        """Start, spin ``executor`` until ``duration`` (True), shutdown or ``wall_timeout`` wall s (False).
+
+        Every node in ``executor`` (this one, the biobots, any other) is
+        served between steps.  At the end waits up to ``flush_timeout`` s for
+        the subscribers to acknowledge every tag and status.
+        """
+        self.start(executor)
+        deadline = None if wall_timeout is None else time.perf_counter() + wall_timeout
+        while self.context.ok() and not self.done:
+            if deadline is not None and time.perf_counter() > deadline:
+                break
+            executor.spin_once(timeout_sec=0.1)
+        if self.error is not None:
+            raise RuntimeError(f"emulator step failed at t = {self.swarm.t} s") from self.error
+        if self.done:
+            self._log_progress()
+            self.get_logger().info(f"duration {self.duration} s reached after {self.steps} steps")
+            self.flush(executor, flush_timeout)
+        return self.done
+
+    def flush(self, executor, timeout: float = 2.0) -> bool:
+        """Serve callbacks until every published tag and status is acknowledged (or ``timeout`` s)."""
+        end = time.perf_counter() + timeout
+        pubs = [self._status_pub] + [b.tag_publisher for b in self.biobots]
+        while time.perf_counter() < end and self.context.ok():
+            executor.spin_once(timeout_sec=0.01)
+            if all(p.wait_for_all_acked(Duration(seconds=0)) for p in pubs):
+                return True
+        return False
+
+    def destroy_node(self) -> None:
+        for b in self.biobots:
+            b.destroy_node()
+        self.biobots = []
+        super().destroy_node()
+
+
+def main(args=None) -> int:
+    """``emulator`` console script: run the world until ``duration`` (exit 0) or SIGINT/SIGTERM."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
+
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        try:
+            node = EmulatorNode()
+        except ValueError as exc:  # bad parameter or arena: say why, no traceback
+            rclpy.logging.get_logger("emulator").error(str(exc))
+            return 2
+        executor = EventsExecutor()
+        for nd in node.all_nodes():
+            executor.add_node(nd)
+        node.run(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

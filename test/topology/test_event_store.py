@@ -1,0 +1,58 @@
+"""The base station's pure event store and lossless accounting (no rclpy)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarm_topo_ros.events import Events
+from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker, seconds_to_ns
+
+S = 1_000_000_000
+
+
+def test_two_tags_of_an_encounter_are_one_event_and_order_does_not_matter():
+    rng = np.random.default_rng(0)
+    ev = Events.from_arrays(np.round(rng.uniform(0, 50, 300), 1), rng.integers(0, 20, 300),
+                            rng.integers(20, 40, 300)).canonical()
+    tags_t = np.concatenate([ev.t, ev.t])
+    tags_i = np.concatenate([ev.a, ev.b])
+    tags_j = np.concatenate([ev.b, ev.a])
+    order = rng.permutation(tags_t.size)
+    st = EventStore()
+    st.COMPACT_AT = 97  # exercise merging of pending tags with stored events
+    for k in order:
+        st.add_one(seconds_to_ns(tags_t[k]), int(tags_i[k]), int(tags_j[k]))
+    got = st.events()
+    assert len(got) == len(ev) and st.n_duplicates == len(ev)
+    np.testing.assert_array_equal(got.t, ev.t)
+    np.testing.assert_array_equal(got.a, ev.a)
+    np.testing.assert_array_equal(got.b, ev.b)
+    # windows are inclusive at both ends, like Events.in_window
+    w = st.events(10.0, 20.0)
+    ref = ev.in_window(10.0, 20.0)
+    np.testing.assert_array_equal(w.t, ref.t)
+
+
+def test_discard_bounds_memory_and_refuses_older_tags():
+    st = EventStore()
+    st.add(np.arange(100) * S // 10, np.zeros(100), np.ones(100))  # t = 0.0 .. 9.9 s
+    assert st.discard_before(5.0) == 50
+    assert len(st) == 50 and st.events().t.min() == 5.0
+    st.add_one(seconds_to_ns(4.9), 3, 4)
+    assert st.n_too_old == 1 and len(st) == 50
+    assert st.discard_before(1.0) == 0  # the horizon never moves back
+    with pytest.raises(ValueError):
+        st.add([S], [2], [2])
+
+
+def test_tracker_confirms_only_when_every_tag_up_to_the_status_is_in():
+    tr = LosslessTracker()
+    assert not tr.add_status(1 * S, 3)  # 3 tags announced up to t = 1 s
+    tr.add_tag(2 * S)  # a tag of a later step overtook them: does not count for t <= 1 s
+    tr.add_tag(1 * S)
+    assert tr.add_tag(1 * S) is False and tr.confirmed is None and tr.missing == 1
+    assert tr.add_tag(S // 2) is True and tr.confirmed == 1.0
+    assert not tr.add_status(2 * S, 5)
+    assert tr.missing == 1
+    assert tr.add_tag(2 * S) and tr.confirmed == 2.0
+    assert not tr.add_status(2 * S, 5)  # a repeated status is ignored
