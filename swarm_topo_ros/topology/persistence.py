@@ -23,7 +23,16 @@ import numpy as np
 
 from ..defaults import TOPOLOGY
 
-__all__ = ["Barcode", "flag_persistence", "persistence_threshold", "persistent_betti", "describe"]
+__all__ = [
+    "Barcode",
+    "flag_persistence",
+    "persistence_threshold",
+    "persistent_betti",
+    "landmark_components",
+    "component_persistence",
+    "persistent_betti_by_component",
+    "describe",
+]
 
 
 @dataclass(frozen=True)
@@ -118,6 +127,57 @@ def persistent_betti(
         lengths = barcode.lengths(dim)
         out.append(int(np.sum(np.isinf(lengths) | (lengths >= thr) & (lengths > 0))))
     return out[0], out[1]
+
+
+def landmark_components(edges: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of the complex at the end of the filtration.
+
+    Args:
+        edges: (n_l, n_l) edge values (``inf`` = the edge never enters).
+
+    Returns:
+        (count, (n_l,) int64 component label of each landmark).
+    """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    edges = np.asarray(edges, dtype=np.float64)
+    n = edges.shape[0]
+    if n == 0:
+        return 0, np.zeros(0, dtype=np.int64)
+    adj = np.isfinite(edges)
+    np.fill_diagonal(adj, False)
+    k, lab = connected_components(csr_matrix(adj), directed=False)
+    return int(k), lab.astype(np.int64)
+
+
+def component_persistence(edges: np.ndarray) -> list[Barcode]:
+    """One :class:`Barcode` per connected component of the complex (see :func:`landmark_components`).
+
+    Each barcode has exactly one infinite H0 bar and its own ``filtration_end``
+    (largest finite edge value inside that component), so a component's bars
+    can be judged against its own scale.
+    """
+    edges = np.asarray(edges, dtype=np.float64)
+    k, lab = landmark_components(edges)
+    return [flag_persistence(edges[np.ix_(lab == c, lab == c)]) for c in range(k)]
+
+
+def persistent_betti_by_component(
+    barcodes: list[Barcode], fraction: float = TOPOLOGY.min_persistence_fraction
+) -> tuple[int, int]:
+    """Sum over components of :func:`persistent_betti`, each with its own threshold.
+
+    Components that never connect are separate spaces: a hole of a small
+    component is measured against that component's filtration range, not
+    against the range of the largest component.
+    """
+    b0 = b1 = 0
+    for bc in barcodes:
+        x0, x1 = persistent_betti(bc, fraction)
+        b0 += x0
+        b1 += x1
+    return b0, b1
 
 
 def _plural(k: int, word: str, plural: str) -> str:

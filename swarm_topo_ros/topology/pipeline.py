@@ -4,11 +4,15 @@
 
 1. window: events with ``t_end - window <= t <= t_end`` (s);
 2. the event graph of ALL window events and its shortest-path metric (s);
-3. ``n_events`` witnesses, a seeded uniform subsample of the window events;
+3. components of the event graph holding < ``min_component_fraction`` of the
+   window events are dropped (:func:`component_filter`); ``n_events``
+   witnesses, a seeded uniform subsample of the remaining events;
 4. ``n_landmarks`` maxmin landmarks among the witnesses, distances measured
    on the full window graph (never on a subgraph of the witnesses);
 5. lazy witness edges (nu) with every witness, flag complex, persistence;
-6. persistent Betti numbers by the rule of :mod:`.persistence`.
+6. persistent Betti numbers by the rule of :mod:`.persistence`, applied to
+   each connected component of the landmark complex with that component's
+   own filtration range when ``per_component`` (see docs/topology.md).
 
 JSON: :meth:`TopologyEstimate.to_dict` returns only JSON-native values; an
 infinite float is written as the string ``"inf"`` (``"-inf"`` for minus
@@ -27,10 +31,17 @@ from ..defaults import TOPOLOGY, TopologyParams
 from ..events import Events
 from .event_graph import build_event_graph
 from .landmarks import maxmin_landmarks
-from .persistence import Barcode, describe, flag_persistence, persistent_betti
+from .persistence import (
+    Barcode,
+    component_persistence,
+    describe,
+    flag_persistence,
+    persistent_betti,
+    persistent_betti_by_component,
+)
 from .witness import lazy_witness_edges
 
-__all__ = ["TopologyEstimate", "estimate", "to_jsonable", "from_jsonable"]
+__all__ = ["TopologyEstimate", "estimate", "component_filter", "to_jsonable", "from_jsonable"]
 
 STAGES = ("graph", "maxmin", "witness", "persistence")
 
@@ -42,7 +53,8 @@ class TopologyEstimate:
     Attributes:
         betti: (b0, b1) persistent Betti numbers.
         barcode: the full :class:`Barcode` (filtration values in s).
-        threshold: minimum length of a persistent finite bar, s.
+        threshold: minimum length of a persistent finite bar, s (with
+            ``per_component``: the threshold of the largest component).
         filtration_end: largest finite lazy-witness edge value, s.
         window: (t0, t1) the event window used, s.
         n_events_window: events in the window.
@@ -58,6 +70,9 @@ class TopologyEstimate:
         timings: seconds per stage: graph, maxmin, witness, persistence.
         witness_distances: (n_l, n_w) landmark-to-witness distances, s (kept
             for pictures; left out of :meth:`to_dict` unless asked).
+        n_components_kept: event-graph components that passed
+            ``min_component_fraction``.
+        n_events_kept: window events in those components.
     """
 
     betti: tuple[int, int]
@@ -75,6 +90,8 @@ class TopologyEstimate:
     covering_radius: float
     timings: dict[str, float] = field(default_factory=dict)
     witness_distances: np.ndarray | None = None
+    n_components_kept: int = 0
+    n_events_kept: int = 0
 
     @property
     def description(self) -> str:
@@ -100,6 +117,8 @@ class TopologyEstimate:
             "edges": self.edges,
             "covering_radius": self.covering_radius,
             "timings": dict(self.timings),
+            "n_components_kept": self.n_components_kept,
+            "n_events_kept": self.n_events_kept,
         }
         if include_witness_distances and self.witness_distances is not None:
             d["witness_distances"] = self.witness_distances
@@ -132,6 +151,8 @@ class TopologyEstimate:
             covering_radius=float(from_jsonable(d["covering_radius"])),
             timings={k: float(v) for k, v in d["timings"].items()},
             witness_distances=None if wd is None else arr(wd).reshape(n_l, -1),
+            n_components_kept=int(d.get("n_components_kept", 0)),
+            n_events_kept=int(d.get("n_events_kept", 0)),
         )
 
 
@@ -184,6 +205,30 @@ def _window(events: Events, params: TopologyParams, t_end: float | None) -> tupl
     return t0, float(t_end)
 
 
+def component_filter(graph, min_fraction: float) -> tuple[np.ndarray, int]:
+    """Events of the event-graph components that hold at least ``min_fraction`` of the events.
+
+    A pair (or a handful) of agents that meet only each other during the
+    window forms a tiny connected component of the event graph: a true
+    infinite H0 bar of the encounter complex, but a feature of the swarm, not
+    of the arena.  Components holding fewer than ``min_fraction * n`` of the
+    window's n events are dropped before witnesses and landmarks are chosen
+    (scale-free: a fraction of the events).  ``min_fraction = 0`` keeps all.
+
+    Returns:
+        (sorted int64 indices of the kept events, number of kept components).
+    """
+    n = graph.n_events
+    if n == 0:
+        return np.zeros(0, dtype=np.int64), 0
+    k, lab = graph.components()
+    sizes = np.bincount(lab, minlength=k)
+    big = sizes >= min_fraction * n
+    if not big.any():  # keep the largest one rather than nothing
+        big[np.argmax(sizes)] = True
+    return np.flatnonzero(big[lab]).astype(np.int64), int(big.sum())
+
+
 def estimate(
     events: Events,
     params: TopologyParams = TOPOLOGY,
@@ -213,11 +258,12 @@ def estimate(
     graph = build_event_graph(win)
     timings["graph"] = time.perf_counter() - tic
 
+    pool, n_comp_kept = component_filter(graph, params.min_component_fraction)
     rng = np.random.default_rng(seed)
-    if n_win > params.n_events:
-        witnesses = np.sort(rng.choice(n_win, size=params.n_events, replace=False))
+    if params.n_events is not None and pool.size > params.n_events:
+        witnesses = np.sort(rng.choice(pool, size=params.n_events, replace=False))
     else:
-        witnesses = np.arange(n_win)
+        witnesses = pool
 
     tic = time.perf_counter()
     lm = maxmin_landmarks(graph, witnesses, params.n_landmarks, seed=seed)
@@ -229,13 +275,22 @@ def estimate(
 
     tic = time.perf_counter()
     barcode = flag_persistence(edges)
-    betti = persistent_betti(barcode, params.min_persistence_fraction)
+    frac = params.min_persistence_fraction
+    if params.per_component:
+        comps = component_persistence(edges)
+        betti = persistent_betti_by_component(comps, frac)
+        # threshold reported: that of the component with the most bars (the largest)
+        main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
+        threshold = frac * main.filtration_end
+    else:
+        betti = persistent_betti(barcode, frac)
+        threshold = frac * barcode.filtration_end
     timings["persistence"] = time.perf_counter() - tic
 
     return TopologyEstimate(
         betti=betti,
         barcode=barcode,
-        threshold=params.min_persistence_fraction * barcode.filtration_end,
+        threshold=threshold,
         filtration_end=barcode.filtration_end,
         window=(t0, t1),
         n_events_window=n_win,
@@ -248,4 +303,6 @@ def estimate(
         covering_radius=lm.covering_radius if witnesses.size else 0.0,
         timings=timings,
         witness_distances=lm.distances,
+        n_components_kept=n_comp_kept,
+        n_events_kept=int(pool.size),
     )
