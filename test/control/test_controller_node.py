@@ -1,0 +1,159 @@
+"""The controller node in one process: real biobot nodes, /clock driven by the test."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+pytest.importorskip("swarm_topo_msgs.msg")
+
+from rcl_interfaces.msg import SetParametersResult  # noqa: E402
+from rclpy.experimental import EventsExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from swarm_topo_msgs.msg import ControllerPhase  # noqa: E402
+
+from _ctl_ros import make_context, spin_for, spin_until  # noqa: E402
+from swarm_topo_ros.defaults import ROS, TAU_EXIT_NM, Phase, biobot_name  # noqa: E402
+from swarm_topo_ros.nodes.biobot import BiobotNode  # noqa: E402
+from swarm_topo_ros.nodes.controller import ControllerNode  # noqa: E402
+from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_seconds  # noqa: E402
+from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, clock_qos, phase_qos  # noqa: E402
+from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
+from swarm_topo_ros.sim.motion import Swarm  # noqa: E402
+
+SCHEDULE = (Phase("A", "NM", 0.0, 2.0), Phase("B", "WF", 2.0, 5.0), Phase("C", "RW", 5.0, 6.0))
+
+
+@pytest.fixture
+def ctx(tmp_path):
+    c = make_context(tmp_path / "ros_log")
+    yield c
+    rclpy.try_shutdown(context=c)
+
+
+class RefusingBiobot(Node):
+    """A biobot whose actuator is broken: it refuses every tau_exit change."""
+
+    def __init__(self, name, context):
+        super().__init__(name, context=context, enable_rosout=False)
+        self.declare_parameter("tau_exit", TAU_EXIT_NM)
+        self.add_on_set_parameters_callback(
+            lambda ps: SetParametersResult(successful=False, reason="actuator broken"))
+
+
+class Harness:
+    def __init__(self, ctx, biobot_names, **params):
+        self.ex = EventsExecutor(context=ctx)
+        self.probe = Node("probe", context=ctx, enable_rosout=False)
+        self.clock_pub = self.probe.create_publisher(Clock, CLOCK_TOPIC, clock_qos())
+        self.phases: list[ControllerPhase] = []
+        self.probe.create_subscription(ControllerPhase, ROS.phase_topic, self.phases.append, phase_qos())
+        params.setdefault("biobots", list(biobot_names))
+        self.ctl = ControllerNode(context=ctx, phases=SCHEDULE,
+                                  parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
+        for n in (self.probe, self.ctl):
+            self.ex.add_node(n)
+
+    def add(self, *nodes):
+        for n in nodes:
+            self.ex.add_node(n)
+
+    def clock(self, t):
+        self.clock_pub.publish(Clock(clock=seconds_to_time(t)))
+
+    def wait_phase(self, index, finished=False, timeout=15.0):
+        return spin_until(self.ex, lambda: any(m.index == index and m.finished == finished for m in self.phases),
+                          timeout)
+
+
+def test_schedule_switches_every_biobot_at_the_scheduled_sim_times(ctx):
+    swarm = Swarm(load_arena("d1"), 6, seed=1)
+    bots = [BiobotNode(swarm, i, context=ctx) for i in range(swarm.n)]
+    h = Harness(ctx, [b.get_name() for b in bots])
+    h.add(*bots)
+    swarm.tau_exit[:] = 1.0  # not NM: phase A must set it
+    assert h.wait_phase(0), "phase A never published"
+    assert h.ctl.current == 0 and list(swarm.tau_exit) == [TAU_EXIT_NM] * 6
+    a = h.phases[-1]
+    assert (a.name, a.motion, a.n_switched, a.n_failed, a.finished) == ("A", "NM", 6, 0, False)
+    assert a.t_start == 0.0 and a.t_end == 2.0 and a.tau_exit == TAU_EXIT_NM
+
+    # before the end of A nothing changes
+    for t in (0.5, 1.0, 1.9):
+        h.clock(t)
+    spin_for(h.ex, 0.3)
+    assert h.ctl.current == 0 and len(h.phases) == 1 and list(swarm.tau_exit) == [TAU_EXIT_NM] * 6
+
+    h.clock(2.0)
+    assert h.wait_phase(1)
+    b = h.phases[-1]
+    assert (b.name, b.motion, b.n_switched, b.n_failed) == ("B", "WF", 6, 0)
+    assert time_to_seconds(b.header.stamp) == 2.0 and b.t_start == 2.0 and math.isinf(b.tau_exit)
+    assert all(math.isinf(x) for x in swarm.tau_exit)
+    assert all(math.isinf(bot.get_parameter("tau_exit").value) for bot in bots)
+
+    h.clock(4.0)
+    spin_for(h.ex, 0.2)
+    assert h.ctl.current == 1
+    h.clock(5.0)
+    assert h.wait_phase(2)
+    assert h.phases[-1].name == "C" and list(swarm.tau_exit) == [0.0] * 6
+    assert not any(m.finished for m in h.phases)
+
+    h.clock(6.0)
+    assert h.wait_phase(2, finished=True)
+    fin = h.phases[-1]
+    assert fin.name == "C" and fin.t_end == 6.0 and h.ctl.finished
+    assert [m.index for m in h.phases] == [0, 1, 2, 2]
+    assert [r.t_sim for r in h.ctl.results] == [0.0, 2.0, 5.0]
+    # the final message is transient local: a late subscriber still gets it
+    late = []
+    h.probe.create_subscription(ControllerPhase, ROS.phase_topic, late.append, phase_qos())
+    assert spin_until(h.ex, lambda: bool(late), 5.0) and late[0].finished
+
+
+def test_a_biobot_that_refuses_or_does_not_answer_is_counted_and_named(ctx):
+    swarm = Swarm(load_arena("d1"), 3, seed=2)
+    bots = [BiobotNode(swarm, i, context=ctx) for i in range(swarm.n)]
+    broken = RefusingBiobot(biobot_name(3), ctx)
+    names = [b.get_name() for b in bots] + [broken.get_name(), biobot_name(7)]  # biobot_007 does not exist
+    h = Harness(ctx, names, startup_timeout=1.0, switch_timeout=1.5, request_timeout=0.3)
+    h.add(*bots, broken)
+    assert h.wait_phase(0, timeout=20.0)
+    msg = h.phases[-1]
+    assert (msg.n_switched, msg.n_failed) == (3, 2)
+    res = h.ctl.results[-1]
+    assert res.switched == ["biobot_000", "biobot_001", "biobot_002"]
+    assert set(res.failed) == {"biobot_003", "biobot_007"}
+    assert "refused: actuator broken" in res.failed["biobot_003"]
+    assert "no answer within 1.5 s" in res.failed["biobot_007"]
+    # the schedule goes on; the next phase tries every biobot again
+    h.clock(2.0)
+    assert h.wait_phase(1, timeout=20.0)
+    assert (h.phases[-1].n_switched, h.phases[-1].n_failed) == (3, 2)
+    assert all(math.isinf(x) for x in swarm.tau_exit)
+
+
+def test_biobots_from_agents_and_a_bad_configuration(ctx):
+    ctl = ControllerNode(context=ctx, phases=SCHEDULE, parameter_overrides=[Parameter("agents", value=3)])
+    assert ctl.biobots == ["biobot_000", "biobot_001", "biobot_002"]
+    assert ctl.get_parameter("use_sim_time").value is True
+    ctl.destroy_node()
+    with pytest.raises(ValueError, match="'biobots' .* or 'agents'"):
+        ControllerNode(context=ctx, phases=SCHEDULE)
+
+
+def test_schedule_file_parameter_errors_name_the_file(ctx, tmp_path):
+    f = tmp_path / "sched.yaml"
+    f.write_text("- {name: I, motion: NM, t_start: 0, t_end: 40}\n- {name: II, motion: FLY, t_start: 40, t_end: 50}\n")
+    with pytest.raises(ValueError, match=r"sched.yaml: phase 1 \('II'\): unknown motion 'FLY'"):
+        ControllerNode(context=ctx, parameter_overrides=[Parameter("agents", value=1),
+                                                         Parameter("schedule_file", value=str(f))])
+    f.write_text("- {name: I, motion: WF, t_start: 0, t_end: 40}\n")
+    ctl = ControllerNode(context=ctx, parameter_overrides=[Parameter("agents", value=1),
+                                                           Parameter("schedule_file", value=str(f))])
+    assert ctl.phases == (Phase("I", "WF", 0.0, 40.0),)
+    ctl.destroy_node()
