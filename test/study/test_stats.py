@@ -102,12 +102,13 @@ def test_find_minimum_keeps_threshold_for_all_larger_values():
 
 def test_plan_shares_simulations_between_topology_settings():
     sc = named_scenario("case2")
-    plan = make_plan([sc], [0, 1, 2], {"agents": [50, sc.agents], "n_landmarks": [50, 100, 150], "nu": [1, 2]})
+    base = dataclasses.replace(defaults.TopologyParams(), n_landmarks=100, nu=1)  # independent of tuned defaults
+    plan = make_plan([sc], [0, 1, 2], {"agents": [50, sc.agents], "n_landmarks": [50, 100, 150], "nu": [1, 2]},
+                     topology=base)
     # one simulation per (agents, seed); topology settings only at the base number of agents
     assert len(plan.tasks) == 2 * 3
     base_tasks = [t for t in plan.tasks if t.agents == sc.agents]
     other = [t for t in plan.tasks if t.agents == 50]
-    base = defaults.TOPOLOGY
     assert all(len(t.settings) == 4 for t in base_tasks)  # base (n_l 100, nu 1), n_l 50, n_l 150, nu 2
     assert base_tasks[0].settings[0] == base
     assert dataclasses.replace(base, nu=2) in base_tasks[0].settings

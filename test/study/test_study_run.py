@@ -17,11 +17,17 @@ from swarm_topo_ros.study.scenarios import Scenario, named_scenario
 from swarm_topo_ros.study.tasks import make_plan, run_task
 from swarm_topo_ros.topology.pipeline import estimate
 
-AGENTS, DURATION, SEEDS, NL = 40, 30.0, [0, 1], [30, 100]
+AGENTS, DURATION, SEEDS, NL = 40, 30.0, [0, 1], [30, 60]
+
+
+def base_topology():
+    """The tuned defaults, with a small complex (n_l 60, nu 1) to keep the test fast."""
+    return dataclasses.replace(defaults.TOPOLOGY, n_landmarks=NL[-1], nu=1)
 
 
 def tiny_plan():
-    return make_plan([named_scenario("case1", duration=DURATION)], SEEDS, {"agents": [AGENTS], "n_landmarks": NL})
+    return make_plan([named_scenario("case1", duration=DURATION)], SEEDS, {"agents": [AGENTS], "n_landmarks": NL},
+                     topology=base_topology())
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +38,7 @@ def direct():
     for seed in SEEDS:
         ev = simulate(arena, AGENTS, DURATION, "NM", seed=seed).events
         for nl in NL:
-            out[(seed, nl)] = list(estimate(ev, dataclasses.replace(defaults.TOPOLOGY, n_landmarks=nl),
+            out[(seed, nl)] = list(estimate(ev, dataclasses.replace(base_topology(), n_landmarks=nl),
                                             t_end=DURATION, seed=seed).betti)
     return out
 
@@ -55,10 +61,10 @@ def test_process_pool_matches_direct_serial_run(pool_study, direct):
     assert len(pool_study["tasks"]) == len(SEEDS)
     for r in pool_study["runs"]:
         assert r["truth"] == [1, 0] and r["correct"] == (r["betti"] == [1, 0])
-        assert r["window_used"] == [0.0, DURATION]  # window 80 s clipped to the run
+        assert r["window_used"] == [max(0.0, DURATION - (r["parameters"]["window"] or DURATION)), DURATION]
     (base,) = [r for r in pool_study["tables"] if r["axis"] == "base"]
     assert base["n"] == len(SEEDS)
-    assert base["k"] == sum(direct[(s, defaults.TOPOLOGY.n_landmarks)] == [1, 0] for s in SEEDS)
+    assert base["k"] == sum(direct[(s, NL[-1])] == [1, 0] for s in SEEDS)
 
 
 def test_dask_local_cluster_gives_identical_results(pool_study):
@@ -79,13 +85,14 @@ def test_phases_are_estimated_at_their_ends_with_the_window_clipped_to_the_phase
     import shapely
     sc = Scenario("mini-switch", arena.name, arena.source, shapely.to_wkb(arena.geometry), 40, 45.0, phases,
                   switching=True, paper_betti=((1, 0), (1, 1)))
-    plan = make_plan([sc], [3])
+    plan = make_plan([sc], [3], topology=base_topology())
     res = run_task(plan.tasks[0])
     ev = simulate(arena, 40, 45.0, None, phases=phases, seed=3).events
     rI, rII = res["records"]
-    assert rII["window_used"] == [20.0, 45.0]  # max(t_start, t_end - 80 s)
+    assert defaults.TOPOLOGY.window is None or defaults.TOPOLOGY.window > 25.0
+    assert rII["window_used"] == [20.0, 45.0]  # max(t_start, t_end - window)
     assert rI["window_used"] == [0.0, 20.0]
-    assert rII["betti"] == list(estimate(ev, dataclasses.replace(defaults.TOPOLOGY, window=25.0), t_end=45.0,
+    assert rII["betti"] == list(estimate(ev, dataclasses.replace(base_topology(), window=25.0), t_end=45.0,
                                          seed=3).betti)
     assert rII["n_events_window"] == len(ev.in_window(20.0, 45.0))
     assert (rI["truth"], rII["truth"]) == ([1, 1], [2, 2])
@@ -108,7 +115,7 @@ def study_main(argv):
 def test_cli_writes_results_tables_and_plots(tmp_path, capsys):
     out = tmp_path / "study"
     assert study_main(["study", "--scenario", "case1", "--duration", "20", "--agents", "30,40", "--n-landmarks", "30,60",
-                 "--seeds", "2", "--workers", "2", "--find-minimum", "--n-events", "3000", "--out", str(out)]) == 0
+                 "--seeds", "2", "--workers", "2", "--find-minimum", "--n-events", "3000", "--nu", "1", "--out", str(out)]) == 0
     study = json.loads((out / "results.json").read_text())
     assert {r["agents"] for r in study["runs"]} == {30, 40, 150}  # other axes at the base, 150
     assert len(study["tasks"]) == 3 * 2  # (agents) x (seeds); n_l shares the base simulation
