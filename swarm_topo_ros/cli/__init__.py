@@ -20,6 +20,7 @@ SUBCOMMANDS = [
     "bag_repair",
     "analyze",
     "replay",
+    "run",
 ]
 
 

@@ -1,0 +1,83 @@
+"""``swarm-topo run``: the whole ROS 2 node graph as separate processes, one scenario, a summary at the end."""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from swarm_topo_ros.defaults import MOTION, PAPER_CASES, ROS, TABLE_II_AGENTS, TABLE_II_PHASES
+
+_CASES = "; ".join(f"case{k}: {c.arena}, {c.motion}, {c.agents} agents, {c.duration:g} s, paper betti "
+                   f"{c.paper_betti}" for k, c in PAPER_CASES.items())
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "run", help="run the ROS 2 node graph (emulator, base station, controller) on a scenario",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=(
+            "Start the emulator (world + one rclpy node per biobot), the base station and the controller as "
+            "separate processes on one ROS domain (localhost only), run the scenario to its end, stop "
+            "everything, and write DIR/summary.json (per phase: Betti numbers of the phase-end barcode, the "
+            "paper's, the arena's ground truth), DIR/barcodes.png, DIR/schedule.yaml, DIR/logs/ and "
+            "DIR/ros_log/. Prints the phase table next to the paper's at the end.\n\n"
+            f"Scenarios: switching: the paper's Table II on d3 with {TABLE_II_AGENTS} agents, "
+            + ", ".join(f"{ph.name} {ph.motion} [{ph.t_start:g}, {ph.t_end:g}]" for ph in TABLE_II_PHASES)
+            + f" s; {_CASES} (a case is one phase).\n\n"
+            "Exit code 0 when every phase got its barcode, 1 if a node died, the run stalled or timed out "
+            "(the node's exit code and the tail of its stderr are printed), 2 on bad options, 130 on Ctrl-C."))
+    p.add_argument("--scenario", choices=["switching", "case1", "case2", "case3", "case4"], default="switching",
+                   help="what to run (default switching)")
+    p.add_argument("--arena", default=None, metavar="{d1,d2,d3,FILE}",
+                   help="arena instead of the scenario's: d1, d2, d3 or a GeoJSON/WKT file in mm "
+                        "(then no paper comparison)")
+    p.add_argument("--agents", type=int, default=None, metavar="N", help="number of biobots (default: the scenario's)")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="sim time, s (default: the scenario's; switching: the Table II phases are scaled "
+                        "to S and rounded to the time step)")
+    p.add_argument("--seed", type=int, default=0, metavar="K",
+                   help="random seed of the swarm and the base station: same seed, same run (default 0)")
+    p.add_argument("--schedule", type=Path, default=None, metavar="FILE",
+                   help="YAML/JSON schedule replacing the scenario's phases: a list of {name, motion (NM/WF/RW), "
+                        "t_start, t_end} in s, contiguous from 0, boundaries on the dt grid")
+    p.add_argument("--realtime-factor", type=float, default=0.0, metavar="X",
+                   help="pace the emulator at X sim s per wall s; 0 = as fast as possible (default 0)")
+    p.add_argument("--domain-id", type=int, default=None, metavar="D",
+                   help="ROS_DOMAIN_ID of the run, 0..232 (default: $ROS_DOMAIN_ID, else 0)")
+    p.add_argument("--barcode-period", type=float, default=ROS.barcode_period, metavar="S",
+                   help=f"sim time between the base station's periodic barcodes, s (default {ROS.barcode_period:g}); "
+                        "the emulator never runs more than 2 periods ahead of the newest barcode")
+    p.add_argument("--dt", type=float, default=MOTION.dt, metavar="S", help=f"emulator time step, s (default {MOTION.dt:g})")
+    p.add_argument("--record", type=Path, default=None, metavar="BAGDIR",
+                   help="also record every topic into a rosbag2 directory (MCAP) with the recorder node; "
+                        "BAGDIR must not exist")
+    p.add_argument("--timeout", type=float, default=None, metavar="S",
+                   help="wall-clock limit of the whole run, s (default 120 + 2 x the sim duration)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines (one per wall second otherwise)")
+    p.add_argument("--no-figures", action="store_true", help="do not draw DIR/barcodes.png")
+    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from swarm_topo_ros.launch.runner import LaunchOptions, launch, phase_table
+
+    opt = LaunchOptions(out=args.out, scenario=args.scenario, arena=args.arena, agents=args.agents,
+                        duration=args.duration, seed=args.seed, schedule=args.schedule,
+                        realtime_factor=args.realtime_factor, domain_id=args.domain_id,
+                        barcode_period=args.barcode_period, dt=args.dt, record=args.record,
+                        run_timeout=args.timeout, progress_period=0.0 if args.quiet else 1.0,
+                        figures=not args.no_figures)
+    code = launch(opt)
+    summary_path = Path(args.out) / "summary.json"
+    if code != 2 and summary_path.exists():
+        summary = json.loads(summary_path.read_text())
+        title = "Table II (paper) vs this run" if summary["scenario"] == "switching" else f"{summary['scenario']}"
+        print(f"\n{title}: {summary['agents']} agents on {summary['arena']}, seed {summary['seed']}"
+              + (f" ({'; '.join(summary['notes'])})" if summary["notes"] else ""))
+        print(phase_table(summary))
+        rf = summary.get("realtime_factor")
+        print(f"\n{summary['sim_time_s']:g} s of sim time in {summary['wall_time_s']:.1f} s wall"
+              + (f" ({rf:.1f}x real time)" if rf else "") + f"; tags published {summary['tags_published']}, "
+              f"received {summary['tags_received']}; status {summary['status']} -> {summary_path}")
+    return code

@@ -1,0 +1,494 @@
+"""Launch a run of the node graph as separate processes, watch it, stop it, summarise it.
+
+:func:`launch` starts (each its own process, ``python -m swarm_topo_ros.launch.child MODULE --ros-args -p ...``)
+
+- the emulator with its N biobot nodes (``controller_hold``, ``max_lead`` =
+  2 barcode periods, ``min_tag_subscribers`` = 1, 2 with the recorder, as
+  ``docs/ros_graph.md`` says the launcher sets them);
+- the base station;
+- the controller, with the resolved schedule written to ``OUT/schedule.yaml``;
+- the recorder when ``record`` is set (``swarm_topo_ros/nodes/recorder.py``);
+
+with ``ROS_DOMAIN_ID``, ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and
+``ROS_LOG_DIR=OUT/ros_log``; each child's stdout/stderr go to
+``OUT/logs/NAME.out`` / ``NAME.err``.  An in-process
+:class:`~swarm_topo_ros.nodes.run_monitor.RunMonitorNode` shows progress and
+collects the phase-end barcodes.  The run is complete when the controller's
+``finished`` message and a phase-end barcode for every phase have arrived.
+Then (or on Ctrl-C / SIGTERM, a child that died, or the wall timeout) every
+child gets SIGINT, then SIGTERM, then SIGKILL after timeouts (the recorder
+last, so it drains what the others sent).  ``OUT/summary.json`` and
+``OUT/barcodes.png`` are written whenever a monitor was up.
+
+Exit code: 0 complete; 1 a child died, the run stalled or timed out; 2 bad
+options; 130 interrupted.
+"""
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from swarm_topo_ros.control import schedule as sched
+from swarm_topo_ros.defaults import (MOTION, PAPER_CASES, ROS, TABLE_II_AGENTS, TABLE_II_PAPER_BETTI,
+                                     TABLE_II_PHASES, Phase)
+
+SCENARIOS = ("switching", "case1", "case2", "case3", "case4")
+PACKAGE_PARENT = Path(__file__).resolve().parents[2]
+RECORDER_MODULE = Path(__file__).resolve().parents[1] / "nodes" / "recorder.py"
+
+
+class LaunchError(ValueError):
+    """Options that cannot be launched (exit code 2)."""
+
+
+@dataclass
+class LaunchOptions:
+    """What to run.  Times in s of sim time unless said wall."""
+
+    out: Path
+    scenario: str = "switching"
+    arena: str | None = None  # None = the scenario's
+    agents: int | None = None  # None = the scenario's
+    duration: float | None = None  # None = the scenario's; switching: Table II scaled to it
+    seed: int = 0
+    schedule: Path | None = None  # YAML/JSON schedule file (replaces the scenario's phases)
+    realtime_factor: float = 0.0  # 0 = as fast as possible
+    domain_id: int | None = None  # None = ROS_DOMAIN_ID from the environment, else 0
+    barcode_period: float = ROS.barcode_period
+    dt: float = MOTION.dt
+    record: Path | None = None  # bag directory (recorder node)
+    startup_timeout: float = 120.0  # wall s for the controller to find the biobots
+    run_timeout: float | None = None  # wall s for the whole run; None = 120 + 2 x duration
+    end_grace: float = 60.0  # wall s after the emulator ended to get the last barcodes
+    stop_timeouts: tuple[float, float] = (10.0, 5.0)  # wall s after SIGINT, after SIGTERM
+    progress_period: float = 1.0  # wall s between progress lines (0 = none)
+    figures: bool = True
+    extra: dict = field(default_factory=dict)  # {"emulator": {...}, "base_station": {...}, "controller": {...}}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    arena: str
+    agents: int
+    phases: tuple[Phase, ...]
+    paper: tuple[tuple[int, int], ...] | None  # per phase, when comparable to the paper
+    notes: tuple[str, ...] = ()
+
+
+def _round_to(x: float, dt: float) -> float:
+    return round(round(x / dt) * dt, 9)
+
+
+def resolve_scenario(opt: LaunchOptions) -> Scenario:
+    """The arena, swarm size and schedule of a run; :class:`LaunchError` on a bad combination."""
+    if opt.scenario not in SCENARIOS:
+        raise LaunchError(f"unknown scenario {opt.scenario!r} (known: {', '.join(SCENARIOS)})")
+    notes = []
+    if opt.scenario == "switching":
+        arena, agents, paper = "d3", TABLE_II_AGENTS, TABLE_II_PAPER_BETTI
+        phases = TABLE_II_PHASES
+        if opt.duration is not None and opt.duration != phases[-1].t_end:
+            k = opt.duration / phases[-1].t_end
+            ends = [_round_to(p.t_end * k, opt.dt) for p in phases]
+            phases = tuple(Phase(p.name, p.motion, 0.0 if i == 0 else ends[i - 1], ends[i])
+                           for i, p in enumerate(phases))
+            notes.append(f"Table II phases scaled by {k:g} to {opt.duration:g} s")
+    else:
+        case = PAPER_CASES[int(opt.scenario[-1])]
+        arena, agents, paper = case.arena, case.agents, (case.paper_betti,)
+        duration = case.duration if opt.duration is None else opt.duration
+        phases = (Phase(opt.scenario, case.motion, 0.0, float(duration)),)
+        if duration != case.duration:
+            notes.append(f"duration {duration:g} s instead of {case.duration:g} s")
+    if opt.schedule is not None:
+        try:
+            phases = sched.load_schedule(opt.schedule)
+        except sched.ScheduleError as exc:
+            raise LaunchError(str(exc)) from None
+        if opt.duration is not None and abs(opt.duration - phases[-1].t_end) > 1e-9:
+            raise LaunchError(f"--duration {opt.duration:g} s disagrees with the schedule {opt.schedule}, which "
+                              f"ends at {phases[-1].t_end:g} s (leave --duration out)")
+        paper = None
+        notes.append(f"schedule from {opt.schedule}")
+    if opt.arena is not None and opt.arena != arena:
+        arena, paper = opt.arena, None
+        notes.append(f"arena {opt.arena}")
+    if opt.agents is not None and opt.agents != agents:
+        notes.append(f"{opt.agents} agents instead of the paper's {agents}")
+        agents = opt.agents
+    if agents < 1:
+        raise LaunchError(f"need at least one agent, got {agents}")
+    if not math.isfinite(phases[-1].t_end):
+        raise LaunchError("the last phase is open-ended (t_end = inf): a launched run needs an end")
+    bad = sched.on_grid(phases, opt.dt)
+    if bad:
+        raise LaunchError("the emulator steps by dt and only stops on its grid: " + "; ".join(bad))
+    return Scenario(opt.scenario, arena, int(agents), tuple(phases), paper, tuple(notes))
+
+
+def ros_value(v) -> str:
+    """A parameter value as ``--ros-args -p name:=VALUE`` YAML (floats stay floats, inf is .inf)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return ".nan"
+        if math.isinf(v):
+            return ".inf" if v > 0 else "-.inf"
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(ros_value(x) for x in v) + "]"
+    s = str(v)
+    return "'" + s.replace("'", "''") + "'"
+
+
+def ros_args(params: dict) -> list[str]:
+    args = ["--ros-args"]
+    for k, v in params.items():
+        args += ["-p", f"{k}:={ros_value(v)}"]
+    return args
+
+
+@dataclass
+class Child:
+    name: str
+    cmd: list[str]
+    out_path: Path
+    err_path: Path
+    proc: subprocess.Popen | None = None
+    code: int | None = None
+
+    def start(self, env: dict) -> None:
+        with open(self.out_path, "wb") as out, open(self.err_path, "wb") as err:
+            # own process group: a terminal Ctrl-C reaches the launcher only, which stops us in order
+            self.proc = subprocess.Popen(self.cmd, stdout=out, stderr=err, stdin=subprocess.DEVNULL, env=env,
+                                         process_group=0)
+
+    def poll(self) -> int | None:
+        if self.proc is not None and self.code is None:
+            self.code = self.proc.poll()
+        return self.code
+
+    def signal(self, sig) -> None:
+        if self.proc is not None and self.poll() is None:
+            try:
+                self.proc.send_signal(sig)
+            except ProcessLookupError:
+                pass
+
+    def stderr_tail(self, lines: int = 15) -> str:
+        try:
+            text = self.err_path.read_text(errors="replace").splitlines()
+        except OSError:
+            return ""
+        return "\n".join(text[-lines:])
+
+
+def _node_cmd(module: str, params: dict) -> list[str]:
+    return [sys.executable, "-m", "swarm_topo_ros.launch.child", module, *ros_args(params)]
+
+
+def build_children(opt: LaunchOptions, sc: Scenario, out: Path) -> list[Child]:
+    logs = out / "logs"
+    emu = {"arena": sc.arena, "agents": sc.agents, "seed": int(opt.seed), "duration": float(sc.phases[-1].t_end),
+           "tau_exit": float(sc.phases[0].tau_exit), "realtime_factor": float(opt.realtime_factor),
+           "dt": float(opt.dt), "controller_hold": True, "max_lead": 2.0 * float(opt.barcode_period),
+           "min_tag_subscribers": 2 if opt.record else 1, "log_period": 50.0}
+    base = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
+    ctl = {"agents": sc.agents, "schedule_file": str(out / "schedule.yaml"), "use_sim_time": True,
+           "startup_timeout": float(opt.startup_timeout)}
+    for d, key in ((emu, "emulator"), (base, "base_station"), (ctl, "controller")):
+        d.update(opt.extra.get(key, {}))
+    specs = []
+    if opt.record:
+        specs.append(("recorder", "swarm_topo_ros.nodes.recorder", {"bag": str(Path(opt.record).resolve())}))
+    specs += [("base_station", "swarm_topo_ros.nodes.base_station", base),
+              ("controller", "swarm_topo_ros.nodes.controller", ctl),
+              ("emulator", "swarm_topo_ros.nodes.emulator", emu)]
+    return [Child(name, _node_cmd(mod, params), logs / f"{name}.out", logs / f"{name}.err")
+            for name, mod, params in specs]
+
+
+def child_env(domain_id: int, out: Path) -> dict:
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["ROS_LOG_DIR"] = str(out / "ros_log")
+    env["PYTHONUNBUFFERED"] = "1"
+    env["PYTHONPATH"] = os.pathsep.join([str(PACKAGE_PARENT), *filter(None, [env.get("PYTHONPATH")])])
+    return env
+
+
+def stop_children(children: list[Child], timeouts: tuple[float, float], log) -> None:
+    """SIGINT, then SIGTERM, then SIGKILL after ``timeouts`` wall s; the recorder only after the others."""
+    groups = [[c for c in children if c.name != "recorder"], [c for c in children if c.name == "recorder"]]
+    for group in groups:
+        for sig, wait in ((signal.SIGINT, timeouts[0]), (signal.SIGTERM, timeouts[1]), (signal.SIGKILL, 5.0)):
+            alive = [c for c in group if c.poll() is None]
+            if not alive:
+                break
+            if sig != signal.SIGINT:
+                log(f"{', '.join(c.name for c in alive)} still running: {signal.Signals(sig).name}")
+            for c in alive:
+                c.signal(sig)
+            end = time.monotonic() + wait
+            while time.monotonic() < end and any(c.poll() is None for c in alive):
+                time.sleep(0.02)
+
+
+def _intervals(bc: dict | None) -> list:
+    if bc is None:
+        return []
+    return [[int(dim[1:]), b, d] for dim, bars in sorted(bc["barcode"].items()) for b, d in bars]
+
+
+def build_summary(opt: LaunchOptions, sc: Scenario, mon, *, wall_time: float, step_wall: float | None,
+                  status: str, problems: list[str], domain_id: int) -> dict:
+    from swarm_topo_ros.sim.arena import load_arena
+
+    arena = load_arena(sc.arena)
+    phases = []
+    for k, ph in enumerate(sc.phases):
+        bc = mon.phase_record(ph.name) if mon is not None else None
+        pm = mon.phases.get(k) if mon is not None else None
+        phases.append({
+            "name": ph.name, "motion": ph.motion, "tau_exit": ph.tau_exit, "t_start": ph.t_start, "t_end": ph.t_end,
+            "betti": None if bc is None else [int(b) for b in bc["betti"][:2]],
+            "truth": list(arena.truth(ph.motion)),
+            "paper": None if sc.paper is None else list(sc.paper[k]),
+            "n_events": None if bc is None else bc["n_events_window"],
+            "n_events_used": None if bc is None else bc["n_events"],
+            "n_landmarks": None if bc is None else bc["n_landmarks"],
+            "window": None if bc is None else bc["window"],
+            "persistence_threshold": None if bc is None else bc["persistence_threshold"],
+            "filtration_end": None if bc is None else bc["filtration_end"],
+            "intervals": _intervals(bc),
+            "n_switched": None if pm is None else int(pm.n_switched),
+            "n_failed": None if pm is None else int(pm.n_failed),
+        })
+    sim_time = (mon.sim_time if mon is not None else None) or 0.0
+    return {
+        "status": status, "problems": problems,
+        "scenario": sc.name, "arena": sc.arena, "agents": sc.agents, "seed": opt.seed,
+        "duration_s": sc.phases[-1].t_end, "notes": list(sc.notes),
+        "parameters": {"realtime_factor_requested": opt.realtime_factor, "dt_s": opt.dt,
+                       "barcode_period_s": opt.barcode_period, "max_lead_s": 2 * opt.barcode_period,
+                       "domain_id": domain_id, "record": None if opt.record is None else str(opt.record),
+                       "schedule_file": None if opt.schedule is None else str(opt.schedule),
+                       "extra": opt.extra},
+        "phases": phases,
+        "tags_published": None if mon is None else mon.tags_published,
+        "tags_received": None if mon is None else mon.tags_received,
+        "n_barcodes": None if mon is None else mon.n_barcodes,
+        "wall_time_s": wall_time,
+        "stepping_wall_time_s": step_wall,
+        "sim_time_s": sim_time,
+        "realtime_factor": sim_time / wall_time if wall_time > 0 else None,
+        "realtime_factor_stepping": sim_time / step_wall if step_wall else None,
+    }
+
+
+def plot_phase_barcodes(summary: dict, path: Path) -> Path | None:
+    """beta_0 / beta_1 barcodes of each phase's phase-end barcode, one column per phase."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    try:
+        from swarm_topo_ros.topology.plots import plot_barcode
+    except ImportError:  # the topology plots are optional here
+        plot_barcode = None
+    phases = summary["phases"]
+    if not any(p["betti"] is not None for p in phases):
+        return None
+    fig, axes = plt.subplots(2, len(phases), figsize=(3.6 * len(phases), 5.0), squeeze=False)
+    for k, ph in enumerate(phases):
+        thr = float(ph["persistence_threshold"] or 0.0)
+        x_max = float(ph["filtration_end"] or 1.0)
+        for dim in (0, 1):
+            ax = axes[dim][k]
+            bars = np.array([[b, math.inf if d == "inf" else d] for dd, b, d in ph["intervals"] if dd == dim],
+                            dtype=float).reshape(-1, 2)
+            got = "-" if ph["betti"] is None else ph["betti"][dim]
+            title = f"{ph['name']} {ph['motion']} [{ph['t_start']:g}, {ph['t_end']:g}] s: b{dim} = {got}"
+            if ph["paper"] is not None:
+                title += f" (paper {ph['paper'][dim]})"
+            if plot_barcode is not None:
+                plot_barcode(ax, bars, x_max, thr, title)
+            else:
+                for y, (b, d) in enumerate(bars):
+                    ax.plot([b, x_max if not math.isfinite(d) else d], [y, y], lw=2,
+                            color="tab:red" if (not math.isfinite(d) or d - b >= thr) else "0.55")
+                ax.set_title(title)
+                ax.set_xlabel("filtration value (s)")
+            ax.title.set_fontsize(8)
+    fig.suptitle(f"{summary['scenario']} on {summary['arena']}, {summary['agents']} agents: phase-end barcodes "
+                 "(red = persistent)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def phase_table(summary: dict) -> str:
+    """The per-phase Betti numbers next to the paper's and the geometry's."""
+    rows = [("phase", "interval (s)", "motion", "switched", "betti", "paper", "truth", "events")]
+    for p in summary["phases"]:
+        fmt = (lambda b: "-" if b is None else f"({b[0]}, {b[1]})")
+        sw = "-" if p["n_switched"] is None else f"{p['n_switched']}/{p['n_switched'] + p['n_failed']}"
+        rows.append((p["name"], f"[{p['t_start']:g}, {p['t_end']:g}]", p["motion"], sw, fmt(p["betti"]),
+                     fmt(p["paper"]), fmt(p["truth"]), "-" if p["n_events"] is None else str(p["n_events"])))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows)
+
+
+def launch(opt: LaunchOptions, log=None) -> int:
+    """Run the graph (see the module docstring); returns the exit code."""
+    log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+    try:
+        sc = resolve_scenario(opt)
+    except LaunchError as exc:
+        log(f"swarm-topo run: {exc}")
+        return 2
+    if opt.record is not None:
+        if not RECORDER_MODULE.exists():
+            log(f"swarm-topo run: --record needs the recorder node ({RECORDER_MODULE}), which is not installed")
+            return 2
+        if Path(opt.record).exists():
+            log(f"swarm-topo run: --record {opt.record}: the bag directory already exists")
+            return 2
+    domain_id = opt.domain_id if opt.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    if not 0 <= domain_id <= 232:
+        log(f"swarm-topo run: --domain-id must be in 0..232, got {domain_id}")
+        return 2
+    out = Path(opt.out)
+    (out / "logs").mkdir(parents=True, exist_ok=True)
+    (out / "ros_log").mkdir(exist_ok=True)
+    sched.dump_yaml(sc.phases, out / "schedule.yaml")
+    children = build_children(opt, sc, out)
+    env = child_env(domain_id, out)
+    duration = sc.phases[-1].t_end
+    run_timeout = opt.run_timeout if opt.run_timeout is not None else 120.0 + 2.0 * duration
+    log(f"run {sc.name}: {sc.agents} agents on {sc.arena}, {len(sc.phases)} phases, {duration:g} s of sim time, "
+        f"domain {domain_id}, output {out}" + (f" ({'; '.join(sc.notes)})" if sc.notes else ""))
+
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from swarm_topo_ros.nodes.run_monitor import RunMonitorNode
+
+    stop = {"sig": None}
+
+    def on_signal(signum, _frame):
+        stop["sig"] = signum
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    os.environ.setdefault("ROS_LOG_DIR", str(out / "ros_log"))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    wall0 = time.monotonic()
+    ctx = mon = ex = None
+    status, problems, code = "incomplete", [], 1
+    step_t0 = step_t1 = None
+    emu_done_at = None
+    try:
+        for c in children:
+            c.start(env)
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
+        mon = RunMonitorNode(context=ctx)
+        ex = EventsExecutor(context=ctx)
+        ex.add_node(mon)
+        names = [p.name for p in sc.phases]
+        next_progress = time.monotonic()
+        while True:
+            ex.spin_once(timeout_sec=0.05)
+            now = time.monotonic()
+            if step_t0 is None and mon.sim_time:
+                step_t0 = now
+            if mon.complete(names):
+                step_t1 = step_t1 or now
+                status, code = "complete", 0
+                break
+            if stop["sig"] is not None:
+                status, code = "interrupted", 130
+                problems.append(f"stopped by {signal.Signals(stop['sig']).name}")
+                break
+            dead = [c for c in children if c.poll() is not None and not (c.name == "emulator" and c.code == 0)]
+            if dead:
+                for c in dead:
+                    problems.append(f"{c.name} exited with code {c.code} before the end of the run")
+                    log(f"ERROR: {c.name} died (exit code {c.code}); last lines of {c.err_path}:\n{c.stderr_tail()}")
+                status = "child died"
+                break
+            emu = next(c for c in children if c.name == "emulator")
+            if emu.code == 0 and emu_done_at is None:
+                emu_done_at = now
+                step_t1 = now
+            if emu_done_at is not None and now - emu_done_at > opt.end_grace:
+                missing = [n for n in names if n not in mon.phase_end]
+                problems.append(f"emulator ended {opt.end_grace:g} s ago but no phase-end barcode for "
+                                f"{', '.join(missing) or '-'}" + ("" if mon.finished else "; controller not finished"))
+                status = "stalled"
+                break
+            if now - wall0 > run_timeout:
+                problems.append(f"wall timeout {run_timeout:g} s at sim t = {mon.sim_time}")
+                status = "timeout"
+                break
+            if opt.progress_period > 0 and now >= next_progress:
+                log(f"[{now - wall0:6.1f} s] {mon.progress_line()}")
+                next_progress = now + opt.progress_period
+        # drain what is still in flight for the monitor
+        end = time.monotonic() + 0.2
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+    finally:
+        wall = time.monotonic() - wall0
+        stop_children(children, opt.stop_timeouts, log)
+        for c in children:
+            if c.poll() not in (0, None, -signal.SIGINT, -signal.SIGTERM, 130) and status == "complete":
+                log(f"note: {c.name} exited with code {c.code} at shutdown (see {c.err_path})")
+        for s, h in old.items():
+            signal.signal(s, h)
+    step_wall = (step_t1 - step_t0) if (step_t0 is not None and step_t1 is not None) else None
+    summary = build_summary(opt, sc, mon, wall_time=wall, step_wall=step_wall, status=status, problems=problems,
+                            domain_id=domain_id)
+    from swarm_topo_ros.cli.common import write_json
+
+    write_json(out / "summary.json", summary)
+    if opt.figures and mon is not None:
+        try:
+            fig = plot_phase_barcodes(summary, out / "barcodes.png")
+            if fig:
+                summary["figures"] = [str(fig)]
+                write_json(out / "summary.json", summary)
+        except Exception as exc:  # a figure must not hide the run's result
+            log(f"warning: barcode figure failed: {exc!r}")
+    if ex is not None:
+        ex.shutdown()
+    if mon is not None:
+        mon.destroy_node()
+    if ctx is not None:
+        rclpy.try_shutdown(context=ctx)
+    for p in problems:
+        log(f"problem: {p}")
+    log(f"{status}: {summary['sim_time_s']:g} s of sim time in {wall:.1f} s wall "
+        f"({summary['realtime_factor'] or 0:.1f}x real time overall"
+        + (f", {summary['realtime_factor_stepping']:.1f}x while stepping" if summary["realtime_factor_stepping"]
+           else "") + f"); tags published {summary['tags_published']}, received {summary['tags_received']}")
+    return code
+
+
+def options_dict(opt: LaunchOptions) -> dict:
+    return {k: (str(v) if isinstance(v, Path) else v) for k, v in asdict(opt).items()}

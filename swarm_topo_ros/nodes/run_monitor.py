@@ -1,0 +1,101 @@
+"""The launcher's run monitor: progress of a run and the phase-end barcodes it collects.
+
+``RunMonitorNode`` ("run_monitor") lives in the launcher's process and only
+listens: ``/swarm/status`` (sim time, tags published), ``/barcodes``
+(transient local, so none published before it joined is missed while the 50
+deep history lasts) and ``/controller/phase`` (transient local, depth 1).  It
+keeps the latest status, every phase message, the latest periodic barcode and
+the ``phase_end`` barcode of each phase (by phase name), and renders a one-line
+progress report and the run's per-phase table.  No science here: Betti
+numbers are the base station's.
+"""
+from __future__ import annotations
+
+import math
+
+from rclpy.node import Node
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
+
+from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.nodes.convert import barcode_to_dict, time_to_seconds
+from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos
+
+
+class RunMonitorNode(Node):
+    """Collects what a run reports (see the module docstring).
+
+    Attributes:
+        sim_time: stamp of the latest status, s (None before one).
+        tags_published: cumulative tags of the latest status.
+        n_agents: swarm size of the latest status.
+        hold_until: the emulator's hold of the latest status, s.
+        phases: phase index -> latest ControllerPhase of that index (not the finished one).
+        finished: the final ControllerPhase (finished = true) once received.
+        phase_end: phase name -> its phase_end Barcode.
+        last_barcode: the newest Barcode (any kind); n_barcodes: how many were received.
+        tags_received: the base station's cumulative tag count of the newest barcode.
+    """
+
+    def __init__(self, *, context=None) -> None:
+        super().__init__("run_monitor", context=context, enable_rosout=False, start_parameter_services=False)
+        self.sim_time: float | None = None
+        self.tags_published = 0
+        self.n_agents = 0
+        self.hold_until = math.inf
+        self.phases: dict[int, ControllerPhase] = {}
+        self.finished: ControllerPhase | None = None
+        self.phase_end: dict[str, Barcode] = {}
+        self.last_barcode: Barcode | None = None
+        self.n_barcodes = 0
+        self.tags_received = 0
+        self.create_subscription(SwarmStatus, STATUS_TOPIC, self._on_status, status_qos())
+        self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
+        self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
+
+    def _on_status(self, msg: SwarmStatus) -> None:
+        t = time_to_seconds(msg.stamp)
+        if self.sim_time is None or t >= self.sim_time:
+            self.sim_time = t
+            self.tags_published = int(msg.tags_published)
+            self.n_agents = int(msg.n_agents)
+            self.hold_until = float(msg.hold_until)
+
+    def _on_barcode(self, msg: Barcode) -> None:
+        self.n_barcodes += 1
+        if self.last_barcode is None or msg.window_end >= self.last_barcode.window_end:
+            self.last_barcode = msg
+        self.tags_received = max(self.tags_received, int(msg.tags_received))
+        if msg.phase_end:
+            self.phase_end[msg.phase] = msg
+
+    def _on_phase(self, msg: ControllerPhase) -> None:
+        if msg.finished:
+            self.finished = msg
+        else:
+            self.phases[int(msg.index)] = msg
+
+    # --------------------------------------------------------------- views
+    @property
+    def current_phase(self) -> ControllerPhase | None:
+        return self.phases[max(self.phases)] if self.phases else None
+
+    def complete(self, phase_names) -> bool:
+        """True once the schedule finished and every phase in ``phase_names`` has its phase-end barcode."""
+        return self.finished is not None and all(n in self.phase_end for n in phase_names)
+
+    def progress_line(self) -> str:
+        t = "-" if self.sim_time is None else f"{self.sim_time:7.1f} s"
+        ph = self.current_phase
+        phase = "-" if ph is None else f"{ph.name} {ph.motion} (switched {ph.n_switched}, failed {ph.n_failed})"
+        if self.finished is not None:
+            phase = "finished"
+        bc = self.last_barcode
+        last = "-" if bc is None else (f"betti {list(bc.betti)} @ {bc.window_end:g} s"
+                                       + (f" [{bc.phase} end]" if bc.phase_end else ""))
+        return (f"sim t {t} | tags published {self.tags_published}, received {self.tags_received} | "
+                f"phase {phase} | barcodes {self.n_barcodes}, last {last}")
+
+    def phase_record(self, name: str) -> dict | None:
+        """The phase-end barcode of phase ``name`` as JSON-native data (None if not received)."""
+        msg = self.phase_end.get(name)
+        return None if msg is None else barcode_to_dict(msg)
