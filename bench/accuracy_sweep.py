@@ -140,6 +140,20 @@ def main(argv=None):
         t2 = table2(ARENA_SIZES, TOPOLOGY, seeds)
         for k, v in t2.items():
             print(f"Table II phase {k}: {v}")
+    if a.table in ("before", "all"):
+        # the defaults before docs/topology.md's sweep (commit 8de8c89)
+        old = dataclasses.replace(TOPOLOGY, window=80.0, nu=1, n_landmarks=100, min_component_fraction=0.0,
+                                  per_component=False)
+        sizes = ArenaSizes(octagon_apothem=400.0, hole_apothem=120.0)
+        acc = accuracy(sizes, old, seeds, durations={c: 100.0 for c in PAPER_CASES})
+        print("before: | " + fmt_acc(acc) + " |")
+        for c, (ok, n, b) in acc.items():
+            print(f"case {c}: {ok}/{n} {b}")
+    if a.table in ("grid", "all"):
+        # window x nu x n_landmarks x fraction on the shipped arenas and durations (cases 1-4)
+        for w, nu, nl, fr in itertools.product((20.0, 40.0, 80.0), (1, 2), (100, 200), (0.2, 0.25, 0.3)):
+            p = dataclasses.replace(TOPOLOGY, window=w, nu=nu, n_landmarks=nl, min_persistence_fraction=fr)
+            print(f"| {w:g} | {nu} | {nl} | {fr} | " + fmt_acc(accuracy(ARENA_SIZES, p, seeds)) + " |", flush=True)
     print(f"({time.perf_counter() - tic:.0f} s)")
 
 

@@ -81,3 +81,21 @@ def test_empty_and_describe():
     assert describe((1, 1)) == "1 component, 1 hole"
     assert describe((2, 2)) == "2 components, 2 holes"
     assert describe((1, 0)) == "1 component, 0 holes"
+
+
+def test_per_component_rule_judges_each_component_on_its_own_scale():
+    # a big circle (radius 3) and a small one (radius 0.5), never connected: globally the small
+    # hole (~0.8 long) is short against the big range (~6), per component it is persistent.
+    from swarm_topo_ros.topology.persistence import component_persistence, landmark_components, persistent_betti_by_component
+    rng = np.random.default_rng(0)
+    big, small = circle(rng, r=3.0, noise=0.01, jitter=0.1), circle(rng, n=30, r=0.5, noise=0.005, jitter=0.1)
+    p = np.vstack([big, small + 20.0])
+    d = cdist(p, p)
+    d[:60, 60:] = d[60:, :60] = np.inf
+    k, lab = landmark_components(d)
+    assert k == 2 and np.all(lab[:60] == lab[0]) and np.all(lab[60:] == lab[60]) and lab[0] != lab[60]
+    comps = component_persistence(d)
+    assert [np.isinf(bc.h0[:, 1]).sum() for bc in comps] == [1, 1]
+    assert persistent_betti(flag_persistence(d)) == (2, 1)
+    assert persistent_betti_by_component(comps) == (2, 2)
+    assert persistent_betti_by_component([]) == (0, 0)

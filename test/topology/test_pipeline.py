@@ -115,3 +115,21 @@ def test_plot_writes_png(tmp_path):
     out = plot_estimate(est, tmp_path / "fig" / "circle.png")
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_component_filter_drops_small_event_components():
+    from swarm_topo_ros.topology.pipeline import component_filter
+    big = random_walk_stream(n_agents=60, box=300.0, duration=30.0, seed=1)
+    # two agents (ids 1000, 1001) that meet only each other: a tiny separate component
+    pair = Events.from_arrays(np.array([3.0, 9.0, 15.0]), np.array([1000] * 3), np.array([1001] * 3))
+    ev = Events.concatenate([big, pair])
+    g = build_event_graph(ev)
+    keep, k = component_filter(g, 0.05)
+    assert k == 1 and keep.size == len(ev) - 3
+    assert not np.isin(ev.a[keep], [1000]).any()
+    keep0, k0 = component_filter(g, 0.0)
+    assert keep0.size == len(ev) and k0 >= 2
+    est_f = estimate(ev, dataclasses.replace(TOPOLOGY, window=None, min_component_fraction=0.05))
+    est_0 = estimate(ev, dataclasses.replace(TOPOLOGY, window=None, min_component_fraction=0.0))
+    assert est_f.betti[0] == est_0.betti[0] - (k0 - 1) and est_f.n_components_kept == 1
+    assert est_f.n_events_kept == len(ev) - 3
