@@ -222,7 +222,7 @@ def child_env(domain_id: int, out: Path) -> dict:
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_LOG_DIR"] = str(out / "ros_log")
+    env["ROS_LOG_DIR"] = str((out / "ros_log").resolve())
     env["PYTHONUNBUFFERED"] = "1"
     env["PYTHONPATH"] = os.pathsep.join([str(PACKAGE_PARENT), *filter(None, [env.get("PYTHONPATH")])])
     return env

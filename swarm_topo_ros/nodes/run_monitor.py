@@ -84,7 +84,13 @@ class RunMonitorNode(Node):
         return self.finished is not None and all(n in self.phase_end for n in phase_names)
 
     def progress_line(self) -> str:
-        t = "-" if self.sim_time is None else f"{self.sim_time:7.1f} s"
+        if self.sim_time is None:
+            names = self.get_node_names()
+            n_bots = sum(1 for n in names if n.startswith("biobot_"))
+            others = sorted(n for n in names if not n.startswith("biobot_") and n != self.get_name())
+            return (f"starting: {n_bots} biobot nodes discovered, other nodes: {', '.join(others) or '-'} "
+                    "(no /swarm/status yet)")
+        t = f"{self.sim_time:7.1f} s"
         ph = self.current_phase
         phase = "-" if ph is None else f"{ph.name} {ph.motion} (switched {ph.n_switched}, failed {ph.n_failed})"
         if self.finished is not None:
