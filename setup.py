@@ -16,7 +16,7 @@ setup(
         (f"share/{PACKAGE}/launch_scripts", glob("launch_scripts/*.py")),
     ],
     python_requires=">=3.10",
-    install_requires=["numpy", "scipy", "shapely>=2.0", "gudhi", "matplotlib", "rosbags", "pyyaml"],
+    install_requires=["numpy", "scipy", "shapely>=2.0", "gudhi", "ripser", "matplotlib", "rosbags", "pyyaml"],
     zip_safe=True,
     maintainer="swarm_topo_ros developers",
     maintainer_email="dev@swarm-topo.invalid",

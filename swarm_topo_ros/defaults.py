@@ -61,6 +61,11 @@ class MotionParams:
     wall_offset: float = 10.0
     #: Body width of an agent, mm: passages narrower than this are refused.
     body_width: float = 8.0
+    #: Spread of individual speeds: each agent walks at the zone's mean speed
+    #: (Table I gives means) times its own factor ~ N(1, speed_spread),
+    #: clipped to [0.5, 1.5].  Without it, wall followers going opposite
+    #: ways round a ring at one speed meet only at two fixed points forever.
+    speed_spread: float = 0.2
     #: Integration time step, s (1.5 mm of random walk per step).
     dt: float = 0.1
 

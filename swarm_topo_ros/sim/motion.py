@@ -12,6 +12,9 @@ Each agent is in one of two zones:
   U(0, pi) from the wall tangent, into the arena, and walks randomly again.
   ``tau_exit = inf`` never leaves (pure WF); ``0`` leaves at once (pure RW).
 
+Each agent has its own speed factor (mean 1, spread ``speed_spread``), so
+its speeds are the zone means of Table I times that factor.
+
 In either zone an agent stops after an exponential time of motion with mean
 ``tau_stop``; a stop is short (probability ``p_short``, mean ``tau_short``)
 or long (mean ``tau_long``).  A stopped agent keeps its zone and heading.
@@ -94,6 +97,9 @@ class Swarm:
         self.exit_left = np.full(n, np.inf)
         self.stop_left = np.zeros(n)
         self.until_stop = self.rng.exponential(params.central.tau_stop, n)
+        #: (N,) individual speed factors (mean 1): speeds are zone mean x factor.
+        self.speed_factor = np.clip(self.rng.normal(1.0, params.speed_spread, n), 0.5, 1.5) \
+            if params.speed_spread > 0 else np.ones(n)
         self.last = StepLog(np.zeros(n, bool), np.zeros(n, bool), np.full(n, np.nan), np.zeros(n, bool), np.full(n, np.nan))
 
     # ------------------------------------------------------------------ setup
@@ -186,7 +192,7 @@ class Swarm:
         self.last = log
 
     def _step_wall(self, idx: np.ndarray, tmove: np.ndarray, log: StepLog) -> None:
-        v = self.params.peripheral.speed
+        v = self.params.peripheral.speed * self.speed_factor[idx]
         t_wall = np.minimum(tmove, self.exit_left[idx])
         self.s[idx] += self.wdir[idx] * v * t_wall
         self.exit_left[idx] -= t_wall
@@ -206,7 +212,7 @@ class Swarm:
         log.exit_angle[leave] = theta
 
     def _step_walk(self, idx: np.ndarray, tmove: np.ndarray, log: StepLog) -> None:
-        dist = self.params.central.speed * tmove
+        dist = self.params.central.speed * self.speed_factor[idx] * tmove
         # leg 1: to the end of the current segment or of the step
         leg1 = np.minimum(dist, self.seg_left[idx])
         done = self._advance(idx, leg1)

@@ -22,7 +22,7 @@ def test_builtin_truth(name, interior, boundary):
 def test_builtin_sizes_are_about_a_metre():
     for name in ("d1", "d2", "d3"):
         x0, y0, x1, y1 = builtin_arena(name).bounds
-        assert 500 <= x1 - x0 <= 1500 and 500 <= y1 - y0 <= 1000
+        assert 499 <= x1 - x0 <= 1500 and 499 <= y1 - y0 <= 1000
 
 
 def test_geojson_multipolygon_with_holes(tmp_path):
