@@ -99,3 +99,24 @@ def test_per_component_rule_judges_each_component_on_its_own_scale():
     assert persistent_betti(flag_persistence(d)) == (2, 1)
     assert persistent_betti_by_component(comps) == (2, 2)
     assert persistent_betti_by_component([]) == (0, 0)
+
+
+def test_ripser_and_gudhi_engines_give_identical_barcodes():
+    """The fast default engine (ripser) against the reference (gudhi), with 0 and inf edges."""
+    from swarm_topo_ros.topology.persistence import flag_persistence as fp
+    rng = np.random.default_rng(7)
+    for trial in range(6):
+        n = 60 + 20 * trial
+        x = rng.normal(size=(n, 3))
+        e = np.linalg.norm(x[:, None] - x[None], axis=-1)
+        e[e < 0.4] = 0.0  # many edges entering at 0, as nu = 2 lazy witness gives
+        if trial % 2:  # two blocks that never meet: infinite H0 bars
+            e[: n // 3, n // 3:] = np.inf
+            e[n // 3:, : n // 3] = np.inf
+        a, b = fp(e, engine="ripser"), fp(e, engine="gudhi")
+        for dim in (0, 1):
+            ia, ib = a.intervals(dim), b.intervals(dim)
+            assert ia.shape == ib.shape
+            assert np.allclose(np.sort(ia, axis=0), np.sort(ib, axis=0))
+        assert a.filtration_end == b.filtration_end
+        assert np.isinf(a.h0[:, 1]).sum() == (2 if trial % 2 else 1)
