@@ -61,24 +61,16 @@ def test_truth_of_the_arenas():
         assert builtin_arena(c.arena).truth(c.motion) == c.paper_betti
 
 
-@pytest.mark.parametrize("case", [1, 2, 3])
+@pytest.mark.parametrize("case", [1, 2, 3, 4])
 def test_fixed_seed_gives_paper_betti(case):
     assert case_results()[(case, 0)] == PAPER_CASES[case].paper_betti
 
 
-@pytest.mark.parametrize("case", [1, 2, 3])
+@pytest.mark.parametrize("case", [1, 2, 3, 4])
 def test_seed_sweep_at_least_4_of_5(case):
     got = [case_results()[(case, s)] for s in SEEDS]
     ok = sum(b == PAPER_CASES[case].paper_betti for b in got)
     assert ok >= 4, got
-
-
-@pytest.mark.xfail(strict=True, reason="case 4 (D2 boundary, WF) is 0/5 (b0 = 2, b1 0-1): the outer ring is not sampled "
-                   "by events in a window (counter-moving wall followers meet only at fixed sectors); "
-                   "see docs/topology.md 'What fails'")
-def test_case4_seed_sweep_at_least_4_of_5():
-    got = [case_results()[(4, s)] for s in SEEDS]
-    assert sum(b == (2, 2) for b in got) >= 4, got
 
 
 def test_case4_finds_two_components():
