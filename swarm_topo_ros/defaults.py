@@ -219,6 +219,9 @@ class ArenaSizes:
     #: D3: length of the passage (gap between the two octagons' facing sides).
     #: 60 (was 100): keeps D3 within ~1 m across.
     d3_passage_length: float = 60.0
+    #: A passage narrower than this separates two regions in the ground-truth
+    #: map (Arena.truth_map), mm: twice D3's passage width.
+    narrow_passage: float = 100.0
 
 
 ARENA_SIZES = ArenaSizes()

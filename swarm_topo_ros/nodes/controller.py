@@ -161,6 +161,7 @@ class ControllerNode(Node):
         self.t_sim = 0.0
         self.error: Exception | None = None
         self._param_clients = {name: AsyncParameterClient(self, name) for name in self.biobots}
+        self._checking = False
         self._ready: set[str] = set()
         self._startup_deadline: float | None = None
         self._switch: SwitchResult | None = None
@@ -210,9 +211,13 @@ class ControllerNode(Node):
         self._switch = SwitchResult(index, ph, self.t_sim)
         self._switch_t0 = time.monotonic()
         self._pending = {}
-        for name in self.biobots:
-            fut = self._send(name, ph.tau_exit)
-            self._pending[name] = _Pending([fut], self._switch_t0)
+        self._checking = True  # no done callback may judge the switch before every request is out
+        try:
+            for name in self.biobots:
+                fut = self._send(name, ph.tau_exit)
+                self._pending[name] = _Pending([fut], self._switch_t0)
+        finally:
+            self._checking = False
         self._check_switch(self._switch_t0)
 
     def _send(self, name: str, tau_exit: float):
@@ -221,6 +226,10 @@ class ControllerNode(Node):
         return fut
 
     def _on_done(self) -> None:
+        # A future's done callback can run inside _check_switch itself (cancelling
+        # or re-sending a request may invoke it at once): never re-enter.
+        if self._checking:
+            return
         try:
             if self._switch is not None:
                 self._check_switch(time.monotonic())
@@ -229,11 +238,24 @@ class ControllerNode(Node):
             self.get_logger().error(f"controller failed: {exc!r}")
 
     def _check_switch(self, now: float) -> None:
+        if self._checking:
+            return
+        self._checking = True
+        try:
+            self._check_pending(now)
+        finally:
+            self._checking = False
+        if self._switch is not None and not self._pending:
+            self._finish_switch(now)
+
+    def _check_pending(self, now: float) -> None:
         sw = self._switch
         if sw is None:
             return
         for name in list(self._pending):
-            pend = self._pending[name]
+            pend = self._pending.get(name)
+            if pend is None:
+                continue
             done = [f for f in pend.futures if f.done()]
             if done:
                 why = self._refusal(done[0])
@@ -253,8 +275,6 @@ class ControllerNode(Node):
             elif now - pend.last_sent >= self.request_timeout:
                 pend.futures.append(self._send(name, sw.phase.tau_exit))
                 pend.last_sent = now
-        if not self._pending:
-            self._finish_switch(now)
 
     @staticmethod
     def _refusal(fut) -> str | None:
