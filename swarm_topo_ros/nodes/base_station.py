@@ -36,6 +36,7 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
 from __future__ import annotations
 
 import math
+import os
 import queue
 import threading
 import time
@@ -290,9 +291,16 @@ class BaseStationNode(Node):
                 "min_tag_subscribers.")
 
     def destroy_node(self) -> None:
+        """Stop the worker (queued barcodes are abandoned; the one being computed finishes) and destroy."""
         if self._worker is not None:
+            while True:
+                try:
+                    self._jobs.get_nowait()
+                    self._jobs.task_done()
+                except queue.Empty:
+                    break
             self._jobs.put(None)
-            self._worker.join(timeout=30.0)
+            self._worker.join(timeout=10.0)
             self._worker = None
         super().destroy_node()
 
@@ -303,6 +311,10 @@ def main(args=None) -> int:
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
 
+    from swarm_topo_ros.nodes.qos import ensure_reader_resource_limits
+
+    if not os.environ.get("SWARM_TOPO_NO_READER_PROFILE"):
+        ensure_reader_resource_limits(ROS.tag_qos_depth)
     rclpy.init(args=args)
     node = None
     try:

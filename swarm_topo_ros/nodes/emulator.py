@@ -35,6 +35,10 @@ Parameters (all read-only after start):
     max_lead (double, s): never more than this ahead of the newest barcode's window_end (default inf).
     min_tag_subscribers (int): wait until every biobot's tag publisher has this many matched
         subscriptions before the first step (default 0).
+    match_settle (double, wall s): then wait this long more (default 1.0).  Measured: a writer
+        sees the match before the reader does; a tag sent in between is lost for a volatile
+        reader (one tag at t = 0.7 s of 250 writers -> base station process), and the lossless
+        protocol then stalls for good.
     log_period (double, s of sim time): INFO progress log period (default 10).
 """
 from __future__ import annotations
@@ -109,6 +113,8 @@ class EmulatorNode(Node):
                                 _ro("max sim s ahead of the newest barcode window_end")).value)
         self.min_tag_subscribers = int(p("min_tag_subscribers", 0,
                                          _ro("matched tag subscriptions needed before stepping")).value)
+        self.match_settle = float(p("match_settle", 1.0, _ro(
+            "wall s to wait after min_tag_subscribers is met, so the subscribers match every writer too")).value)
         self.log_period = float(p("log_period", 10.0, _ro("progress log period, s of sim time")).value)
         if not (n >= 1 and dt > 0 and self.realtime_factor >= 0 and self.duration >= 0
                 and self.max_lead >= 0 and self.log_period > 0):
@@ -131,6 +137,7 @@ class EmulatorNode(Node):
         self._subscribers_ok = self.min_tag_subscribers <= 0
         self._next_log = self.log_period
         self._executor = None
+        self._matched_at: float | None = None
         self._chain = False
         self._last_reason: str | None = None
         self._last_heartbeat = time.perf_counter()
@@ -176,7 +183,12 @@ class EmulatorNode(Node):
         if not self._subscribers_ok:
             counts = [b.tag_publisher.get_subscription_count() for b in self.biobots]
             if min(counts) < self.min_tag_subscribers:
+                self._matched_at = None
                 return f"waiting for {self.min_tag_subscribers} tag subscribers (have {min(counts)})"
+            if self._matched_at is None:
+                self._matched_at = time.perf_counter()
+            if time.perf_counter() - self._matched_at < self.match_settle:
+                return f"tag subscribers matched; settling {self.match_settle} s"
             self._subscribers_ok = True
         t_next = round(self.swarm.t + self.swarm.params.dt, 9)
         if self.controller_hold and self._phase_hold is None:

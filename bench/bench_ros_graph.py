@@ -1,0 +1,212 @@
+"""Benchmark of the ROS graph: biobot creation, emulator speed, base-station tag ingestion.
+
+Run:  .venv/bin/python bench/bench_ros_graph.py [--duration 400] [--agents 250] [--parts A,B,C,D,E]
+
+A  creation of 250 biobot nodes (with / without parameter services)
+B  emulator alone in-process (d3, 250 biobots): sim s per wall s
+C  emulator + base station in ONE process / executor: sim s per wall s, lossless check
+D  emulator in-process + base station in its own process (min_tag_subscribers=1):
+   sim s per wall s, until the base station's barcode for t = duration (lossless by the protocol)
+E  base-station ingestion: 250 publisher nodes in this process push M tags as fast as they can, then a
+   status; the base station (own process) publishes the barcode for T = 10 s once it has all of them:
+   tags / (wall time from the first tag to that barcode), with and without the reader profile.
+
+Prints one JSON line per measurement.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import rclpy
+from builtin_interfaces.msg import Time
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from swarm_topo_msgs.msg import Barcode, EncounterTag, SwarmStatus
+
+from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.nodes.base_station import BaseStationNode
+from swarm_topo_ros.nodes.emulator import EmulatorNode
+from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, status_qos, tag_qos
+
+DOMAIN = 60 + os.getpid() % 30
+LOG_DIR = os.environ.get("BENCH_LOG_DIR", "/tmp/bench_ros_graph_logs")
+os.makedirs(LOG_DIR, exist_ok=True)
+
+
+def out(**kw) -> None:
+    print(json.dumps(kw), flush=True)
+
+
+def new_context() -> rclpy.Context:
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=DOMAIN)
+    return ctx
+
+
+def emulator(ctx, args, **extra) -> EmulatorNode:
+    params = dict(arena=args.arena, agents=args.agents, duration=args.duration, seed=0, log_period=100.0, **extra)
+    return EmulatorNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
+
+
+def part_a(args) -> None:
+    for services in (True, False):
+        ctx = new_context()
+        emu = EmulatorNode(context=ctx, biobot_parameter_services=services, parameter_overrides=[
+            Parameter("arena", value=args.arena), Parameter("agents", value=args.agents)])
+        out(part="A", what="biobot node creation", agents=args.agents, parameter_services=services,
+            seconds=round(emu.biobot_creation_s, 2))
+        emu.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def part_b(args) -> None:
+    ctx = new_context()
+    emu = emulator(ctx, args)
+    ex = EventsExecutor(context=ctx)
+    for n in emu.all_nodes():
+        ex.add_node(n)
+    tic = time.perf_counter()
+    emu.run(ex, flush_timeout=0.0)
+    wall = time.perf_counter() - tic
+    out(part="B", what="emulator alone, in-process", arena=args.arena, agents=args.agents, sim_s=emu.t,
+        wall_s=round(wall, 2), sim_per_wall=round(emu.t / wall, 1), tags=emu.tags_published,
+        tags_per_wall_s=round(emu.tags_published / wall))
+    emu.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+
+
+def part_c(args) -> None:
+    ctx = new_context()
+    emu = emulator(ctx, args, min_tag_subscribers=1)
+    bs = BaseStationNode(context=ctx)
+    ex = EventsExecutor(context=ctx)
+    for n in [*emu.all_nodes(), bs]:
+        ex.add_node(n)
+    tic = time.perf_counter()
+    emu.run(ex)
+    while bs.tracker.confirmed != emu.t and time.perf_counter() - tic < 600:
+        ex.spin_once(timeout_sec=0.05)
+    bs.wait_idle(120)
+    wall = time.perf_counter() - tic
+    out(part="C", what="emulator + base station, one process", arena=args.arena, agents=args.agents,
+        sim_s=emu.t, wall_s=round(wall, 2), sim_per_wall=round(emu.t / wall, 1), tags_published=emu.tags_published,
+        tags_received=bs.tags_received, barcodes=len(bs.barcodes),
+        betti=[[b.window_end, list(b.betti)] for b in list(bs.barcodes)[-3:]])
+    bs.destroy_node()
+    emu.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+
+
+def base_station_process(extra_env: dict | None = None, **params) -> subprocess.Popen:
+    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), **(extra_env or {}))
+    cmd = [sys.executable, "-m", "swarm_topo_ros.nodes.base_station", "--ros-args"]
+    for k, v in params.items():
+        cmd += ["-p", f"{k}:={v}"]
+    log = open(os.path.join(LOG_DIR, f"base_station_{len(os.listdir(LOG_DIR))}.log"), "w")
+    return subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
+
+
+def stop(proc: subprocess.Popen) -> None:
+    proc.terminate()
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+
+
+def part_d(args) -> None:
+    for max_lead in (math.inf, 2 * ROS.barcode_period):
+        proc = base_station_process()
+        ctx = new_context()
+        emu = emulator(ctx, args, min_tag_subscribers=1, max_lead=max_lead)
+        got: list[Barcode] = []
+        emu.create_subscription(Barcode, ROS.barcode_topic, got.append, barcode_qos())
+        ex = EventsExecutor(context=ctx)
+        for n in emu.all_nodes():
+            ex.add_node(n)
+        tic = time.perf_counter()
+        emu.run(ex, flush_timeout=30.0)
+        t_emu = time.perf_counter() - tic
+        while not any(b.window_end == emu.t for b in got) and time.perf_counter() - tic < 900:
+            ex.spin_once(timeout_sec=0.05)
+        wall = time.perf_counter() - tic  # includes waiting for the base station to connect
+        last = [b for b in got if b.window_end == emu.t]
+        out(part="D", what="emulator in-process, base station own process", arena=args.arena, agents=args.agents,
+            max_lead=max_lead, sim_s=emu.t, emulator_wall_s=round(t_emu, 2), wall_to_last_barcode_s=round(wall, 2),
+            sim_per_wall=round(emu.t / wall, 1), tags_published=emu.tags_published,
+            last_barcode_tags_received=last[0].tags_received if last else None, barcodes=len(got),
+            lossless_last_barcode=bool(last))
+        emu.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        stop(proc)
+
+
+def part_e(args) -> None:
+    m = args.ingest_tags
+    for profile in (True, False):
+        proc = base_station_process({} if profile else {"SWARM_TOPO_NO_READER_PROFILE": "1"},
+                                    barcode_period=10.0, window=0.5)
+        ctx = new_context()
+        nodes = [Node(f"pub_{i:03d}", context=ctx, enable_rosout=False, start_parameter_services=False)
+                 for i in range(args.agents)]
+        pubs = [n.create_publisher(EncounterTag, ROS.tag_topic, tag_qos()) for n in nodes]
+        status = nodes[0].create_publisher(SwarmStatus, STATUS_TOPIC, status_qos())
+        got: list[tuple[float, Barcode]] = []
+        nodes[0].create_subscription(Barcode, ROS.barcode_topic, lambda b: got.append((time.perf_counter(), b)),
+                                     barcode_qos())
+        ex = EventsExecutor(context=ctx)
+        for n in nodes:
+            ex.add_node(n)
+        end = time.perf_counter() + 60
+        while time.perf_counter() < end and (min(p.get_subscription_count() for p in pubs) < 1
+                                             or status.get_subscription_count() < 1):
+            ex.spin_once(timeout_sec=0.05)
+        n_ag = args.agents
+        tic = time.perf_counter()
+        for k in range(m):
+            t_ns = 9_000_000_000 * k // m
+            i = k % n_ag
+            pubs[i].publish(EncounterTag(stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), observer=i,
+                                         observed=(i + 1) % n_ag))
+        t_pub = time.perf_counter() - tic
+        status.publish(SwarmStatus(stamp=Time(sec=10), tags_published=m, n_agents=n_ag, hold_until=math.inf))
+        while not got and time.perf_counter() - tic < 600:
+            ex.spin_once(timeout_sec=0.05)
+        out(part="E", debug=True, got=len(got), elapsed=round(time.perf_counter() - tic, 1), rc=proc.poll())
+        if got:
+            wall = got[0][0] - tic
+            out(part="E", what="base station ingestion (own process)", reader_profile=profile, tags=m,
+                publishers=n_ag, publish_rate=round(m / t_pub), wall_s=round(wall, 2),
+                ingest_tags_per_s=round(m / wall), tags_received=got[0][1].tags_received, lossless=True)
+        else:
+            out(part="E", what="base station ingestion (own process)", reader_profile=profile, tags=m,
+                lossless=False, note="no barcode within 600 s")
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        stop(proc)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--arena", default="d3")
+    ap.add_argument("--agents", type=int, default=250)
+    ap.add_argument("--duration", type=float, default=400.0, help="sim s (B, C, D)")
+    ap.add_argument("--ingest-tags", type=int, default=100_000, help="tags pushed in E")
+    ap.add_argument("--parts", default="A,B,C,D,E")
+    args = ap.parse_args()
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    out(what="machine", cpus=os.cpu_count(), python=sys.version.split()[0], domain=DOMAIN)
+    for part in args.parts.split(","):
+        {"A": part_a, "B": part_b, "C": part_c, "D": part_d, "E": part_e}[part.strip()](args)
+
+
+if __name__ == "__main__":
+    main()
