@@ -28,12 +28,17 @@ $(VENV)/.stamp-pkg: $(VENV)/.stamp-msgs setup.py setup.cfg package.xml
 test: setup
 	$(BIN)/python -m pytest
 
-# The paper's switching experiment (Table II) through the ROS 2 node graph.
+# The paper's switching experiment (Table II) through the ROS 2 node graph,
+# on its own DDS domain (override: make demo DEMO_DOMAIN=7).
+DEMO_DOMAIN ?= 42
 demo: setup
-	$(BIN)/swarm-topo run --scenario switching --out out/demo
+	$(BIN)/swarm-topo run --scenario switching --domain-id $(DEMO_DOMAIN) --out out/demo
 
 bench: setup
 	$(BIN)/python bench/bench_simulator.py
+	$(BIN)/python bench/bench_topology.py
+	$(BIN)/python bench/bench_ros_graph.py
+	$(BIN)/python bench/bench_bag.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info
