@@ -10,6 +10,7 @@ D  emulator in-process + base station in its own process (min_tag_subscribers=1)
 E  base-station ingestion: 250 publisher nodes in this process push M tags as fast as they can, then a
    status; the base station (own process) publishes the barcode for T = 10 s once it has all of them:
    tags / (wall time from the first tag to that barcode), with and without the reader profile.
+F  base-station ingestion in ONE process: 250 publisher nodes + base station in one executor.
 
 Prints one JSON line per measurement.
 """
@@ -194,18 +195,63 @@ def part_e(args) -> None:
         stop(proc)
 
 
+def part_f(args) -> None:
+    """In-process ingestion: 250 publisher nodes and the base station in one EventsExecutor.
+
+    Tags go out in chunks of ``chunk`` per executor task (like one emulator step), so the
+    executor interleaves publishing and taking; rate = tags / wall until the base station has them all.
+    """
+    m = args.ingest_tags
+    ctx = new_context()
+    bs = BaseStationNode(context=ctx, parameter_overrides=[Parameter("window", value=0.5)])
+    nodes = [Node(f"pub_{i:03d}", context=ctx, enable_rosout=False, start_parameter_services=False)
+             for i in range(args.agents)]
+    pubs = [n.create_publisher(EncounterTag, ROS.tag_topic, tag_qos()) for n in nodes]
+    ex = EventsExecutor(context=ctx)
+    for n in [*nodes, bs]:
+        ex.add_node(n)
+    while min(p.get_subscription_count() for p in pubs) < 1:
+        ex.spin_once(timeout_sec=0.05)
+    n_ag, chunk = args.agents, 50
+    state = {"k": 0}
+
+    def burst() -> None:
+        k0 = state["k"]
+        for k in range(k0, min(m, k0 + chunk)):
+            t_ns = 9_000_000_000 * k // m
+            i = k % n_ag
+            pubs[i].publish(EncounterTag(stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), observer=i,
+                                         observed=(i + 1) % n_ag))
+        state["k"] = min(m, k0 + chunk)
+        if state["k"] < m:
+            ex.create_task(burst)
+
+    tic = time.perf_counter()
+    ex.create_task(burst)
+    while bs.tags_received < m and time.perf_counter() - tic < 300:
+        ex.spin_once(timeout_sec=0.05)
+    wall = time.perf_counter() - tic
+    out(part="F", what="base station ingestion, same process (publish + take)", tags=m, publishers=n_ag,
+        received=bs.tags_received, wall_s=round(wall, 2), tags_per_s=round(bs.tags_received / wall),
+        lossless=bs.tags_received == m)
+    bs.destroy_node()
+    for n in nodes:
+        n.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--arena", default="d3")
     ap.add_argument("--agents", type=int, default=250)
     ap.add_argument("--duration", type=float, default=400.0, help="sim s (B, C, D)")
     ap.add_argument("--ingest-tags", type=int, default=100_000, help="tags pushed in E")
-    ap.add_argument("--parts", default="A,B,C,D,E")
+    ap.add_argument("--parts", default="A,B,C,D,E,F")
     args = ap.parse_args()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     out(what="machine", cpus=os.cpu_count(), python=sys.version.split()[0], domain=DOMAIN)
     for part in args.parts.split(","):
-        {"A": part_a, "B": part_b, "C": part_c, "D": part_d, "E": part_e}[part.strip()](args)
+        {"A": part_a, "B": part_b, "C": part_c, "D": part_d, "E": part_e, "F": part_f}[part.strip()](args)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,8 @@ dropped (with ``window = inf`` every event is kept).  An open-ended phase
 Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``):
     n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
     min_persistence_fraction (double), seed (int), barcode_period (double, s of sim time),
-    tag_qos_depth (int), compute_in_thread (bool, default true).
+    tag_qos_depth (int), tag_keep_all (bool, default true: KEEP_ALL tag history, see
+    ``qos.tag_subscription_qos``), compute_in_thread (bool, default true).
 """
 from __future__ import annotations
 
@@ -49,9 +50,10 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 
+from swarm_topo_ros.control.schedule import periodic_window_start
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
 from swarm_topo_ros.nodes.convert import estimate_to_barcode, tag_problem, time_to_ns, time_to_seconds
-from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos, tag_qos
+from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos
 from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker, ns_to_seconds, seconds_to_ns
 from swarm_topo_ros.topology.pipeline import estimate
 
@@ -117,6 +119,8 @@ class BaseStationNode(Node):
         self.barcode_period = float(p("barcode_period", ROS.barcode_period,
                                       _ro("sim-time period of the barcodes, s")).value)
         depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("history depth of the tag subscription")).value)
+        self.keep_all = bool(p("tag_keep_all", True, _ro(
+            "KEEP_ALL tag history (lossless when behind); false = the contract's KEEP_LAST tag_qos_depth")).value)
         self.compute_in_thread = bool(p("compute_in_thread", True,
                                         _ro("run the estimate in a worker thread")).value)
         t = self.topology
@@ -136,7 +140,8 @@ class BaseStationNode(Node):
         self._phase_jobs: list[BarcodeJob] = []
         self._last_confirm_wall = time.monotonic()
         self._barcode_pub = self.create_publisher(Barcode, ROS.barcode_topic, barcode_qos())
-        self.create_subscription(EncounterTag, ROS.tag_topic, self._on_tag, tag_qos(depth))
+        self.create_subscription(EncounterTag, ROS.tag_topic, self._on_tag,
+                                 tag_subscription_qos() if self.keep_all else tag_qos(depth))
         self.create_subscription(SwarmStatus, STATUS_TOPIC, self._on_status, status_qos())
         self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
         self.create_timer(5.0, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -205,8 +210,11 @@ class BaseStationNode(Node):
         w = self.topology.window
         while self._next_T <= confirmed + EPS:
             T = self._next_T
+            if self._phases and self._phases[-1].t_end < T - EPS and self._phases[-1].index not in self._closed:
+                break  # the phase T belongs to is not known yet: wait for its phase message (deterministic)
             name, motion = self._phase_at(T)
-            jobs.append(BarcodeJob(T, -math.inf if w is None else T - w, name, motion, False))
+            t0 = periodic_window_start(T, w, [ph.t_start for ph in self._phases], EPS)
+            jobs.append(BarcodeJob(T, t0, name, motion, False))
             self._next_T = round(self._next_T + self.barcode_period, 9)
         while self._phase_jobs and self._phase_jobs[0].t_end <= confirmed + EPS:
             jobs.append(self._phase_jobs.pop(0))
@@ -233,10 +241,7 @@ class BaseStationNode(Node):
 
     def _submit(self, job: BarcodeJob) -> None:
         events = self.store.events(job.t0 - WINDOW_SLACK, job.t_end)
-        if job.phase_end:
-            params = replace(self.topology, window=job.t_end - job.t0)
-        else:
-            params = self.topology
+        params = self.topology if math.isinf(job.t0) else replace(self.topology, window=job.t_end - job.t0)
         if job.t0 < self.store.horizon - WINDOW_SLACK:
             self.get_logger().warning(f"window [{job.t0:g}, {job.t_end:g}] s starts before the kept events "
                                       f"({self.store.horizon:g} s): computed on what is kept")

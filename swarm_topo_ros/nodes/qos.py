@@ -12,6 +12,21 @@ def tag_qos(depth: int = ROS.tag_qos_depth) -> QoSProfile:
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
+def tag_subscription_qos() -> QoSProfile:
+    """``/encounter_tags`` on the base station side: reliable, KEEP_ALL, volatile.
+
+    Measured (bench/README.md, "ROS graph"): with KEEP_LAST a reader that falls
+    more than its depth behind 250 writers in another process silently
+    replaces unread tags (41 tags lost in 200 s of d3 sim), and the lossless
+    protocol then waits for ever.  KEEP_ALL makes a full reader refuse new
+    samples instead, and the reliable writers (KEEP_LAST ``ROS.tag_qos_depth``
+    each, far more than one biobot publishes in a window) re-send them.
+    History is not part of QoS matching: this reader matches the contract's writers.
+    """
+    return QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
 def status_qos() -> QoSProfile:
     """``/swarm/status``: reliable, depth 100, volatile."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
