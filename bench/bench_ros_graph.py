@@ -180,7 +180,6 @@ def part_e(args) -> None:
         status.publish(SwarmStatus(stamp=Time(sec=10), tags_published=m, n_agents=n_ag, hold_until=math.inf))
         while not got and time.perf_counter() - tic < 600:
             ex.spin_once(timeout_sec=0.05)
-        out(part="E", debug=True, got=len(got), elapsed=round(time.perf_counter() - tic, 1), rc=proc.poll())
         if got:
             wall = got[0][0] - tic
             out(part="E", what="base station ingestion (own process)", reader_profile=profile, tags=m,
