@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from swarm_topo_ros.cli.common import write_json
+from swarm_topo_ros.control.schedule import periodic_window_start
 from swarm_topo_ros.cli.estimate import add_topology_args, topology_params
 
 
@@ -120,7 +121,8 @@ def run(args) -> int:
         figures.append("topology.png")
 
     per_phase = []
-    for ph in phase_windows(phases, params.window, t_end):
+    windows = phase_windows(phases, params.window, t_end)
+    for ph in windows:
         p = dataclasses.replace(params, window=ph["end"] - ph["t0"])
         tic = time.perf_counter()
         e = estimate(events, p, t_end=ph["end"], seed=args.seed)
@@ -140,7 +142,9 @@ def run(args) -> int:
         k = 1
         while k * args.period <= t_end + 1e-9:
             T = round(k * args.period, 9)
-            periodic.append({"t_end": T, **compact(estimate(events, params, t_end=T, seed=args.seed))})
+            t0 = periodic_window_start(T, params.window, [ph["t_start"] for ph in windows], 1e-9)
+            p = dataclasses.replace(params, window=T - t0)
+            periodic.append({"t_end": T, **compact(estimate(events, p, t_end=T, seed=args.seed))})
             k += 1
 
     summary = {

@@ -202,3 +202,18 @@ def on_grid(phases: Sequence[Phase], dt: float, tol: float = 1e-6) -> list[str]:
             if abs(k * dt - ph.t_end) > tol:
                 bad.append(f"phase {ph.name!r} ends at {ph.t_end:g} s, not a multiple of dt = {dt:g} s")
     return bad
+
+
+def periodic_window_start(t_end: float, window: float | None, phase_starts: Sequence[float],
+                          tol: float = TIME_TOL) -> float:
+    """Start (s) of the window of a periodic barcode at ``t_end``: it never reaches back
+    into an earlier phase (whose motion model differs) nor before t = 0.
+
+    ``phase_starts`` are the start times of the phases seen so far, in order;
+    the barcode at a phase boundary belongs to the phase that ends there.
+    """
+    start = 0.0
+    for k, s in enumerate(phase_starts):
+        if s < t_end - tol or (k == 0 and s <= t_end + tol):
+            start = s
+    return start if window is None else max(start, t_end - window)

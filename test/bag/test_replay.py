@@ -178,6 +178,7 @@ def test_analyze_matches_the_live_barcodes(live_run, tmp_path):
     periodic = [d for d in live if not d["phase_end"]]
     assert len(s["periodic"]) == len(periodic) == 4
     for p in s["periodic"]:
+        assert tuple(p["window"]) in by_window, (p["window"], sorted(by_window))
         d = by_window[tuple(p["window"])]
         assert p["betti"] == d["betti"] and p["intervals"]["1"] == d["barcode"]["h1"]
         assert p["intervals"]["0"] == d["barcode"]["h0"]
