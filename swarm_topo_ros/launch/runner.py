@@ -41,6 +41,9 @@ from swarm_topo_ros.defaults import (MOTION, PAPER_CASES, ROS, TABLE_II_AGENTS, 
 SCENARIOS = ("switching", "case1", "case2", "case3", "case4")
 PACKAGE_PARENT = Path(__file__).resolve().parents[2]
 RECORDER_MODULE = Path(__file__).resolve().parents[1] / "nodes" / "recorder.py"
+#: The emulator runs at most this many barcode periods of sim time ahead of the
+#: newest barcode (flow control: bounded queues; must be >= 1, see docs/ros_graph.md).
+MAX_LEAD_PERIODS = 1.5
 
 
 class LaunchError(ValueError):
@@ -201,7 +204,7 @@ def build_children(opt: LaunchOptions, sc: Scenario, out: Path) -> list[Child]:
     logs = out / "logs"
     emu = {"arena": sc.arena, "agents": sc.agents, "seed": int(opt.seed), "duration": float(sc.phases[-1].t_end),
            "tau_exit": float(sc.phases[0].tau_exit), "realtime_factor": float(opt.realtime_factor),
-           "dt": float(opt.dt), "controller_hold": True, "max_lead": 2.0 * float(opt.barcode_period),
+           "dt": float(opt.dt), "controller_hold": True, "max_lead": MAX_LEAD_PERIODS * float(opt.barcode_period),
            "min_tag_subscribers": 2 if opt.record else 1, "log_period": 50.0}
     base = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
     ctl = {"agents": sc.agents, "schedule_file": str(out / "schedule.yaml"), "use_sim_time": True,
@@ -281,7 +284,7 @@ def build_summary(opt: LaunchOptions, sc: Scenario, mon, *, wall_time: float, st
         "scenario": sc.name, "arena": sc.arena, "agents": sc.agents, "seed": opt.seed,
         "duration_s": sc.phases[-1].t_end, "notes": list(sc.notes),
         "parameters": {"realtime_factor_requested": opt.realtime_factor, "dt_s": opt.dt,
-                       "barcode_period_s": opt.barcode_period, "max_lead_s": 2 * opt.barcode_period,
+                       "barcode_period_s": opt.barcode_period, "max_lead_s": MAX_LEAD_PERIODS * opt.barcode_period,
                        "domain_id": domain_id, "record": None if opt.record is None else str(opt.record),
                        "schedule_file": None if opt.schedule is None else str(opt.schedule),
                        "extra": opt.extra},
