@@ -28,9 +28,14 @@ def tag_subscription_qos() -> QoSProfile:
 
 
 def status_qos() -> QoSProfile:
-    """``/swarm/status``: reliable, depth 100, volatile."""
+    """``/swarm/status``: reliable, depth 100, transient local.
+
+    Transient local so that a subscriber that matched late (discovery of a
+    250-node process takes seconds) still gets the newest statuses, among
+    them the final one of a short run.
+    """
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def clock_qos() -> QoSProfile:

@@ -46,9 +46,12 @@ def test_bad_arena_file_is_refused_with_file_and_cause(tmp_path):
 
 
 def test_help_of_every_subcommand_mentions_units(capsys):
-    from swarm_topo_ros.cli import SUBCOMMANDS
-    for name in SUBCOMMANDS:
-        with pytest.raises(SystemExit):
-            main([name, "--help"])
-        text = capsys.readouterr().out
-        assert "usage: swarm-topo " + name in text
+    from swarm_topo_ros.cli import build_parser
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    assert {"simulate", "case", "estimate", "run", "study", "analyze", "replay", "bag-info"} <= set(sub.choices)
+    for name, parser in sub.choices.items():
+        text = parser.format_help()
+        assert text.startswith("usage: swarm-topo " + name)
+        for action in parser._actions:
+            if action.dest != "help":
+                assert action.help, f"{name} {action.option_strings or action.dest} has no help"

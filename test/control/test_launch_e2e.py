@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 import os
 import signal
 import subprocess
@@ -99,8 +100,9 @@ def test_ctrl_c_stops_every_child(tmp_path):
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not (out / "logs" / "emulator.err").exists():
         time.sleep(0.2)
-    while time.monotonic() < deadline and "sim t = " not in (out / "logs" / "emulator.err").read_text():
-        time.sleep(0.2)  # the emulator is stepping
+    stepping = re.compile(r"sim t = [1-9]")
+    while time.monotonic() < deadline and not stepping.search((out / "logs" / "emulator.err").read_text()):
+        time.sleep(0.2)  # the emulator is stepping (its progress log shows a sim time > 0)
     time.sleep(1.0)
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
