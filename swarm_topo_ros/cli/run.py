@@ -76,7 +76,15 @@ def run(args) -> int:
         print(f"\n{title}: {summary['agents']} agents on {summary['arena']}, seed {summary['seed']}"
               + (f" ({'; '.join(summary['notes'])})" if summary["notes"] else ""))
         print(phase_table(summary))
+        m = summary.get("map")
+        if m:
+            print(f"\nmap: {m['text']} ({'correct' if m['correct'] else 'not the arena'}: the arena has "
+                  f"{len(m['truth']['regions'])} region(s) with holes {[r['holes'] for r in m['truth']['regions']]}, "
+                  f"{m['truth']['passages']} narrow passage(s))")
         rf = summary.get("realtime_factor")
+        if summary.get("realtime_factor_stepping"):
+            print(f"stepping: {summary['realtime_factor_stepping']:.1f}x real time "
+                  f"(start-up, i.e. DDS discovery of the biobots' parameter services, excluded)")
         print(f"\n{summary['sim_time_s']:g} s of sim time in {summary['wall_time_s']:.1f} s wall"
               + (f" ({rf:.1f}x real time)" if rf else "") + f"; tags published {summary['tags_published']}, "
               f"received {summary['tags_received']}; status {summary['status']} -> {summary_path}")

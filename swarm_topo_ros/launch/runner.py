@@ -256,6 +256,7 @@ def _intervals(bc: dict | None) -> list:
 
 def build_summary(opt: LaunchOptions, sc: Scenario, mon, *, wall_time: float, step_wall: float | None,
                   status: str, problems: list[str], domain_id: int) -> dict:
+    from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
     from swarm_topo_ros.sim.arena import load_arena
 
     arena = load_arena(sc.arena)
@@ -279,6 +280,10 @@ def build_summary(opt: LaunchOptions, sc: Scenario, mon, *, wall_time: float, st
             "n_failed": None if pm is None else int(pm.n_failed),
         })
     sim_time = (mon.sim_time if mon is not None else None) or 0.0
+    # the topological map from the phases' Betti numbers only (paper Sec. V.B), judged against the geometry
+    estimated = [PhaseBetti(p["motion"], tuple(p["betti"]), p["t_end"]) for p in phases if p["betti"] is not None]
+    topo_map = describe_map(estimated)
+    truth_map = arena.truth_map()
     return {
         "status": status, "problems": problems,
         "scenario": sc.name, "arena": sc.arena, "agents": sc.agents, "seed": opt.seed,
@@ -289,6 +294,7 @@ def build_summary(opt: LaunchOptions, sc: Scenario, mon, *, wall_time: float, st
                        "schedule_file": None if opt.schedule is None else str(opt.schedule),
                        "extra": opt.extra},
         "phases": phases,
+        "map": {**topo_map.to_dict(), "truth": truth_map, "correct": map_matches(topo_map, truth_map)},
         "tags_published": None if mon is None else mon.tags_published,
         "tags_received": None if mon is None else mon.tags_received,
         "n_barcodes": None if mon is None else mon.n_barcodes,

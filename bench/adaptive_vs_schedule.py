@@ -1,0 +1,52 @@
+"""Adaptive switching vs the fixed Table II schedule on D3 (not a test).
+
+Runs the closed loop (swarm -> events -> barcodes every 10 s -> controller)
+in one process for each seed with both controllers and prints, per
+controller: the fraction of seeds whose final map is correct, the sim time
+at which the map became (and stayed) correct, and the sim time used.
+
+    .venv/bin/python bench/adaptive_vs_schedule.py --seeds 10
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+from concurrent.futures import ProcessPoolExecutor
+
+from swarm_topo_ros.control.closed_loop import run_loop
+from swarm_topo_ros.defaults import TABLE_II_AGENTS
+from swarm_topo_ros.sim.arena import builtin_arena
+
+
+def _one(args):
+    controller, seed = args
+    r = run_loop(builtin_arena("d3"), TABLE_II_AGENTS, controller=controller, seed=seed)
+    return controller, seed, r
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args()
+    jobs = [(c, s) for s in range(a.seeds) for c in ("schedule", "adaptive")]
+    with ProcessPoolExecutor(a.workers) as pool:
+        results = list(pool.map(_one, jobs))
+    print("| controller | seed | phases (motion betti [t0, t1]) | map | correct | t correct (s) | sim s |")
+    print("|---|---|---|---|---|---|---|")
+    for c, s, r in results:
+        ph = "; ".join(f"{p.motion} {p.betti} [{p.t_start:g},{p.t_end:g}]" for p in r.phases)
+        print(f"| {c} | {s} | {ph} | {r.map['text']} | {r.map_correct} | {r.t_map_correct} | {r.sim_time:g} |")
+    print()
+    print("| controller | seeds | map correct | median t correct (s) | mean sim time (s) |")
+    print("|---|---|---|---|---|")
+    for c in ("schedule", "adaptive"):
+        rs = [r for cc, _, r in results if cc == c]
+        ok = [r for r in rs if r.map_correct]
+        tc = [r.t_map_correct for r in ok if r.t_map_correct is not None]
+        print(f"| {c} | {len(rs)} | {len(ok)}/{len(rs)} | {statistics.median(tc) if tc else '-'} | "
+              f"{statistics.mean(r.sim_time for r in rs):.0f} |")
+
+
+if __name__ == "__main__":
+    main()
