@@ -32,7 +32,9 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
     n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
     min_persistence_fraction (double), seed (int), barcode_period (double, s of sim time),
     tag_qos_depth (int), tag_keep_all (bool, default true: KEEP_ALL tag history, see
-    ``qos.tag_subscription_qos``), compute_in_thread (bool, default true).
+    ``qos.tag_subscription_qos``), compute_in_thread (bool, default true), seed_bag (str: a rosbag2
+    directory recorded so far; its events are preloaded, so a station restarted mid-run continues
+    with the barcodes of an uninterrupted one).
 """
 from __future__ import annotations
 
@@ -123,6 +125,10 @@ class BaseStationNode(Node):
             "KEEP_ALL tag history (lossless when behind); false = the contract's KEEP_LAST tag_qos_depth")).value)
         self.compute_in_thread = bool(p("compute_in_thread", True,
                                         _ro("run the estimate in a worker thread")).value)
+        seed_bag = str(p("seed_bag", "", _ro(
+            "rosbag2 directory recorded so far: preload its tags, statuses and phases (restart mid-run)")).value)
+        self._is_duplicate = None
+        subscribed_ns = time.time_ns()
         t = self.topology
         if not (t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2) and window > 0
                 and self.barcode_period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1):
@@ -151,9 +157,16 @@ class BaseStationNode(Node):
             self._worker = threading.Thread(target=self._work, name="base_station_estimate", daemon=True)
             self._worker.start()
         self.get_logger().info(f"window {window} s, barcode every {self.barcode_period} s, {t}")
+        if seed_bag:
+            from swarm_topo_ros.bag.seed import seed_base_station
+
+            # tags both in the bag and still arriving live are taken once
+            self._is_duplicate = seed_base_station(self, seed_bag, subscribed_ns=subscribed_ns)
 
     # ---------------------------------------------------------------- input
     def _on_tag(self, msg: EncounterTag) -> None:
+        if self._is_duplicate is not None and self._is_duplicate(msg):
+            return
         self.tags_received += 1
         problem = tag_problem(msg, self.n_agents)
         if problem is not None:

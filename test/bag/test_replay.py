@@ -228,8 +228,9 @@ def _run(tmp: Path, *, restart_at: float | None):
             return
         os.kill(procs["s1"].pid, signal.SIGKILL)
         state["killed_at"] = em.node.t
-        procs["s2"] = subprocess.Popen([sys.executable, str(HERE / "seeded_station.py"), str(bag),
-                                        *station_ros_args()], env=env, stdout=logs["s2"], stderr=subprocess.STDOUT)
+        procs["s2"] = subprocess.Popen([sys.executable, "-m", "swarm_topo_ros.nodes.base_station",
+                                        *station_ros_args(), "-p", f"seed_bag:={bag}"],
+                                       env=env, stdout=logs["s2"], stderr=subprocess.STDOUT)
 
     em.node.create_timer(0.01, watch)
     try:
