@@ -66,7 +66,7 @@ class MotionParams:
     #: clipped to [0.5, 1.5].  Without it, wall followers going opposite
     #: ways round a ring at one speed meet only at two fixed points forever.
     speed_spread: float = 0.2
-    #: Integration time step, s (1.5 mm of random walk per step).
+    #: Integration time step, s (1.5 mm of random walk per step at the mean speed).
     dt: float = 0.1
 
 

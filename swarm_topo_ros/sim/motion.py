@@ -239,7 +239,7 @@ class Swarm:
         h = self.heading[idx]
         p1 = p0 + length[:, None] * np.column_stack([np.cos(h), np.sin(h)])
         # only a leg that ends outside the walkable region can have reached the
-        # track (a leg is <= speed * dt = 1.5 mm; at a reflex corner of the track a
+        # track (a leg is <= 1.5 x speed x dt = 2.25 mm; at a reflex corner of the track a
         # leg may cut across the track's corner by less than that, still
         # wall_offset mm away from the wall itself)
         out = ~self.track.inside(p1)
