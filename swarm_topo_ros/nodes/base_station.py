@@ -326,32 +326,19 @@ class BaseStationNode(Node):
 def main(args=None) -> int:
     """``base_station`` console script: spin until SIGINT/SIGTERM."""
     import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
 
+    from swarm_topo_ros.nodes.node_main import node_main
     from swarm_topo_ros.nodes.qos import ensure_reader_resource_limits
 
     if not os.environ.get("SWARM_TOPO_NO_READER_PROFILE"):
         ensure_reader_resource_limits(ROS.tag_qos_depth)
-    rclpy.init(args=args)
-    node = None
-    try:
-        try:
-            node = BaseStationNode()
-        except ValueError as exc:
-            rclpy.logging.get_logger("base_station").error(str(exc))
-            return 2
-        executor = EventsExecutor()
-        executor.add_node(node)
-        while rclpy.ok():
+
+    def spin(node, executor) -> int:
+        while rclpy.ok(context=node.context):
             executor.spin_once(timeout_sec=0.5)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+        return 0
+
+    return node_main("base_station", BaseStationNode, spin, args)
 
 
 if __name__ == "__main__":

@@ -354,35 +354,19 @@ class ControllerNode(Node):
 def main(args=None) -> int:
     """``controller`` console script: run the schedule; spin until SIGINT/SIGTERM (or finished)."""
     import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
 
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        try:
-            node = ControllerNode()
-        except ValueError as exc:  # bad schedule or parameters: say why, no traceback
-            rclpy.logging.get_logger("controller").error(str(exc))
-            return 2
-        executor = EventsExecutor()
-        executor.add_node(node)
+    from swarm_topo_ros.nodes.node_main import node_main
+
+    def spin(node, executor) -> int:
         # spin_once loop: EventsExecutor.spin() and spin_until_future_complete without a
         # timeout are unreliable here (docs: /work/shared/ros-on-pip.md).
-        while rclpy.ok() and node.error is None:
+        while rclpy.ok(context=node.context) and node.error is None:
             executor.spin_once(timeout_sec=0.2)
             if node.exit_when_finished and node.finished:
                 break
-        if node.error is not None:
-            code = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+        return 1 if node.error is not None else 0
+
+    return node_main("controller", ControllerNode, spin, args)
 
 
 if __name__ == "__main__":

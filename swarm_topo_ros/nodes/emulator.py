@@ -341,30 +341,13 @@ class EmulatorNode(Node):
 
 def main(args=None) -> int:
     """``emulator`` console script: run the world until ``duration`` (exit 0) or SIGINT/SIGTERM."""
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
+    from swarm_topo_ros.nodes.node_main import node_main
 
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        try:
-            node = EmulatorNode()
-        except ValueError as exc:  # bad parameter or arena: say why, no traceback
-            rclpy.logging.get_logger("emulator").error(str(exc))
-            return 2
-        executor = EventsExecutor()
-        for nd in node.all_nodes():
-            executor.add_node(nd)
+    def spin(node, executor) -> int:
         node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+        return 0
+
+    return node_main("emulator", EmulatorNode, spin, args)
 
 
 if __name__ == "__main__":
