@@ -34,7 +34,7 @@ def test_two_phase_run_writes_a_consistent_summary(tmp_path):
     out = tmp_path / "run"
     lines = []
     code = launch(LaunchOptions(out=out, scenario="case1", agents=40, schedule=sched, domain_id=next_domain_id(),
-                                run_timeout=150.0, progress_period=1.0), log=lines.append)
+                                run_timeout=150.0, progress_period=0.1), log=lines.append)
     assert code == 0, "\n".join(lines)
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "complete" and s["problems"] == []
