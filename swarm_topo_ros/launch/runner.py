@@ -205,7 +205,10 @@ def build_children(opt: LaunchOptions, sc: Scenario, out: Path) -> list[Child]:
     emu = {"arena": sc.arena, "agents": sc.agents, "seed": int(opt.seed), "duration": float(sc.phases[-1].t_end),
            "tau_exit": float(sc.phases[0].tau_exit), "realtime_factor": float(opt.realtime_factor),
            "dt": float(opt.dt), "controller_hold": True, "max_lead": MAX_LEAD_PERIODS * float(opt.barcode_period),
-           "min_tag_subscribers": 2 if opt.record else 1, "log_period": 50.0}
+           "min_tag_subscribers": 2 if opt.record else 1,
+           # base station + this launcher's monitor (+ recorder): a monitor matched late
+           # missed every status of a short run
+           "min_status_subscribers": 3 if opt.record else 2, "log_period": 50.0}
     base = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
     ctl = {"agents": sc.agents, "schedule_file": str(out / "schedule.yaml"), "use_sim_time": True,
            "startup_timeout": float(opt.startup_timeout)}
@@ -393,7 +396,7 @@ def launch(opt: LaunchOptions, log=None) -> int:
         f"domain {domain_id}, output {out}" + (f" ({'; '.join(sc.notes)})" if sc.notes else ""))
 
     import rclpy
-    from rclpy.experimental import EventsExecutor
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from swarm_topo_ros.nodes.run_monitor import RunMonitorNode
@@ -417,7 +420,9 @@ def launch(opt: LaunchOptions, log=None) -> int:
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         mon = RunMonitorNode(context=ctx)
-        ex = EventsExecutor(context=ctx)
+        # One low-rate node: the SingleThreadedExecutor takes every queued message; the
+        # EventsExecutor of rclpy 7.1 left statuses of a burst untaken at the end of short runs.
+        ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(mon)
         names = [p.name for p in sc.phases]
         next_progress = time.monotonic()

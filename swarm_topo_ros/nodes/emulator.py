@@ -33,6 +33,7 @@ Parameters (all read-only after start):
     realtime_factor (double): 0 = as fast as possible; X = X sim s per wall s (default 0).
     controller_hold (bool): wait for /controller/phase and never pass its t_end (default false).
     max_lead (double, s): never more than this ahead of the newest barcode's window_end (default inf).
+    min_status_subscribers (int): likewise for /swarm/status (default 0).
     min_tag_subscribers (int): wait until every biobot's tag publisher has this many matched
         subscriptions before the first step (default 0).
     match_settle (double, wall s): then wait this long more (default 1.0).  Measured: a writer
@@ -113,6 +114,8 @@ class EmulatorNode(Node):
                                 _ro("max sim s ahead of the newest barcode window_end")).value)
         self.min_tag_subscribers = int(p("min_tag_subscribers", 0,
                                          _ro("matched tag subscriptions needed before stepping")).value)
+        self.min_status_subscribers = int(p("min_status_subscribers", 0, _ro(
+            "wait until /swarm/status has this many matched subscriptions before the first step")).value)
         self.match_settle = float(p("match_settle", 1.0, _ro(
             "wall s to wait after min_tag_subscribers is met, so the subscribers match every writer too")).value)
         self.log_period = float(p("log_period", 10.0, _ro("progress log period, s of sim time")).value)
@@ -134,7 +137,7 @@ class EmulatorNode(Node):
         self.done = self.duration <= EPS
         self._phase_hold: float | None = None  # t_end of the current controller phase
         self._newest_window_end = self.swarm.t
-        self._subscribers_ok = self.min_tag_subscribers <= 0
+        self._subscribers_ok = self.min_tag_subscribers <= 0 and self.min_status_subscribers <= 0
         self._next_log = self.log_period
         self._executor = None
         self._matched_at: float | None = None
@@ -185,6 +188,10 @@ class EmulatorNode(Node):
             if min(counts) < self.min_tag_subscribers:
                 self._matched_at = None
                 return f"waiting for {self.min_tag_subscribers} tag subscribers (have {min(counts)})"
+            n_status = self._status_pub.get_subscription_count()
+            if n_status < self.min_status_subscribers:
+                self._matched_at = None
+                return f"waiting for {self.min_status_subscribers} status subscribers (have {n_status})"
             if self._matched_at is None:
                 self._matched_at = time.perf_counter()
             if time.perf_counter() - self._matched_at < self.match_settle:
