@@ -8,7 +8,13 @@ from __future__ import annotations
 
 import itertools
 import os
+import sys
 import time
+from pathlib import Path
+
+# the spinning helpers are the node tests' (test/nodes/_ros_helpers.py)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "nodes"))
+from _ros_helpers import spin_for, spin_until  # noqa: E402,F401
 
 _counter = itertools.count()
 DOMAIN_LO, DOMAIN_HI = 161, 230
@@ -29,17 +35,3 @@ def make_context(log_dir):
     return ctx
 
 
-def spin_until(executor, predicate, timeout: float = 10.0, step: float = 0.01) -> bool:
-    """Spin ``executor`` until ``predicate()`` or ``timeout`` wall s."""
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        executor.spin_once(timeout_sec=step)
-    return bool(predicate())
-
-
-def spin_for(executor, seconds: float) -> None:
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.01)
