@@ -123,6 +123,17 @@ class TopologyParams:
     #: landmark complex).  0.25 kept: the middle of the 0.2-0.3 plateau where
     #: cases 1-3 are 5/5.
     min_persistence_fraction: float = 0.25
+    #: Gap rule for beta_1 (new): when no H1 bar of a component reaches the
+    #: fraction above, its longest bar still counts if it is at least
+    #: ``gap_ratio`` times the second longest and at least
+    #: ``gap_min_fraction`` of the component's range: one hole clearly apart
+    #: from the noise but small against a large arena (Table II phase III: the
+    #: right octagon's hole is 0.14-0.23 of the range of the whole of D3).
+    #: Seeds 0-19 at the other defaults: phase III 0/20 -> 15/20, phase IV
+    #: 13/20 -> 15/20, cases 1-4 20, 20, 19, 18 -> 20, 20, 20, 19 of 20
+    #: (1.5/0.14, 1.5/0.12, 2.0/0.12, 1.4/0.15 were tried too: docs/topology.md).
+    gap_ratio: float | None = 1.6
+    gap_min_fraction: float = 0.14
     #: Event-graph components holding fewer than this fraction of the window's
     #: events are dropped before witnesses and landmarks are chosen (new, was
     #: effectively 0): isolated pairs of agents give tiny components that are

@@ -9,7 +9,9 @@ Filtration values are in the unit of ``E`` (s for the event metric).
 Persistence rule (scale-free): let ``filtration_end`` be the largest finite
 edge value.  A bar is *persistent* if it is infinite or if
 ``death - birth >= fraction * filtration_end`` (``fraction`` =
-``TopologyParams.min_persistence_fraction``).  Infinite dimension-0 bars are
+``TopologyParams.min_persistence_fraction``); with the gap rule
+(``gap_ratio``), a single H1 bar clearly longer than all others also counts
+(see :func:`persistent_betti`).  Infinite dimension-0 bars are
 the connected components of the whole complex (components of the event graph
 that received a landmark); infinite dimension-1 bars cannot occur because
 each component ends as a full simplex.
@@ -140,14 +142,27 @@ def persistence_threshold(barcode: Barcode, fraction: float = TOPOLOGY.min_persi
 
 
 def persistent_betti(
-    barcode: Barcode, fraction: float = TOPOLOGY.min_persistence_fraction
+    barcode: Barcode, fraction: float = TOPOLOGY.min_persistence_fraction,
+    gap_ratio: float | None = None, gap_min_fraction: float = TOPOLOGY.gap_min_fraction,
 ) -> tuple[int, int]:
-    """(b0, b1): counts of persistent bars (see the module docstring)."""
+    """(b0, b1): counts of persistent bars (see the module docstring).
+
+    With ``gap_ratio``, if no H1 bar reaches ``fraction * filtration_end``,
+    the longest one still counts when it is at least ``gap_ratio`` times the
+    second longest (or the only one) and at least
+    ``gap_min_fraction * filtration_end`` long: a single hole clearly
+    separated from the noise bars though small against the whole space.
+    """
     thr = persistence_threshold(barcode, fraction)
     out = []
     for dim in (0, 1):
         lengths = barcode.lengths(dim)
         out.append(int(np.sum(np.isinf(lengths) | (lengths >= thr) & (lengths > 0))))
+    if gap_ratio is not None and out[1] == 0 and barcode.h1.shape[0]:
+        top = np.sort(barcode.lengths(1))[::-1]
+        second = top[1] if top.size > 1 else 0.0
+        if top[0] >= gap_min_fraction * barcode.filtration_end and top[0] >= gap_ratio * second and top[0] > 0:
+            out[1] = 1
     return out[0], out[1]
 
 
@@ -186,7 +201,8 @@ def component_persistence(edges: np.ndarray) -> list[Barcode]:
 
 
 def persistent_betti_by_component(
-    barcodes: list[Barcode], fraction: float = TOPOLOGY.min_persistence_fraction
+    barcodes: list[Barcode], fraction: float = TOPOLOGY.min_persistence_fraction,
+    gap_ratio: float | None = None, gap_min_fraction: float = TOPOLOGY.gap_min_fraction,
 ) -> tuple[int, int]:
     """Sum over components of :func:`persistent_betti`, each with its own threshold.
 
@@ -196,7 +212,7 @@ def persistent_betti_by_component(
     """
     b0 = b1 = 0
     for bc in barcodes:
-        x0, x1 = persistent_betti(bc, fraction)
+        x0, x1 = persistent_betti(bc, fraction, gap_ratio, gap_min_fraction)
         b0 += x0
         b1 += x1
     return b0, b1

@@ -278,12 +278,12 @@ def estimate(
     frac = params.min_persistence_fraction
     if params.per_component:
         comps = component_persistence(edges)
-        betti = persistent_betti_by_component(comps, frac)
+        betti = persistent_betti_by_component(comps, frac, params.gap_ratio, params.gap_min_fraction)
         # threshold reported: that of the component with the most bars (the largest)
         main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
         threshold = frac * main.filtration_end
     else:
-        betti = persistent_betti(barcode, frac)
+        betti = persistent_betti(barcode, frac, params.gap_ratio, params.gap_min_fraction)
         threshold = frac * barcode.filtration_end
     timings["persistence"] = time.perf_counter() - tic
 

@@ -91,8 +91,6 @@ def test_table2_phase_i_one_component_no_hole():
     assert all(b == (1, 0) for b in got), got
 
 
-@pytest.mark.xfail(strict=True, reason="phase III (RW over D3) gives (1, 0): the hole's H1 bar is "
-                   "0.16-0.23 of the filtration range of the whole of D3 (rule 0.25); docs/topology.md")
 def test_table2_phase_iii_interior_of_d3():
     got = [r[2] for r in table2_results().values()]
     assert sum(b == (1, 1) for b in got) >= 2, got

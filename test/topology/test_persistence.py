@@ -120,3 +120,20 @@ def test_ripser_and_gudhi_engines_give_identical_barcodes():
             assert np.allclose(np.sort(ia, axis=0), np.sort(ib, axis=0))
         assert a.filtration_end == b.filtration_end
         assert np.isinf(a.h0[:, 1]).sum() == (2 if trial % 2 else 1)
+
+
+def test_gap_rule_counts_one_clearly_separated_short_bar_only():
+    from swarm_topo_ros.topology.persistence import Barcode, persistent_betti as pb
+    h0 = np.array([[0.0, np.inf]])
+    # longest H1 bar 0.2 of the range (under 0.25) but twice the second: a hole by the gap rule
+    bc = Barcode(h0, np.array([[0.0, 20.0], [0.0, 10.0], [1.0, 6.0]]), 100.0)
+    assert pb(bc, 0.25) == (1, 0)
+    assert pb(bc, 0.25, gap_ratio=1.6, gap_min_fraction=0.14) == (1, 1)
+    # not separated enough, or too short against the range: no hole
+    near = Barcode(h0, np.array([[0.0, 20.0], [0.0, 14.0]]), 100.0)
+    assert pb(near, 0.25, gap_ratio=1.6, gap_min_fraction=0.14) == (1, 0)
+    tiny = Barcode(h0, np.array([[0.0, 10.0], [0.0, 2.0]]), 100.0)
+    assert pb(tiny, 0.25, gap_ratio=1.6, gap_min_fraction=0.14) == (1, 0)
+    # bars over the fraction are counted as before, the gap rule adds nothing then
+    two = Barcode(h0, np.array([[0.0, 40.0], [0.0, 30.0], [0.0, 5.0]]), 100.0)
+    assert pb(two, 0.25, gap_ratio=1.6, gap_min_fraction=0.14) == (1, 2)
