@@ -18,10 +18,10 @@ from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Obse
 from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
 from swarm_topo_ros.defaults import (ENCOUNTER, INIT, MOTION, ROS, TABLE_II_PHASES, TOPOLOGY, Phase,
                                      TopologyParams)
-from swarm_topo_ros.events import Events
 from swarm_topo_ros.sim.arena import Arena
 from swarm_topo_ros.sim.encounters import EncounterDetector
 from swarm_topo_ros.sim.motion import Swarm
+from swarm_topo_ros.topology.event_store import EventStore, seconds_to_ns
 from swarm_topo_ros.topology.pipeline import estimate
 
 
@@ -51,29 +51,10 @@ class LoopResult:
     wall_time: float = 0.0
 
 
-class _Events:
-    """Growing event list (numpy chunks)."""
-
-    def __init__(self) -> None:
-        self.t, self.i, self.j = [], [], []
-
-    def add(self, t: float, pairs: np.ndarray) -> None:
-        if pairs.size:
-            self.t.append(np.full(len(pairs), t))
-            self.i.append(pairs[:, 0])
-            self.j.append(pairs[:, 1])
-
-    def window(self, t0: float, t1: float) -> Events:
-        if not self.t:
-            return Events.empty()
-        ev = Events.from_arrays(np.concatenate(self.t), np.concatenate(self.i), np.concatenate(self.j))
-        return ev.in_window(t0, t1)
-
-
-def phase_estimate(events: _Events, t_start: float, t: float, params: TopologyParams, seed: int):
+def phase_estimate(events: EventStore, t_start: float, t: float, params: TopologyParams, seed: int):
     """The barcode at ``t`` over the phase's window [max(t_start, t - window), t]."""
     t0 = t_start if params.window is None else max(t_start, t - params.window)
-    ev = events.window(t0, t)
+    ev = events.events(t0, t)
     p = dataclasses.replace(params, window=t - t0)
     return estimate(ev, p, t_end=t, seed=seed), len(ev), t - t0
 
@@ -90,7 +71,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     swarm = Swarm(arena, n_agents, dataclasses.replace(MOTION, tau_exit=first_tau), INIT, seed=seed)
     det = EncounterDetector(n_agents, ENCOUNTER)
     det.update(swarm.t, swarm.pos)
-    events = _Events()
+    events = EventStore()  # the base station's windowed store
     res = LoopResult()
     truth_map = arena.truth_map()
     history: list[PhaseBetti] = []
@@ -101,7 +82,9 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     while True:
         swarm.step()
         step += 1
-        events.add(swarm.t, det.update(swarm.t, swarm.pos))
+        new = det.update(swarm.t, swarm.pos)
+        if new.size:
+            events.add(np.full(len(new), seconds_to_ns(swarm.t)), new[:, 0], new[:, 1])
         t = swarm.t
         if step % stride and not (policy is None and abs(t - sched[phase_i].t_end) < 1e-9):
             continue
