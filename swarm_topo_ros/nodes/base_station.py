@@ -56,7 +56,7 @@ from swarm_topo_ros.control.schedule import periodic_window_start
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
 from swarm_topo_ros.nodes.convert import estimate_to_barcode, tag_problem, time_to_ns, time_to_seconds
 from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos
-from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker, ns_to_seconds, seconds_to_ns
+from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker, ns_to_seconds
 from swarm_topo_ros.topology.pipeline import estimate
 
 EPS = 1e-9

@@ -56,7 +56,6 @@ def base_table(rows: list[dict], outcome_rows: list[dict], phase_info: dict) -> 
         o = outc.get((r["scenario"], r["phase"]))
         oc = "; ".join(f"{_betti(b)}: {c}" for b, c in o["counts"]) if o else ""
         ref = r["reference"]
-        truth = info.get("paper") if ref == "paper" else info.get("truth")
         p = "–" if r["p"] is None else f"{r['p']:.2f}"
         lines.append(f"| {r['scenario']}{' (vs paper)' if ref == 'paper' else ''} | {r['phase']} | "
                      f"{info.get('motion', '')} | {_betti(info.get('truth'))} | {_betti(info.get('paper'))} | "

@@ -9,7 +9,6 @@ from __future__ import annotations
 import itertools
 import os
 import sys
-import time
 from pathlib import Path
 
 # the spinning helpers are the node tests' (test/nodes/_ros_helpers.py)

@@ -58,7 +58,6 @@ def test_random_walk_segment_lengths_are_exponential_with_mean_lstar():
     # sample segment lengths as drawn at each turn (exactly consumed within steps)
     lengths = []
     for _ in range(600):
-        before = sw.seg_left.copy()
         sw.step()
         new = sw.last.turned & (sw.zone == ZONE_C)
         lengths.append(sw.seg_left[new] + 0.0)  # remaining of the new segment (memoryless)

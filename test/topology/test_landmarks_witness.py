@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from swarm_topo_ros.events import Events
-from swarm_topo_ros.topology.event_graph import build_event_graph, brute_force_distances
+from swarm_topo_ros.topology.event_graph import build_event_graph
 from swarm_topo_ros.topology.landmarks import maxmin_from_matrix, maxmin_landmarks
 from swarm_topo_ros.topology.synthetic import random_walk_stream
 from swarm_topo_ros.topology.witness import lazy_witness_edges, lazy_witness_edges_bruteforce, nu_distance
