@@ -1,0 +1,348 @@
+"""The switching machinery shared by both controller nodes: tau_exit of every biobot via its parameter service.
+
+:class:`SwitchingNode` ("controller", ``use_sim_time`` true unless overridden)
+knows no schedule and no policy; its subclasses decide *what* to switch *when*
+(``controller.ControllerNode``: a fixed schedule; ``adaptive_controller.
+AdaptiveControllerNode``: from the base station's barcodes).  It does:
+
+1. start-up: wait (up to ``startup_timeout`` wall s) for the parameter
+   services of every biobot (names from ``biobots``, or ``biobot_000`` ..
+   from ``agents``), naming the ones that did not appear; then
+   :meth:`on_ready`;
+2. :meth:`switch` (index, phase): set ``tau_exit`` on EVERY biobot through
+   :class:`rclpy.parameter_client.AsyncParameterClient`, all requests in
+   flight at once; a request not answered within ``request_timeout`` wall s is
+   sent again (setting a value is idempotent: with Fast DDS the first response
+   of a just-discovered client can be lost) until ``switch_timeout`` wall s
+   have passed; then :meth:`on_switched` with a :class:`SwitchResult` (an
+   error is logged naming each biobot that refused, with its reason, or did
+   not answer);
+3. :meth:`publish_phase`: a ``ControllerPhase`` on ``/controller/phase``
+   (reliable, transient local, depth 1).
+
+Timeouts are on the steady (wall) clock: sim time stands still while the
+emulator waits for this node.  Nothing here blocks the executor; futures are
+completed by the executor and inspected in callbacks.  An exception in a
+callback is kept in ``error`` (and logged): ``main`` exits nonzero on it.
+
+Parameters (read-only after start):
+    biobots (string array): node names of the biobots; empty = from ``agents``.
+    agents (int): number of biobots biobot_000.. (used when ``biobots`` is empty).
+    startup_timeout (double, wall s): wait this long for the biobots' services (default 60).
+    switch_timeout (double, wall s): give up on a biobot after this long per switch (default 10).
+    request_timeout (double, wall s): re-send an unanswered request after this long (default 1).
+    exit_when_finished (bool): ``main`` returns once the final message is out (default false).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Header
+from swarm_topo_msgs.msg import ControllerPhase
+
+from swarm_topo_ros.defaults import ROS, Phase, biobot_name
+from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_ns
+from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, clock_qos, phase_qos
+
+#: Wall period of the start-up poll and of the switch timeout check, s.
+TICK_S = 0.02
+
+
+def ro(description: str) -> ParameterDescriptor:
+    """A read-only parameter descriptor."""
+    return ParameterDescriptor(description=description, read_only=True)
+
+
+@dataclass
+class SwitchResult:
+    """Outcome of one phase start: which biobots took the new tau_exit."""
+
+    index: int
+    phase: Phase
+    t_sim: float  # sim time of the switch, s
+    switched: list[str] = field(default_factory=list)
+    failed: dict[str, str] = field(default_factory=dict)  # name -> why
+    wall_s: float = 0.0  # wall time the switch took, s
+
+    @property
+    def n_switched(self) -> int:
+        return len(self.switched)
+
+    @property
+    def n_failed(self) -> int:
+        return len(self.failed)
+
+
+@dataclass
+class _Pending:
+    """One biobot's request(s) of the switch in flight."""
+
+    futures: list
+    last_sent: float
+
+
+class SwitchingNode(Node):
+    """Parameter-service switching of the biobots (see the module docstring).
+
+    Subclasses implement :meth:`on_ready` (start-up done), :meth:`on_switched`
+    (a switch is complete) and may override :meth:`on_clock` and :meth:`on_tick`.
+
+    Attributes:
+        biobots: node names of the biobots.
+        results: one :class:`SwitchResult` per phase started so far.
+        current: index of the current phase (None before phase 0 is switched).
+        finished: True once the final ``finished`` message is published.
+        published: every ControllerPhase message published, in order.
+        t_sim: sim time of the latest ``/clock``, s.
+        error: the exception that stopped the node (None while all is well).
+    """
+
+    def __init__(self, *, context=None, parameter_overrides=None) -> None:
+        super().__init__("controller", context=context, parameter_overrides=parameter_overrides)
+        if "use_sim_time" not in self._parameter_overrides:
+            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        p = self.declare_parameter
+        biobots = p("biobots", Parameter.Type.STRING_ARRAY, ro("biobot node names")).value
+        agents = int(p("agents", 0, ro("number of biobots biobot_000.. (if biobots is empty)")).value)
+        self.startup_timeout = float(p("startup_timeout", 60.0, ro("wall s to wait for the biobots")).value)
+        self.switch_timeout = float(p("switch_timeout", 10.0, ro("wall s per switch before a biobot fails")).value)
+        self.request_timeout = float(p("request_timeout", 1.0, ro("wall s before a request is re-sent")).value)
+        self.exit_when_finished = bool(p("exit_when_finished", False, ro("main() returns when finished")).value)
+        if not (self.startup_timeout >= 0 and self.switch_timeout > 0 and self.request_timeout > 0):
+            raise ValueError(f"bad controller parameters: startup_timeout={self.startup_timeout} (>= 0), "
+                             f"switch_timeout={self.switch_timeout} (> 0), request_timeout="
+                             f"{self.request_timeout} (> 0)")
+        if biobots:
+            self.biobots = [str(b) for b in biobots]
+        elif agents > 0:
+            self.biobots = [biobot_name(i) for i in range(agents)]
+        else:
+            raise ValueError("controller: no biobots: set the parameter 'biobots' (node names) or 'agents' (count)")
+        if len(set(self.biobots)) != len(self.biobots):
+            raise ValueError("controller: duplicate names in 'biobots'")
+
+        self.results: list[SwitchResult] = []
+        self.published: list[ControllerPhase] = []
+        self.current: int | None = None
+        self.finished = False
+        self.t_sim = 0.0
+        self.error: Exception | None = None
+        self._param_clients = {name: AsyncParameterClient(self, name) for name in self.biobots}
+        self._checking = False
+        self._ready: set[str] = set()
+        self._started = False
+        self._startup_deadline: float | None = None
+        self._switch: SwitchResult | None = None
+        self._pending: dict[str, _Pending] = {}
+        self._switch_t0 = 0.0
+        self._pub = self.create_publisher(ControllerPhase, ROS.phase_topic, phase_qos())
+        self.create_subscription(Clock, CLOCK_TOPIC, self._on_clock, clock_qos())
+        self._tick_timer = self.create_timer(TICK_S, self._tick, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+
+    # ------------------------------------------------------------ subclass hooks
+    def on_ready(self) -> None:
+        """Start-up is over (every biobot found, or ``startup_timeout`` passed): switch phase 0."""
+        raise NotImplementedError
+
+    def on_switched(self, sw: SwitchResult) -> None:
+        """Switch ``sw`` is complete (``current`` is its index): publish, go on."""
+        raise NotImplementedError
+
+    def on_clock(self) -> None:
+        """A new ``/clock`` (``t_sim``) arrived (not during start-up)."""
+
+    def on_tick(self, now: float) -> None:
+        """Every ``TICK_S`` wall s after start-up, ``now`` = ``time.monotonic()``."""
+
+    def fail(self, exc: Exception) -> None:
+        """Stop the node on ``exc``: kept in ``error`` (``main`` exits 1) and logged."""
+        if self.error is None:
+            self.error = exc
+        self.get_logger().error(f"controller failed: {exc}")
+
+    # ------------------------------------------------------------- start-up
+    def _tick(self) -> None:
+        try:
+            now = time.monotonic()
+            if not self._started:
+                self._poll_startup(now)
+            elif self._switch is not None:
+                self._check_switch(now)
+            elif self.error is None:
+                self.on_tick(now)
+        except Exception as exc:  # an exception would be swallowed by the executor: keep and log it
+            self.fail(exc)
+
+    def _poll_startup(self, now: float) -> None:
+        if self._startup_deadline is None:
+            self._startup_deadline = now + self.startup_timeout
+        for name, client in self._param_clients.items():
+            if name not in self._ready and client.services_are_ready():
+                self._ready.add(name)
+        missing = [n for n in self.biobots if n not in self._ready]
+        if missing and now < self._startup_deadline:
+            return
+        if missing:
+            self.get_logger().error(
+                f"{len(missing)} of {len(self.biobots)} biobots have no parameter services after "
+                f"{self.startup_timeout:g} s: {', '.join(missing)}; starting anyway (they count as failed "
+                "unless they answer)")
+        else:
+            self.get_logger().info(f"all {len(self.biobots)} biobots are up")
+        self._started = True
+        self.on_ready()
+
+    # ------------------------------------------------------------ switching
+    def switch(self, index: int, phase: Phase) -> None:
+        """Set every biobot's tau_exit to ``phase.tau_exit``; :meth:`on_switched` when all answered or timed out."""
+        self._switch = SwitchResult(index, phase, self.t_sim)
+        self._switch_t0 = time.monotonic()
+        self._pending = {}
+        self._checking = True  # no done callback may judge the switch before every request is out
+        try:
+            for name in self.biobots:
+                fut = self._send(name, phase.tau_exit)
+                self._pending[name] = _Pending([fut], self._switch_t0)
+        finally:
+            self._checking = False
+        self._check_switch(self._switch_t0)
+
+    @property
+    def switching(self) -> bool:
+        """True while a switch is in flight."""
+        return self._switch is not None
+
+    def _send(self, name: str, tau_exit: float):
+        fut = self._param_clients[name].set_parameters([Parameter("tau_exit", Parameter.Type.DOUBLE, float(tau_exit))])
+        fut.add_done_callback(lambda _f: self._on_done())
+        return fut
+
+    def _on_done(self) -> None:
+        # A future's done callback can run inside _check_switch itself (cancelling
+        # or re-sending a request may invoke it at once): never re-enter.
+        if self._checking:
+            return
+        try:
+            if self._switch is not None:
+                self._check_switch(time.monotonic())
+        except Exception as exc:
+            self.fail(exc)
+
+    def _check_switch(self, now: float) -> None:
+        if self._checking:
+            return
+        self._checking = True
+        try:
+            self._check_pending(now)
+        finally:
+            self._checking = False
+        if self._switch is not None and not self._pending:
+            self._finish_switch(now)
+
+    def _check_pending(self, now: float) -> None:
+        sw = self._switch
+        if sw is None:
+            return
+        for name in list(self._pending):
+            pend = self._pending.get(name)
+            if pend is None:
+                continue
+            done = [f for f in pend.futures if f.done()]
+            if done:
+                why = self._refusal(done[0])
+                if why is None:
+                    sw.switched.append(name)
+                else:
+                    sw.failed[name] = why
+                for f in pend.futures:
+                    if not f.done():
+                        f.cancel()
+                del self._pending[name]
+            elif now - self._switch_t0 >= self.switch_timeout:
+                sw.failed[name] = f"no answer within {self.switch_timeout:g} s ({len(pend.futures)} requests)"
+                for f in pend.futures:
+                    f.cancel()
+                del self._pending[name]
+            elif now - pend.last_sent >= self.request_timeout:
+                pend.futures.append(self._send(name, sw.phase.tau_exit))
+                pend.last_sent = now
+
+    @staticmethod
+    def _refusal(fut) -> str | None:
+        """None if the biobot accepted the value, else why not."""
+        if fut.cancelled():
+            return "request cancelled"
+        exc = fut.exception()
+        if exc is not None:
+            return f"request failed: {exc!r}"
+        res = fut.result()
+        results = list(getattr(res, "results", []) or [])
+        if len(results) != 1:
+            return f"malformed answer ({len(results)} results for 1 parameter)"
+        if not results[0].successful:
+            return f"refused: {results[0].reason or 'no reason given'}"
+        return None
+
+    def _finish_switch(self, now: float) -> None:
+        sw = self._switch
+        self._switch = None
+        sw.wall_s = now - self._switch_t0
+        sw.switched.sort()
+        self.results.append(sw)
+        self.current = sw.index
+        ph = sw.phase
+        if sw.failed:
+            self.get_logger().error(
+                f"phase {ph.name} ({ph.motion}, tau_exit {ph.tau_exit:g} s): {sw.n_failed} of {len(self.biobots)} "
+                "biobots did not switch: " + "; ".join(f"{n}: {why}" for n, why in sorted(sw.failed.items())))
+        self.get_logger().info(
+            f"phase {ph.name} ({ph.motion}, tau_exit {ph.tau_exit:g} s) started at sim t = {sw.t_sim:g} s: "
+            f"{sw.n_switched} switched, {sw.n_failed} failed, in {sw.wall_s:.3f} s")
+        self.on_switched(sw)
+
+    def publish_phase(self, sw: SwitchResult, *, finished: bool = False, t_end: float | None = None) -> ControllerPhase:
+        """Publish phase ``sw`` (``t_end`` s overrides ``sw.phase.t_end``, e.g. a provisional end)."""
+        ph = sw.phase
+        msg = ControllerPhase(
+            header=Header(stamp=seconds_to_time(self.t_sim)),
+            index=sw.index, name=ph.name, motion=ph.motion, tau_exit=float(ph.tau_exit),
+            t_start=float(ph.t_start), t_end=float(ph.t_end if t_end is None else t_end),
+            n_switched=sw.n_switched, n_failed=sw.n_failed, finished=finished)
+        self._pub.publish(msg)
+        self.published.append(msg)
+        return msg
+
+    # ---------------------------------------------------------------- clock
+    def _on_clock(self, msg: Clock) -> None:
+        try:
+            self.t_sim = time_to_ns(msg.clock) * 1e-9
+            if self._started and self.error is None:
+                self.on_clock()
+        except Exception as exc:
+            self.fail(exc)
+
+
+def controller_main(cls, args=None) -> int:
+    """Console-script body of a controller node class: spin until SIGINT/SIGTERM, finished, or an error (exit 1)."""
+    import rclpy
+
+    from swarm_topo_ros.nodes.node_main import node_main
+
+    def spin(node, executor) -> int:
+        # spin_once loop: EventsExecutor.spin() and spin_until_future_complete without a
+        # timeout are unreliable here (docs: /work/shared/ros-on-pip.md).
+        while rclpy.ok(context=node.context) and node.error is None:
+            executor.spin_once(timeout_sec=0.2)
+            if node.exit_when_finished and node.finished:
+                break
+        return 1 if node.error is not None else 0
+
+    return node_main("controller", cls, spin, args)
