@@ -22,7 +22,7 @@ Biobot nodes live in the emulator's process and share its executor
 """
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Callable, Sequence
 
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.node import Node
@@ -47,6 +47,8 @@ class BiobotNode(Node):
         context: rclpy context (default: the global one).
         start_parameter_services: keep True so the controller can set ``tau_exit``.
         tag_qos_depth: history depth of the tag publisher.
+        apply_tau_exit: ``f(index, value)`` called with an accepted tau_exit (s) instead of
+            ``swarm.set_tau_exit(index, value)`` (the emulator defers the exit-time draw to its next step).
 
     Attributes:
         index: agent id.
@@ -54,7 +56,8 @@ class BiobotNode(Node):
     """
 
     def __init__(self, swarm: Swarm, index: int, *, context=None, start_parameter_services: bool = True,
-                 tag_qos_depth: int = ROS.tag_qos_depth) -> None:
+                 tag_qos_depth: int = ROS.tag_qos_depth,
+                 apply_tau_exit: Callable[[int, float], None] | None = None) -> None:
         if not 0 <= int(index) < swarm.n:
             raise ValueError(f"biobot index {index} outside the swarm of {swarm.n}")
         # use_global_arguments=False: the process's command-line parameters (the emulator's
@@ -63,6 +66,7 @@ class BiobotNode(Node):
                          start_parameter_services=start_parameter_services, use_global_arguments=False)
         self.index = int(index)
         self.swarm = swarm
+        self._apply_tau_exit = apply_tau_exit
         self.tags_published = 0
         self.declare_parameter(
             "tau_exit", float(swarm.tau_exit[self.index]),
@@ -98,7 +102,10 @@ class BiobotNode(Node):
     def _apply(self, params: list[Parameter]) -> None:
         for p in params:
             if p.name == "tau_exit":
-                self.swarm.set_tau_exit(self.index, p.value)
+                if self._apply_tau_exit is not None:
+                    self._apply_tau_exit(self.index, validate_tau_exit(p.value))
+                else:
+                    self.swarm.set_tau_exit(self.index, p.value)
 
     @property
     def tau_exit(self) -> float:

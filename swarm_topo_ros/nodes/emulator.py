@@ -15,7 +15,9 @@ It honours the holds of ``docs/ros_graph.md`` (``controller_hold``,
 ``max_lead``, ``min_tag_subscribers``), paces sim time at
 ``realtime_factor`` x wall time (0 = as fast as possible), stops after
 ``duration`` s of sim time, and serves the biobots' parameter services between
-steps (so a ``tau_exit`` change applies between two steps, never inside one).
+steps (so a ``tau_exit`` change applies between two steps, never inside one;
+the exit-time draws of a switch are taken in agent order before the next
+step, whatever order the requests came in).
 
 The emulator IS the clock: its own loop runs on wall time; only its
 messages carry sim time.  Run it on ONE single-threaded executor
@@ -31,7 +33,8 @@ Parameters (all read-only after start):
     init (str): initial placement, cluster or uniform (default cluster).
     dt (double, s): time step (default MotionParams.dt = 0.1).
     realtime_factor (double): 0 = as fast as possible; X = X sim s per wall s (default 0).
-    controller_hold (bool): wait for /controller/phase and never pass its t_end (default false).
+    controller_hold (bool): wait for /controller/phase and never pass its t_end (default false);
+        a ``finished`` phase with a finite t_end ends the run there (as ``duration`` does).
     max_lead (double, s): never more than this ahead of the newest barcode's window_end (default inf).
     min_status_subscribers (int): likewise for /swarm/status (default 0).
     min_tag_subscribers (int): wait until every biobot's tag publisher has this many matched
@@ -47,6 +50,8 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import replace
+
+import numpy as np
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RosClock
@@ -129,7 +134,9 @@ class EmulatorNode(Node):
         self.detector = EncounterDetector(int(n), ENCOUNTER)
         self.detector.update(self.swarm.t, self.swarm.pos)  # contacts at t0 are not onsets
         tic = time.perf_counter()
-        self.biobots = [BiobotNode(self.swarm, i, context=context, start_parameter_services=biobot_parameter_services)
+        self._pending_tau: dict[int, float] = {}  # agent -> new tau_exit whose exit draw is due (s)
+        self.biobots = [BiobotNode(self.swarm, i, context=context, start_parameter_services=biobot_parameter_services,
+                                   apply_tau_exit=self._queue_tau_exit)
                         for i in range(int(n))]
         self.biobot_creation_s = time.perf_counter() - tic
         self.tags_published = 0
@@ -159,7 +166,31 @@ class EmulatorNode(Node):
     # --------------------------------------------------------------- inputs
     def _on_phase(self, msg: ControllerPhase) -> None:
         self._phase_hold = math.inf if msg.finished else float(msg.t_end)
+        if msg.finished and self.controller_hold and math.isfinite(msg.t_end):
+            # the run is over at the controller's last t_end (an adaptive controller ends before duration)
+            self.duration = min(self.duration, float(msg.t_end))
+            self.done = self.done or self.swarm.t >= self.duration - EPS
         self._kick()
+
+    def _queue_tau_exit(self, index: int, value: float) -> None:
+        """A biobot's new tau_exit (s): visible at once, its exit-time draw taken before the next step.
+
+        The draws of a switch are taken in agent order in one call per value
+        (as ``Swarm.set_tau_exit(slice(None), v)`` does in the closed loop),
+        not in the order the parameter requests arrived, so a seed gives the
+        same run whatever DDS did; an unchanged value (a re-sent request, or
+        the first phase's tau_exit) draws nothing.
+        """
+        value = float(value)
+        if index not in self._pending_tau and self.swarm.tau_exit[index] == value:
+            return
+        self.swarm.tau_exit[index] = value
+        self._pending_tau[index] = value
+
+    def _apply_pending_tau(self) -> None:
+        pending, self._pending_tau = self._pending_tau, {}
+        for value in sorted(set(pending.values()), key=lambda v: min(i for i, x in pending.items() if x == v)):
+            self.swarm.set_tau_exit(np.array(sorted(i for i, x in pending.items() if x == value)), value)
 
     def _on_barcode(self, msg: Barcode) -> None:
         if math.isfinite(msg.window_end):
@@ -214,6 +245,8 @@ class EmulatorNode(Node):
 
     def step_once(self) -> int:
         """Advance the world one step, publish its tags, the clock and the status; returns the step's tags."""
+        if self._pending_tau:
+            self._apply_pending_tau()
         self.swarm.step()
         self.steps += 1
         t = self.swarm.t
