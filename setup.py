@@ -29,6 +29,7 @@ setup(
             "emulator = swarm_topo_ros.nodes.emulator:main",
             "base_station = swarm_topo_ros.nodes.base_station:main",
             "controller = swarm_topo_ros.nodes.controller:main",
+            "adaptive_controller = swarm_topo_ros.nodes.adaptive_controller:main",
             "recorder = swarm_topo_ros.nodes.recorder:main",
         ],
     },

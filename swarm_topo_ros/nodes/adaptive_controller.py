@@ -1,0 +1,226 @@
+"""The adaptive controller node: phases end when the base station's barcodes say so.
+
+``AdaptiveControllerNode`` ("controller", like the schedule controller, so
+the graph is the same) runs
+:class:`~swarm_topo_ros.control.adaptive.AdaptivePolicy` on what the base
+station publishes on ``/barcodes`` (Betti numbers, event counts, window
+times) and nothing else: no positions, no arena truth.  The switching of the
+biobots is :class:`~swarm_topo_ros.nodes.switching.SwitchingNode`'s.
+
+The hold/extend protocol (the emulator runs with ``controller_hold``):
+
+1. after start-up it switches every biobot to the first motion's tau_exit and
+   publishes phase 0 (name "1") with ``t_start = 0`` and a *provisional*
+   ``t_end`` = the next decision time ``T = barcode_period``: the emulator
+   holds there;
+2. when the base station's periodic barcode for ``T`` arrives (``phase_end``
+   false, ``window_end == T``, ``phase`` = the current phase's name) the
+   policy observes it (``Observation(T, betti, n_events_window,
+   window_end - window_start)``):
+
+   - the phase goes on: the same index is republished with ``t_end = T +
+     barcode_period`` (the emulator steps on; the base station just updates
+     the phase's end);
+   - the phase ends: ``policy.end_phase(T, betti)``; if the run is not over,
+     every biobot is switched to the next motion and phase k+1 (name
+     ``str(k + 2)``, ``t_start = T``) is published with ``t_end = T +
+     barcode_period``; if it is over, the last phase is republished with
+     ``t_end = T`` and ``finished = true``.  Either way the base station's
+     phase-end barcode for phase k has the window of the barcode decided on.
+
+3. a decision whose barcode does not arrive within ``decision_timeout`` wall s
+   (base station down, a different ``barcode_period``) sets ``error``: the
+   node logs it and :func:`main` exits 1; a barcode for ``T`` attributed to
+   another phase is an error too.
+
+Parameters (read-only; plus ``SwitchingNode``'s: biobots, agents,
+startup_timeout, switch_timeout, request_timeout, exit_when_finished):
+    mode (str): "adaptive" (for introspection).
+    adaptive.<field> (one per field of ``AdaptiveParams``, default from it; the
+        tuple ``sequence`` is a string array), e.g. ``adaptive.min_phase`` (s).
+    barcode_period (double, s of sim time): the base station's (default ``ROS.barcode_period``).
+    decision_timeout (double, wall s): longest wait for a decision's barcode (default 120).
+    time_tolerance (double, s): a barcode is for T if |window_end - T| <= this (default 1e-6).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+from rcl_interfaces.msg import ParameterDescriptor
+from swarm_topo_msgs.msg import Barcode
+
+from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
+from swarm_topo_ros.control.closed_loop import PhaseRecord
+from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS, Phase
+from swarm_topo_ros.nodes.qos import barcode_qos
+from swarm_topo_ros.nodes.switching import SwitchingNode, SwitchResult, controller_main, ro
+
+PREFIX = "adaptive."
+
+
+def _field_default(f: dataclasses.Field):
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
+        return f.default_factory()  # type: ignore[misc]
+    raise ValueError(f"AdaptiveParams.{f.name} has no default")
+
+
+def _coerce(name: str, default, value):
+    """``value`` (a ROS parameter value) as the type of the field's ``default``; ValueError naming ``name``."""
+    try:
+        if isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise TypeError
+            return value
+        if isinstance(default, int):
+            if isinstance(value, bool) or not float(value).is_integer():
+                raise TypeError
+            return int(value)
+        if isinstance(default, float):
+            if isinstance(value, (bool, str)):
+                raise TypeError
+            return float(value)
+        if isinstance(default, tuple):
+            if isinstance(value, str) or not all(isinstance(v, str) for v in value):
+                raise TypeError
+            return tuple(value)
+        if isinstance(default, str):
+            if not isinstance(value, str):
+                raise TypeError
+            return value
+    except (TypeError, ValueError):
+        pass
+    else:
+        raise ValueError(f"parameter {PREFIX}{name}: unsupported field type {type(default).__name__}")
+    raise ValueError(f"parameter {PREFIX}{name}: expected {type(default).__name__} like {default!r}, got {value!r}")
+
+
+def declare_adaptive_params(node) -> AdaptiveParams:
+    """Declare one read-only parameter ``adaptive.<field>`` per field of ``AdaptiveParams``; return their values."""
+    values = {}
+    for f in dataclasses.fields(AdaptiveParams):
+        default = _field_default(f)
+        ros_default = list(default) if isinstance(default, tuple) else default
+        # dynamic typing: ``adaptive.min_phase:=20`` (an integer) is fine for a float field
+        desc = ParameterDescriptor(description=f"AdaptiveParams.{f.name} (default {default!r})", read_only=True,
+                                   dynamic_typing=True)
+        value = node.declare_parameter(PREFIX + f.name, ros_default, desc).value
+        values[f.name] = _coerce(f.name, default, value)
+    return AdaptiveParams(**values)
+
+
+class AdaptiveControllerNode(SwitchingNode):
+    """Adaptive switching from the base station's barcodes (see the module docstring).
+
+    Attributes (besides ``SwitchingNode``'s):
+        policy: the :class:`AdaptivePolicy` (its ``history`` holds the phases' final Betti numbers).
+        records: the phases as they ran (:class:`~swarm_topo_ros.control.closed_loop.PhaseRecord`).
+        awaiting: sim time (s) of the decision waited for (None when none is).
+    """
+
+    def __init__(self, *, context=None, parameter_overrides=None) -> None:
+        super().__init__(context=context, parameter_overrides=parameter_overrides)
+        p = self.declare_parameter
+        p("mode", "adaptive", ro("controller kind: schedule or adaptive (this node)"))
+        self.params = declare_adaptive_params(self)
+        self.barcode_period = float(p("barcode_period", ROS.barcode_period,
+                                      ro("the base station's barcode period, s of sim time")).value)
+        self.decision_timeout = float(p("decision_timeout", 120.0,
+                                        ro("wall s to wait for a decision's barcode")).value)
+        self.time_tolerance = float(p("time_tolerance", 1e-6, ro("barcode is for T if |window_end - T| <= this, s")).value)
+        if not (self.barcode_period > 0 and self.decision_timeout > 0 and self.time_tolerance >= 0):
+            raise ValueError(f"bad adaptive controller parameters: barcode_period={self.barcode_period} (> 0), "
+                             f"decision_timeout={self.decision_timeout} (> 0), time_tolerance={self.time_tolerance}")
+        if not self.params.sequence:
+            raise ValueError(f"parameter {PREFIX}sequence must not be empty")
+        self.policy = AdaptivePolicy(self.params)
+        unknown = [m for m in self.params.sequence if m not in MOTION_TAU_EXIT]
+        if unknown:
+            raise ValueError(f"parameter {PREFIX}sequence: unknown motion(s) {unknown} "
+                             f"(known: {', '.join(MOTION_TAU_EXIT)})")
+        self.records: list[PhaseRecord] = []
+        self.awaiting: float | None = None
+        self._deadline = math.inf
+        self._barcodes: dict[float, Barcode] = {}
+        self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
+        self.get_logger().info(f"adaptive switching ({self.params}) on {len(self.biobots)} biobots, a decision every "
+                               f"{self.barcode_period:g} s; waiting up to {self.startup_timeout:g} s for the biobots")
+
+    # ------------------------------------------------------------- phases
+    def _next_time(self, t: float) -> float:
+        return round(t + self.barcode_period, 9)
+
+    def on_ready(self) -> None:
+        self.switch(0, Phase("1", self.policy.motion(), 0.0, self._next_time(0.0)))
+
+    def on_switched(self, sw: SwitchResult) -> None:
+        self.publish_phase(sw)
+        self._await(sw.phase.t_end)
+
+    def _await(self, t: float) -> None:
+        self.awaiting = t
+        self._deadline = time.monotonic() + self.decision_timeout
+        self._decide()  # the barcode may be here already
+
+    # ------------------------------------------------------------ barcodes
+    def _on_barcode(self, msg: Barcode) -> None:
+        try:
+            if msg.phase_end or not math.isfinite(msg.window_end):
+                return
+            self._barcodes[round(float(msg.window_end), 6)] = msg
+            self._decide()
+        except Exception as exc:
+            self.fail(exc)
+
+    def _decide(self) -> None:
+        T = self.awaiting
+        if T is None or self.switching or self.finished or self.error is not None:
+            return
+        msg = next((m for t, m in self._barcodes.items() if abs(t - T) <= self.time_tolerance), None)
+        if msg is None:
+            return
+        sw = self.results[-1]
+        if msg.phase != sw.phase.name:
+            raise RuntimeError(f"the barcode for sim t = {T:g} s belongs to phase {msg.phase!r}, not to the current "
+                               f"phase {sw.phase.name!r}: is another controller on this domain?")
+        self.awaiting = None
+        self._barcodes = {t: m for t, m in self._barcodes.items() if t > T + self.time_tolerance}
+        betti = (int(msg.betti[0]), int(msg.betti[1])) if len(msg.betti) >= 2 else (int(msg.betti[0]), 0)
+        window = float(msg.window_end) - float(msg.window_start)
+        ends = self.policy.observe(Observation(T, betti, int(msg.n_events_window), window))
+        if not ends:
+            sw.phase = dataclasses.replace(sw.phase, t_end=self._next_time(T))
+            self.publish_phase(sw)
+            self._await(sw.phase.t_end)
+            return
+        ph = sw.phase = dataclasses.replace(sw.phase, t_end=T)
+        self.records.append(PhaseRecord(ph.name, ph.motion, ph.t_start, T, betti, int(msg.n_events_window)))
+        done = self.policy.end_phase(T, betti)
+        self.get_logger().info(f"phase {ph.name} ({ph.motion}) ends at sim t = {T:g} s with betti {betti}"
+                               + ("; the run is over" if done else ""))
+        if done:
+            self.finished = True
+            self.publish_phase(sw, finished=True)
+            self.get_logger().info(f"adaptive run finished at sim t = {T:g} s: map {self.policy.map().to_dict()}")
+            return
+        k = sw.index + 1
+        self.switch(k, Phase(str(k + 1), self.policy.motion(), T, self._next_time(T)))
+
+    def on_tick(self, now: float) -> None:
+        if self.awaiting is not None and not self.finished and now > self._deadline:
+            raise TimeoutError(
+                f"no barcode for the decision at sim t = {self.awaiting:g} s (phase {self.results[-1].phase.name}) "
+                f"within {self.decision_timeout:g} wall s: is the base station up, with barcode_period "
+                f"{self.barcode_period:g} s, and the emulator running with controller_hold?")
+
+
+def main(args=None) -> int:
+    """``adaptive_controller`` console script: spin until SIGINT/SIGTERM, finished, or an error (exit 1)."""
+    return controller_main(AdaptiveControllerNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
