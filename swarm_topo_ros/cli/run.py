@@ -40,6 +40,14 @@ def add_parser(sub) -> None:
     p.add_argument("--schedule", type=Path, default=None, metavar="FILE",
                    help="YAML/JSON schedule replacing the scenario's phases: a list of {name, motion (NM/WF/RW), "
                         "t_start, t_end} in s, contiguous from 0, boundaries on the dt grid")
+    p.add_argument("--controller", choices=["schedule", "adaptive"], default="schedule",
+                   help="schedule (default): the scenario's phases (or --schedule); adaptive: the adaptive "
+                        "controller ends each phase from the base station's barcodes (NM -> WF -> RW -> WF ...; "
+                        "docs/adaptive.md); switching scenario only (any arena with --arena), not with --schedule")
+    p.add_argument("--adaptive", action="append", default=[], metavar="KEY=VALUE",
+                   help="an AdaptiveParams field for --controller adaptive, repeatable: e.g. min_phase=20 "
+                        "max_phase=60 max_duration=300 (s), stable_updates=3, sequence=NM,WF,RW,WF; "
+                        "--duration S is max_duration=S")
     p.add_argument("--realtime-factor", type=float, default=0.0, metavar="X",
                    help="pace the emulator at X sim s per wall s; 0 = as fast as possible (default 0)")
     p.add_argument("--domain-id", type=int, default=None, metavar="D",
@@ -59,11 +67,52 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def parse_adaptive(items: list[str]) -> dict:
+    """``["min_phase=20", "sequence=NM,WF"]`` -> ``{"min_phase": 20.0, "sequence": ("NM", "WF")}``; ValueError if bad."""
+    from swarm_topo_ros.control.adaptive import AdaptiveParams
+
+    defaults = AdaptiveParams()
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep or not key:
+            raise ValueError(f"--adaptive {item!r}: expected KEY=VALUE")
+        if not hasattr(defaults, key):
+            raise ValueError(f"--adaptive {item!r}: unknown key {key!r} (known: "
+                             f"{', '.join(sorted(vars(defaults)))})")
+        d = getattr(defaults, key)
+        if isinstance(d, tuple):
+            out[key] = tuple(v.strip() for v in value.split(",") if v.strip())
+        elif isinstance(d, bool):
+            if value.lower() not in ("true", "false"):
+                raise ValueError(f"--adaptive {item!r}: expected true or false")
+            out[key] = value.lower() == "true"
+        else:
+            try:
+                out[key] = float(value)
+            except ValueError:
+                raise ValueError(f"--adaptive {item!r}: expected a number") from None
+    return out
+
+
 def run(args) -> int:
+    import sys
+
     from swarm_topo_ros.launch.runner import LaunchOptions, launch, phase_table
+
+    try:
+        adaptive = parse_adaptive(args.adaptive)
+    except ValueError as exc:
+        print(f"swarm-topo run: {exc}", file=sys.stderr)
+        return 2
+    if adaptive and args.controller != "adaptive":
+        print("swarm-topo run: --adaptive needs --controller adaptive", file=sys.stderr)
+        return 2
 
     opt = LaunchOptions(out=args.out, scenario=args.scenario, arena=args.arena, agents=args.agents,
                         duration=args.duration, seed=args.seed, schedule=args.schedule,
+                        controller=args.controller, adaptive=adaptive,
                         realtime_factor=args.realtime_factor, domain_id=args.domain_id,
                         barcode_period=args.barcode_period, dt=args.dt, record=args.record,
                         run_timeout=args.timeout, progress_period=0.0 if args.quiet else 1.0,
@@ -72,7 +121,12 @@ def run(args) -> int:
     summary_path = Path(args.out) / "summary.json"
     if code != 2 and summary_path.exists():
         summary = json.loads(summary_path.read_text())
-        title = "Table II (paper) vs this run" if summary["scenario"] == "switching" else f"{summary['scenario']}"
+        if summary.get("controller") == "adaptive":
+            title = f"adaptive switching, {len(summary['phases'])} phases"
+        elif summary["scenario"] == "switching":
+            title = "Table II (paper) vs this run"
+        else:
+            title = f"{summary['scenario']}"
         print(f"\n{title}: {summary['agents']} agents on {summary['arena']}, seed {summary['seed']}"
               + (f" ({'; '.join(summary['notes'])})" if summary["notes"] else ""))
         print(phase_table(summary))

@@ -6,7 +6,10 @@
   2 barcode periods, ``min_tag_subscribers`` = 1, 2 with the recorder, as
   ``docs/ros_graph.md`` says the launcher sets them);
 - the base station;
-- the controller, with the resolved schedule written to ``OUT/schedule.yaml``;
+- the controller, with the resolved schedule written to ``OUT/schedule.yaml``
+  (``controller="schedule"``), or the adaptive controller
+  (``nodes/adaptive_controller.py``, ``controller="adaptive"``), which ends
+  phases from the barcodes, with ``adaptive.*`` parameters;
 - the recorder when ``record`` is set (``swarm_topo_ros/nodes/recorder.py``);
 
 with ``ROS_DOMAIN_ID``, ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and
@@ -35,19 +38,19 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from swarm_topo_ros.control import schedule as sched
-from swarm_topo_ros.defaults import (MOTION, PAPER_CASES, ROS, TABLE_II_AGENTS, TABLE_II_PAPER_BETTI,
-                                     TABLE_II_PHASES, Phase)
+from swarm_topo_ros.defaults import MOTION, ROS
+from swarm_topo_ros.launch.scenario import (CONTROLLERS, SCENARIOS, LaunchError, Scenario, adaptive_params,
+                                            resolve_scenario)
+from swarm_topo_ros.launch.summary import build_summary, phase_table, phases_ran, plot_phase_barcodes
 
-SCENARIOS = ("switching", "case1", "case2", "case3", "case4")
+__all__ = ["CONTROLLERS", "SCENARIOS", "LaunchError", "LaunchOptions", "Scenario", "adaptive_params",
+           "build_summary", "launch", "phase_table", "plot_phase_barcodes", "resolve_scenario", "ros_args"]
+
 PACKAGE_PARENT = Path(__file__).resolve().parents[2]
 RECORDER_MODULE = Path(__file__).resolve().parents[1] / "nodes" / "recorder.py"
 #: The emulator runs at most this many barcode periods of sim time ahead of the
 #: newest barcode (flow control: bounded queues; must be >= 1, see docs/ros_graph.md).
 MAX_LEAD_PERIODS = 1.5
-
-
-class LaunchError(ValueError):
-    """Options that cannot be launched (exit code 2)."""
 
 
 @dataclass
@@ -61,6 +64,8 @@ class LaunchOptions:
     duration: float | None = None  # None = the scenario's; switching: Table II scaled to it
     seed: int = 0
     schedule: Path | None = None  # YAML/JSON schedule file (replaces the scenario's phases)
+    controller: str = "schedule"  # or "adaptive": phases end from the barcodes (switching scenario)
+    adaptive: dict = field(default_factory=dict)  # AdaptiveParams field -> value (controller "adaptive")
     realtime_factor: float = 0.0  # 0 = as fast as possible
     domain_id: int | None = None  # None = ROS_DOMAIN_ID from the environment, else 0
     barcode_period: float = ROS.barcode_period
@@ -73,67 +78,6 @@ class LaunchOptions:
     progress_period: float = 1.0  # wall s between progress lines (0 = none)
     figures: bool = True
     extra: dict = field(default_factory=dict)  # {"emulator": {...}, "base_station": {...}, "controller": {...}}
-
-
-@dataclass(frozen=True)
-class Scenario:
-    name: str
-    arena: str
-    agents: int
-    phases: tuple[Phase, ...]
-    paper: tuple[tuple[int, int], ...] | None  # per phase, when comparable to the paper
-    notes: tuple[str, ...] = ()
-
-
-def _round_to(x: float, dt: float) -> float:
-    return round(round(x / dt) * dt, 9)
-
-
-def resolve_scenario(opt: LaunchOptions) -> Scenario:
-    """The arena, swarm size and schedule of a run; :class:`LaunchError` on a bad combination."""
-    if opt.scenario not in SCENARIOS:
-        raise LaunchError(f"unknown scenario {opt.scenario!r} (known: {', '.join(SCENARIOS)})")
-    notes = []
-    if opt.scenario == "switching":
-        arena, agents, paper = "d3", TABLE_II_AGENTS, TABLE_II_PAPER_BETTI
-        phases = TABLE_II_PHASES
-        if opt.duration is not None and opt.duration != phases[-1].t_end:
-            k = opt.duration / phases[-1].t_end
-            ends = [_round_to(p.t_end * k, opt.dt) for p in phases]
-            phases = tuple(Phase(p.name, p.motion, 0.0 if i == 0 else ends[i - 1], ends[i])
-                           for i, p in enumerate(phases))
-            notes.append(f"Table II phases scaled by {k:g} to {opt.duration:g} s")
-    else:
-        case = PAPER_CASES[int(opt.scenario[-1])]
-        arena, agents, paper = case.arena, case.agents, (case.paper_betti,)
-        duration = case.duration if opt.duration is None else opt.duration
-        phases = (Phase(opt.scenario, case.motion, 0.0, float(duration)),)
-        if duration != case.duration:
-            notes.append(f"duration {duration:g} s instead of {case.duration:g} s")
-    if opt.schedule is not None:
-        try:
-            phases = sched.load_schedule(opt.schedule)
-        except sched.ScheduleError as exc:
-            raise LaunchError(str(exc)) from None
-        if opt.duration is not None and abs(opt.duration - phases[-1].t_end) > 1e-9:
-            raise LaunchError(f"--duration {opt.duration:g} s disagrees with the schedule {opt.schedule}, which "
-                              f"ends at {phases[-1].t_end:g} s (leave --duration out)")
-        paper = None
-        notes.append(f"schedule from {opt.schedule}")
-    if opt.arena is not None and opt.arena != arena:
-        arena, paper = opt.arena, None
-        notes.append(f"arena {opt.arena}")
-    if opt.agents is not None and opt.agents != agents:
-        notes.append(f"{opt.agents} agents instead of the paper's {agents}")
-        agents = opt.agents
-    if agents < 1:
-        raise LaunchError(f"need at least one agent, got {agents}")
-    if not math.isfinite(phases[-1].t_end):
-        raise LaunchError("the last phase is open-ended (t_end = inf): a launched run needs an end")
-    bad = sched.on_grid(phases, opt.dt)
-    if bad:
-        raise LaunchError("the emulator steps by dt and only stops on its grid: " + "; ".join(bad))
-    return Scenario(opt.scenario, arena, int(agents), tuple(phases), paper, tuple(notes))
 
 
 def ros_value(v) -> str:
@@ -202,23 +146,29 @@ def _node_cmd(module: str, params: dict) -> list[str]:
 
 def build_children(opt: LaunchOptions, sc: Scenario, out: Path) -> list[Child]:
     logs = out / "logs"
-    emu = {"arena": sc.arena, "agents": sc.agents, "seed": int(opt.seed), "duration": float(sc.phases[-1].t_end),
-           "tau_exit": float(sc.phases[0].tau_exit), "realtime_factor": float(opt.realtime_factor),
+    emu = {"arena": sc.arena, "agents": sc.agents, "seed": int(opt.seed), "duration": float(sc.duration),
+           "tau_exit": float(sc.first_tau_exit), "realtime_factor": float(opt.realtime_factor),
            "dt": float(opt.dt), "controller_hold": True, "max_lead": MAX_LEAD_PERIODS * float(opt.barcode_period),
            "min_tag_subscribers": 2 if opt.record else 1,
            # base station + this launcher's monitor (+ recorder): a monitor matched late
            # missed every status of a short run
            "min_status_subscribers": 3 if opt.record else 2, "log_period": 50.0}
     base = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
-    ctl = {"agents": sc.agents, "schedule_file": str(out / "schedule.yaml"), "use_sim_time": True,
-           "startup_timeout": float(opt.startup_timeout)}
+    ctl = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout)}
+    ctl_module = "swarm_topo_ros.nodes.controller"
+    if sc.adaptive is None:
+        ctl["schedule_file"] = str(out / "schedule.yaml")
+    else:
+        ctl_module = "swarm_topo_ros.nodes.adaptive_controller"
+        ctl["barcode_period"] = float(opt.barcode_period)
+        ctl.update({f"adaptive.{k}": list(v) if isinstance(v, tuple) else v for k, v in asdict(sc.adaptive).items()})
     for d, key in ((emu, "emulator"), (base, "base_station"), (ctl, "controller")):
         d.update(opt.extra.get(key, {}))
     specs = []
     if opt.record:
         specs.append(("recorder", "swarm_topo_ros.nodes.recorder", {"bag": str(Path(opt.record).resolve())}))
     specs += [("base_station", "swarm_topo_ros.nodes.base_station", base),
-              ("controller", "swarm_topo_ros.nodes.controller", ctl),
+              ("controller", ctl_module, ctl),
               ("emulator", "swarm_topo_ros.nodes.emulator", emu)]
     return [Child(name, _node_cmd(mod, params), logs / f"{name}.out", logs / f"{name}.err")
             for name, mod, params in specs]
@@ -251,120 +201,6 @@ def stop_children(children: list[Child], timeouts: tuple[float, float], log) -> 
                 time.sleep(0.02)
 
 
-def _intervals(bc: dict | None) -> list:
-    if bc is None:
-        return []
-    return [[int(dim[1:]), b, d] for dim, bars in sorted(bc["barcode"].items()) for b, d in bars]
-
-
-def build_summary(opt: LaunchOptions, sc: Scenario, mon, *, wall_time: float, step_wall: float | None,
-                  status: str, problems: list[str], domain_id: int) -> dict:
-    from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
-    from swarm_topo_ros.sim.arena import load_arena
-
-    arena = load_arena(sc.arena)
-    phases = []
-    for k, ph in enumerate(sc.phases):
-        bc = mon.phase_record(ph.name) if mon is not None else None
-        pm = mon.phases.get(k) if mon is not None else None
-        phases.append({
-            "name": ph.name, "motion": ph.motion, "tau_exit": ph.tau_exit, "t_start": ph.t_start, "t_end": ph.t_end,
-            "betti": None if bc is None else [int(b) for b in bc["betti"][:2]],
-            "truth": list(arena.truth(ph.motion)),
-            "paper": None if sc.paper is None else list(sc.paper[k]),
-            "n_events": None if bc is None else bc["n_events_window"],
-            "n_events_used": None if bc is None else bc["n_events"],
-            "n_landmarks": None if bc is None else bc["n_landmarks"],
-            "window": None if bc is None else bc["window"],
-            "persistence_threshold": None if bc is None else bc["persistence_threshold"],
-            "filtration_end": None if bc is None else bc["filtration_end"],
-            "intervals": _intervals(bc),
-            "n_switched": None if pm is None else int(pm.n_switched),
-            "n_failed": None if pm is None else int(pm.n_failed),
-        })
-    sim_time = (mon.sim_time if mon is not None else None) or 0.0
-    # the topological map from the phases' Betti numbers only (paper Sec. V.B), judged against the geometry
-    estimated = [PhaseBetti(p["motion"], tuple(p["betti"]), p["t_end"]) for p in phases if p["betti"] is not None]
-    topo_map = describe_map(estimated)
-    truth_map = arena.truth_map()
-    return {
-        "status": status, "problems": problems,
-        "scenario": sc.name, "arena": sc.arena, "agents": sc.agents, "seed": opt.seed,
-        "duration_s": sc.phases[-1].t_end, "notes": list(sc.notes),
-        "parameters": {"realtime_factor_requested": opt.realtime_factor, "dt_s": opt.dt,
-                       "barcode_period_s": opt.barcode_period, "max_lead_s": MAX_LEAD_PERIODS * opt.barcode_period,
-                       "domain_id": domain_id, "record": None if opt.record is None else str(opt.record),
-                       "schedule_file": None if opt.schedule is None else str(opt.schedule),
-                       "extra": opt.extra},
-        "phases": phases,
-        "map": {**topo_map.to_dict(), "truth": truth_map, "correct": map_matches(topo_map, truth_map)},
-        "tags_published": None if mon is None else mon.tags_published,
-        "tags_received": None if mon is None else mon.tags_received,
-        "n_barcodes": None if mon is None else mon.n_barcodes,
-        "wall_time_s": wall_time,
-        "stepping_wall_time_s": step_wall,
-        "sim_time_s": sim_time,
-        "realtime_factor": sim_time / wall_time if wall_time > 0 else None,
-        "realtime_factor_stepping": sim_time / step_wall if step_wall else None,
-    }
-
-
-def plot_phase_barcodes(summary: dict, path: Path) -> Path | None:
-    """beta_0 / beta_1 barcodes of each phase's phase-end barcode, one column per phase."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    try:
-        from swarm_topo_ros.topology.plots import plot_barcode
-    except ImportError:  # the topology plots are optional here
-        plot_barcode = None
-    phases = summary["phases"]
-    if not any(p["betti"] is not None for p in phases):
-        return None
-    fig, axes = plt.subplots(2, len(phases), figsize=(3.6 * len(phases), 5.0), squeeze=False)
-    for k, ph in enumerate(phases):
-        thr = float(ph["persistence_threshold"] or 0.0)
-        x_max = float(ph["filtration_end"] or 1.0)
-        for dim in (0, 1):
-            ax = axes[dim][k]
-            bars = np.array([[b, math.inf if d == "inf" else d] for dd, b, d in ph["intervals"] if dd == dim],
-                            dtype=float).reshape(-1, 2)
-            got = "-" if ph["betti"] is None else ph["betti"][dim]
-            title = f"{ph['name']} {ph['motion']} [{ph['t_start']:g}, {ph['t_end']:g}] s: b{dim} = {got}"
-            if ph["paper"] is not None:
-                title += f" (paper {ph['paper'][dim]})"
-            if plot_barcode is not None:
-                plot_barcode(ax, bars, x_max, thr, title)
-            else:
-                for y, (b, d) in enumerate(bars):
-                    ax.plot([b, x_max if not math.isfinite(d) else d], [y, y], lw=2,
-                            color="tab:red" if (not math.isfinite(d) or d - b >= thr) else "0.55")
-                ax.set_title(title)
-                ax.set_xlabel("filtration value (s)")
-            ax.title.set_fontsize(8)
-    fig.suptitle(f"{summary['scenario']} on {summary['arena']}, {summary['agents']} agents: phase-end barcodes "
-                 "(red = persistent)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def phase_table(summary: dict) -> str:
-    """The per-phase Betti numbers next to the paper's and the geometry's."""
-    rows = [("phase", "interval (s)", "motion", "switched", "betti", "paper", "truth", "events")]
-    for p in summary["phases"]:
-        fmt = (lambda b: "-" if b is None else f"({b[0]}, {b[1]})")
-        sw = "-" if p["n_switched"] is None else f"{p['n_switched']}/{p['n_switched'] + p['n_failed']}"
-        rows.append((p["name"], f"[{p['t_start']:g}, {p['t_end']:g}]", p["motion"], sw, fmt(p["betti"]),
-                     fmt(p["paper"]), fmt(p["truth"]), "-" if p["n_events"] is None else str(p["n_events"])))
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows)
-
-
 def launch(opt: LaunchOptions, log=None) -> int:
     """Run the graph (see the module docstring); returns the exit code."""
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
@@ -387,12 +223,14 @@ def launch(opt: LaunchOptions, log=None) -> int:
     out = Path(opt.out)
     (out / "logs").mkdir(parents=True, exist_ok=True)
     (out / "ros_log").mkdir(exist_ok=True)
-    sched.dump_yaml(sc.phases, out / "schedule.yaml")
+    if sc.adaptive is None:
+        sched.dump_yaml(sc.phases, out / "schedule.yaml")
     children = build_children(opt, sc, out)
     env = child_env(domain_id, out)
-    duration = sc.phases[-1].t_end
+    duration = sc.duration
     run_timeout = opt.run_timeout if opt.run_timeout is not None else 120.0 + 2.0 * duration
-    log(f"run {sc.name}: {sc.agents} agents on {sc.arena}, {len(sc.phases)} phases, {duration:g} s of sim time, "
+    what = f"{len(sc.phases)} phases" if sc.adaptive is None else "adaptive phases"
+    log(f"run {sc.name}: {sc.agents} agents on {sc.arena}, {what}, {duration:g} s of sim time at most, "
         f"domain {domain_id}, output {out}" + (f" ({'; '.join(sc.notes)})" if sc.notes else ""))
 
     import rclpy
@@ -424,7 +262,8 @@ def launch(opt: LaunchOptions, log=None) -> int:
         # EventsExecutor of rclpy 7.1 left statuses of a burst untaken at the end of short runs.
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(mon)
-        names = [p.name for p in sc.phases]
+        # adaptive: the phases are those the controller published (not known in advance)
+        names = [p.name for p in sc.phases] if sc.adaptive is None else None
         next_progress = time.monotonic()
         while True:
             ex.spin_once(timeout_sec=0.05)
@@ -451,7 +290,7 @@ def launch(opt: LaunchOptions, log=None) -> int:
                 emu_done_at = now
                 step_t1 = now
             if emu_done_at is not None and now - emu_done_at > opt.end_grace:
-                missing = [n for n in names if n not in mon.phase_end]
+                missing = [p.name for p in phases_ran(sc, mon) if p.name not in mon.phase_end]
                 problems.append(f"emulator ended {opt.end_grace:g} s ago but no phase-end barcode for "
                                 f"{', '.join(missing) or '-'}" + ("" if mon.finished else "; controller not finished"))
                 status = "stalled"
@@ -477,7 +316,7 @@ def launch(opt: LaunchOptions, log=None) -> int:
             signal.signal(s, h)
     step_wall = (step_t1 - step_t0) if (step_t0 is not None and step_t1 is not None) else None
     summary = build_summary(opt, sc, mon, wall_time=wall, step_wall=step_wall, status=status, problems=problems,
-                            domain_id=domain_id)
+                            domain_id=domain_id, max_lead=MAX_LEAD_PERIODS * opt.barcode_period)
     from swarm_topo_ros.cli.common import write_json
 
     write_json(out / "summary.json", summary)

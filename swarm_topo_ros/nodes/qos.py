@@ -50,9 +50,9 @@ def barcode_qos() -> QoSProfile:
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def phase_qos() -> QoSProfile:
-    """``/controller/phase``: reliable, transient local, depth 1."""
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+def phase_qos(depth: int = 1) -> QoSProfile:
+    """``/controller/phase``: reliable, transient local, depth 1 (a reader may keep more: ``depth``)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 

@@ -50,7 +50,9 @@ class RunMonitorNode(Node):
         self.tags_received = 0
         self.create_subscription(SwarmStatus, STATUS_TOPIC, self._on_status, status_qos())
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
-        self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
+        # a deeper reader history than the contract's depth 1: an adaptive controller publishes
+        # a phase's start and its extensions in quick succession, and every index must be seen
+        self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos(depth=20))
 
     def _on_status(self, msg: SwarmStatus) -> None:
         t = time_to_seconds(msg.stamp)
@@ -79,9 +81,21 @@ class RunMonitorNode(Node):
     def current_phase(self) -> ControllerPhase | None:
         return self.phases[max(self.phases)] if self.phases else None
 
-    def complete(self, phase_names) -> bool:
-        """True once the schedule finished and every phase in ``phase_names`` has its phase-end barcode."""
-        return self.finished is not None and all(n in self.phase_end for n in phase_names)
+    def complete(self, phase_names=None) -> bool:
+        """True once the controller finished and every phase in ``phase_names`` has its phase-end barcode.
+
+        ``phase_names`` None (an adaptive run: phases not known in advance):
+        every phase index 0 .. the finished one must have been seen, with its
+        phase-end barcode.
+        """
+        if self.finished is None:
+            return False
+        if phase_names is None:
+            last = int(self.finished.index)
+            if any(k not in self.phases for k in range(last + 1)):
+                return False
+            phase_names = [self.phases[k].name for k in range(last + 1)]
+        return all(n in self.phase_end for n in phase_names)
 
     def progress_line(self) -> str:
         if self.sim_time is None:

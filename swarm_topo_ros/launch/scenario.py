@@ -1,0 +1,176 @@
+"""What a launched run is: arena, swarm size, and the schedule or the adaptive controller's parameters.
+
+:func:`resolve_scenario` turns ``LaunchOptions`` (``runner.py``) into a
+:class:`Scenario`, or raises :class:`LaunchError` (exit code 2) on a bad
+combination.  No rclpy here.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from swarm_topo_ros.control import schedule as sched
+from swarm_topo_ros.control.adaptive import AdaptiveParams
+from swarm_topo_ros.defaults import (MOTION_TAU_EXIT, PAPER_CASES, ROS, TABLE_II_AGENTS, TABLE_II_PAPER_BETTI,
+                                     TABLE_II_PHASES, Phase)
+
+SCENARIOS = ("switching", "case1", "case2", "case3", "case4")
+CONTROLLERS = ("schedule", "adaptive")
+
+
+class LaunchError(ValueError):
+    """Options that cannot be launched (exit code 2)."""
+
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    arena: str
+    agents: int
+    phases: tuple[Phase, ...]  # the schedule; () for the adaptive controller
+    paper: tuple[tuple[int, int], ...] | None  # per phase, when comparable to the paper
+    notes: tuple[str, ...] = ()
+    controller: str = "schedule"
+    adaptive: AdaptiveParams | None = None  # the adaptive controller's parameters
+    barcode_period: float = ROS.barcode_period  # s
+
+    @property
+    def duration(self) -> float:
+        """Sim time the emulator may run, s: the schedule's end, or the adaptive run's longest
+        (``max_duration`` rounded up to a barcode time, where the last decision is taken)."""
+        if self.adaptive is None:
+            return self.phases[-1].t_end
+        k = math.ceil(self.adaptive.max_duration / self.barcode_period - 1e-9)
+        return round(k * self.barcode_period, 9)
+
+    @property
+    def first_tau_exit(self) -> float:
+        """tau_exit of the first phase, s."""
+        if self.adaptive is None:
+            return self.phases[0].tau_exit
+        return MOTION_TAU_EXIT[self.adaptive.sequence[0]]
+
+
+def _round_to(x: float, dt: float) -> float:
+    return round(round(x / dt) * dt, 9)
+
+
+def resolve_scenario(opt) -> Scenario:
+    """The arena, swarm size and schedule of a run; :class:`LaunchError` on a bad combination."""
+    if opt.scenario not in SCENARIOS:
+        raise LaunchError(f"unknown scenario {opt.scenario!r} (known: {', '.join(SCENARIOS)})")
+    if opt.controller not in CONTROLLERS:
+        raise LaunchError(f"unknown controller {opt.controller!r} (known: {', '.join(CONTROLLERS)})")
+    if opt.controller == "adaptive":
+        return _resolve_adaptive(opt)
+    if opt.adaptive:
+        raise LaunchError("adaptive parameters given, but the controller is 'schedule' (use --controller adaptive)")
+    notes = []
+    if opt.scenario == "switching":
+        arena, agents, paper = "d3", TABLE_II_AGENTS, TABLE_II_PAPER_BETTI
+        phases = TABLE_II_PHASES
+        if opt.duration is not None and opt.duration != phases[-1].t_end:
+            k = opt.duration / phases[-1].t_end
+            ends = [_round_to(p.t_end * k, opt.dt) for p in phases]
+            phases = tuple(Phase(p.name, p.motion, 0.0 if i == 0 else ends[i - 1], ends[i])
+                           for i, p in enumerate(phases))
+            notes.append(f"Table II phases scaled by {k:g} to {opt.duration:g} s")
+    else:
+        case = PAPER_CASES[int(opt.scenario[-1])]
+        arena, agents, paper = case.arena, case.agents, (case.paper_betti,)
+        duration = case.duration if opt.duration is None else opt.duration
+        phases = (Phase(opt.scenario, case.motion, 0.0, float(duration)),)
+        if duration != case.duration:
+            notes.append(f"duration {duration:g} s instead of {case.duration:g} s")
+    if opt.schedule is not None:
+        try:
+            phases = sched.load_schedule(opt.schedule)
+        except sched.ScheduleError as exc:
+            raise LaunchError(str(exc)) from None
+        if opt.duration is not None and abs(opt.duration - phases[-1].t_end) > 1e-9:
+            raise LaunchError(f"--duration {opt.duration:g} s disagrees with the schedule {opt.schedule}, which "
+                              f"ends at {phases[-1].t_end:g} s (leave --duration out)")
+        paper = None
+        notes.append(f"schedule from {opt.schedule}")
+    if opt.arena is not None and opt.arena != arena:
+        arena, paper = opt.arena, None
+        notes.append(f"arena {opt.arena}")
+    if opt.agents is not None and opt.agents != agents:
+        notes.append(f"{opt.agents} agents instead of the paper's {agents}")
+        agents = opt.agents
+    if agents < 1:
+        raise LaunchError(f"need at least one agent, got {agents}")
+    if not math.isfinite(phases[-1].t_end):
+        raise LaunchError("the last phase is open-ended (t_end = inf): a launched run needs an end")
+    bad = sched.on_grid(phases, opt.dt)
+    if bad:
+        raise LaunchError("the emulator steps by dt and only stops on its grid: " + "; ".join(bad))
+    return Scenario(opt.scenario, arena, int(agents), tuple(phases), paper, tuple(notes))
+
+
+def _same_kind(default, v) -> bool:
+    """Whether ``v`` can stand for a field whose default is ``default`` (an int is fine for a float)."""
+    if isinstance(default, bool) or isinstance(v, bool):
+        return isinstance(default, bool) and isinstance(v, bool)
+    if isinstance(default, tuple):
+        return isinstance(v, tuple) and all(isinstance(x, str) for x in v)
+    if isinstance(default, int):
+        return isinstance(v, (int, float)) and float(v).is_integer()
+    if isinstance(default, float):
+        return isinstance(v, (int, float))
+    return isinstance(v, type(default))
+
+
+def adaptive_params(overrides: dict) -> AdaptiveParams:
+    """``AdaptiveParams`` with ``overrides`` (field -> value, checked against the defaults' types)."""
+    base = AdaptiveParams()
+    known = {f.name for f in dataclasses.fields(AdaptiveParams)}
+    values = {}
+    for k, v in overrides.items():
+        if k not in known:
+            raise LaunchError(f"unknown adaptive parameter {k!r} (known: {', '.join(sorted(known))})")
+        d = getattr(base, k)
+        if not _same_kind(d, v):
+            raise LaunchError(f"adaptive parameter {k}: expected {type(d).__name__} like {d!r}, got {v!r}")
+        values[k] = v if isinstance(d, tuple) else type(d)(v)
+    p = dataclasses.replace(base, **values)
+    bad = [m for m in p.sequence if m not in MOTION_TAU_EXIT]
+    if not p.sequence or bad:
+        raise LaunchError(f"adaptive parameter sequence: {list(p.sequence)} (motions: {', '.join(MOTION_TAU_EXIT)})")
+    if not (0 <= p.min_phase <= p.max_phase and p.max_duration > 0 and p.stable_updates >= 1):
+        raise LaunchError(f"adaptive parameters: need 0 <= min_phase <= max_phase, max_duration > 0, "
+                          f"stable_updates >= 1; got {p}")
+    return p
+
+
+def _resolve_adaptive(opt) -> Scenario:
+    """The adaptive switching run: the switching scenario's arena and swarm (or --arena/--agents)."""
+    if opt.schedule is not None:
+        raise LaunchError("--controller adaptive decides the phases itself: leave --schedule out")
+    if opt.scenario != "switching":
+        raise LaunchError(f"--controller adaptive runs the switching scenario (any arena with --arena), not "
+                          f"{opt.scenario}")
+    over = dict(opt.adaptive)
+    if opt.duration is not None:
+        if "max_duration" in over and float(over["max_duration"]) != float(opt.duration):
+            raise LaunchError(f"--duration {opt.duration:g} s disagrees with the adaptive max_duration "
+                              f"{over['max_duration']} s (give one)")
+        over["max_duration"] = float(opt.duration)
+    params = adaptive_params(over)
+    k = opt.barcode_period / opt.dt
+    if not (opt.barcode_period > 0 and abs(k - round(k)) < 1e-6):
+        raise LaunchError(f"the decisions are taken at barcode times: --barcode-period {opt.barcode_period:g} s must "
+                          f"be a multiple of the time step {opt.dt:g} s")
+    arena = opt.arena or "d3"
+    agents = TABLE_II_AGENTS if opt.agents is None else int(opt.agents)
+    if agents < 1:
+        raise LaunchError(f"need at least one agent, got {agents}")
+    notes = [f"adaptive controller {', '.join(f'{k}={v}' for k, v in over.items()) or '(defaults)'}"]
+    if opt.arena is not None and opt.arena != "d3":
+        notes.append(f"arena {opt.arena}")
+    if agents != TABLE_II_AGENTS:
+        notes.append(f"{agents} agents instead of the paper's {TABLE_II_AGENTS}")
+    return Scenario(opt.scenario, arena, agents, (), None, tuple(notes), "adaptive", params,
+                    float(opt.barcode_period))

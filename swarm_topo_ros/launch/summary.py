@@ -1,0 +1,161 @@
+"""The summary of a launched run: per-phase table, ``summary.json`` content, the phase-end barcode figure.
+
+Pure functions of the launch options, the resolved scenario and what the
+run monitor collected (``nodes/run_monitor.py``).  The phases are the
+schedule's for a fixed schedule, and the ones that actually ran (as the
+controller published them) for an adaptive run.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict
+from pathlib import Path
+
+from swarm_topo_ros.defaults import Phase
+
+
+def phases_ran(sc, mon) -> list[Phase]:
+    """The phases of the run: the scenario's schedule, or (adaptive) those the controller published, in order.
+
+    An adaptive phase's ``t_end`` is the last one published for it (the
+    ``finished`` message's for the last phase; provisional if the run stopped
+    early).
+    """
+    if sc.controller != "adaptive":
+        return list(sc.phases)
+    if mon is None:
+        return []
+    msgs = dict(mon.phases)
+    if mon.finished is not None:
+        msgs[int(mon.finished.index)] = mon.finished
+    return [Phase(m.name, m.motion, float(m.t_start), float(m.t_end)) for _, m in sorted(msgs.items())]
+
+
+def _intervals(bc: dict | None) -> list:
+    if bc is None:
+        return []
+    return [[int(dim[1:]), b, d] for dim, bars in sorted(bc["barcode"].items()) for b, d in bars]
+
+
+def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, status: str, problems: list[str],
+                  domain_id: int, max_lead: float) -> dict:
+    """``summary.json``: options, per-phase results (Betti numbers of the phase-end barcodes), map, rates.
+
+    ``opt`` is the ``LaunchOptions``, ``sc`` the resolved ``Scenario``, ``mon``
+    the run monitor (None if it never came up); times in s (wall where said).
+    """
+    from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
+    from swarm_topo_ros.sim.arena import load_arena
+
+    arena = load_arena(sc.arena)
+    phases = []
+    for k, ph in enumerate(phases_ran(sc, mon)):
+        bc = mon.phase_record(ph.name) if mon is not None else None
+        pm = mon.phases.get(k) if mon is not None else None
+        phases.append({
+            "name": ph.name, "motion": ph.motion, "tau_exit": ph.tau_exit, "t_start": ph.t_start, "t_end": ph.t_end,
+            "betti": None if bc is None else [int(b) for b in bc["betti"][:2]],
+            "truth": list(arena.truth(ph.motion)),
+            "paper": None if sc.paper is None or k >= len(sc.paper) else list(sc.paper[k]),
+            "n_events": None if bc is None else bc["n_events_window"],
+            "n_events_used": None if bc is None else bc["n_events"],
+            "n_landmarks": None if bc is None else bc["n_landmarks"],
+            "window": None if bc is None else bc["window"],
+            "persistence_threshold": None if bc is None else bc["persistence_threshold"],
+            "filtration_end": None if bc is None else bc["filtration_end"],
+            "intervals": _intervals(bc),
+            "n_switched": None if pm is None else int(pm.n_switched),
+            "n_failed": None if pm is None else int(pm.n_failed),
+        })
+    sim_time = (mon.sim_time if mon is not None else None) or 0.0
+    # the topological map from the phases' Betti numbers only (paper Sec. V.B), judged against the geometry
+    estimated = [PhaseBetti(p["motion"], tuple(p["betti"]), p["t_end"]) for p in phases if p["betti"] is not None]
+    topo_map = describe_map(estimated)
+    truth_map = arena.truth_map()
+    return {
+        "status": status, "problems": problems,
+        "scenario": sc.name, "arena": sc.arena, "agents": sc.agents, "seed": opt.seed,
+        "duration_s": sc.duration, "notes": list(sc.notes),
+        "controller": sc.controller,
+        "adaptive": None if sc.adaptive is None else {k: list(v) if isinstance(v, tuple) else v
+                                                      for k, v in asdict(sc.adaptive).items()},
+        "parameters": {"realtime_factor_requested": opt.realtime_factor, "dt_s": opt.dt,
+                       "barcode_period_s": opt.barcode_period, "max_lead_s": max_lead,
+                       "domain_id": domain_id, "record": None if opt.record is None else str(opt.record),
+                       "schedule_file": None if opt.schedule is None else str(opt.schedule),
+                       "extra": opt.extra},
+        "phases": phases,
+        "map": {**topo_map.to_dict(), "truth": truth_map, "correct": map_matches(topo_map, truth_map)},
+        "tags_published": None if mon is None else mon.tags_published,
+        "tags_received": None if mon is None else mon.tags_received,
+        "n_barcodes": None if mon is None else mon.n_barcodes,
+        "wall_time_s": wall_time,
+        "stepping_wall_time_s": step_wall,
+        "sim_time_s": sim_time,
+        "realtime_factor": sim_time / wall_time if wall_time > 0 else None,
+        "realtime_factor_stepping": sim_time / step_wall if step_wall else None,
+    }
+
+
+def plot_phase_barcodes(summary: dict, path: Path) -> Path | None:
+    """beta_0 / beta_1 barcodes of each phase's phase-end barcode, one column per phase."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    try:
+        from swarm_topo_ros.topology.plots import plot_barcode
+    except ImportError:  # the topology plots are optional here
+        plot_barcode = None
+    phases = summary["phases"]
+    if not any(p["betti"] is not None for p in phases):
+        return None
+    fig, axes = plt.subplots(2, len(phases), figsize=(3.6 * len(phases), 5.0), squeeze=False)
+    for k, ph in enumerate(phases):
+        thr = float(ph["persistence_threshold"] or 0.0)
+        x_max = float(ph["filtration_end"] or 1.0)
+        for dim in (0, 1):
+            ax = axes[dim][k]
+            bars = np.array([[b, math.inf if d == "inf" else d] for dd, b, d in ph["intervals"] if dd == dim],
+                            dtype=float).reshape(-1, 2)
+            got = "-" if ph["betti"] is None else ph["betti"][dim]
+            title = f"{ph['name']} {ph['motion']} [{ph['t_start']:g}, {ph['t_end']:g}] s: b{dim} = {got}"
+            if ph["paper"] is not None:
+                title += f" (paper {ph['paper'][dim]})"
+            if plot_barcode is not None:
+                plot_barcode(ax, bars, x_max, thr, title)
+            else:
+                for y, (b, d) in enumerate(bars):
+                    ax.plot([b, x_max if not math.isfinite(d) else d], [y, y], lw=2,
+                            color="tab:red" if (not math.isfinite(d) or d - b >= thr) else "0.55")
+                ax.set_title(title)
+                ax.set_xlabel("filtration value (s)")
+            ax.title.set_fontsize(8)
+    fig.suptitle(f"{summary['scenario']} on {summary['arena']}, {summary['agents']} agents: phase-end barcodes "
+                 "(red = persistent)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def phase_table(summary: dict) -> str:
+    """The per-phase Betti numbers next to the geometry's (and the paper's when the run is comparable to it).
+
+    Any number of phases; the ``paper`` column only when some phase has a
+    paper value (not for an adaptive run or an own schedule).
+    """
+    with_paper = any(p.get("paper") is not None for p in summary["phases"])
+    head = ("phase", "interval (s)", "motion", "switched", "betti") + (("paper",) if with_paper else ()) + (
+        "truth", "events")
+    rows = [head]
+    for p in summary["phases"]:
+        fmt = (lambda b: "-" if b is None else f"({b[0]}, {b[1]})")
+        sw = "-" if p["n_switched"] is None else f"{p['n_switched']}/{p['n_switched'] + p['n_failed']}"
+        rows.append((p["name"], f"[{p['t_start']:g}, {p['t_end']:g}]", p["motion"], sw, fmt(p["betti"]))
+                    + ((fmt(p["paper"]),) if with_paper else ())
+                    + (fmt(p["truth"]), "-" if p["n_events"] is None else str(p["n_events"])))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows)
