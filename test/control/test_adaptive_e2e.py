@@ -42,6 +42,9 @@ def test_adaptive_run_reproduces_the_closed_loop(tmp_path):
     assert all(p["n_switched"] == 60 and p["n_failed"] == 0 and p["paper"] is None for p in s["phases"])
     # the emulator stopped where the controller finished, not at max_duration
     assert s["sim_time_s"] == ref.phases[-1].t_end
+    # one periodic barcode per 10 s and one phase-end barcode per phase: an extended
+    # phase (same index, later t_end) got no spurious phase-end barcode
+    assert s["n_barcodes"] == round(s["sim_time_s"] / 10.0) + len(want)
     assert {k: s["map"][k] for k in ref.map} == ref.map and s["map"]["correct"] == ref.map_correct
     table = phase_table(s).splitlines()
     assert "paper" not in table[0] and len(table) == 1 + len(want)

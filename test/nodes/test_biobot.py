@@ -100,3 +100,31 @@ def test_tau_exit_zero_on_one_wall_follower_makes_it_leave(ros_context, executor
     assert all(stayers_on_wall), "wall followers with tau_exit = inf must stay on the wall"
     emu.destroy_node()
     caller.destroy_node()
+
+
+def test_emulator_takes_a_switchs_draws_in_agent_order_whatever_the_request_order(ros_context, executor):
+    """Requests in reverse order (and one re-sent) give the closed loop's set_tau_exit(slice(None), v) exactly."""
+    import copy
+
+    emu = EmulatorNode(context=ros_context, parameter_overrides=[
+        Parameter("arena", value="d1"), Parameter("agents", value=8), Parameter("seed", value=5),
+        Parameter("tau_exit", value=math.inf), Parameter("init", value="uniform")])
+    caller = Node("caller", context=ros_context)
+    for n in [*emu.all_nodes(), caller]:
+        executor.add_node(n)
+    swarm = emu.swarm
+    while swarm.on_wall.sum() < 3:
+        emu.step_once()
+    ref = copy.deepcopy(swarm)
+    clients = [AsyncParameterClient(caller, f"biobot_{i:03d}") for i in range(swarm.n)]
+    assert spin_until(executor, lambda: all(c.services_are_ready() for c in clients), timeout=10.0)
+    for i in [*reversed(range(swarm.n)), 2]:  # biobot_002's request twice (a re-send)
+        assert _set(executor, clients[i], Parameter("tau_exit", Parameter.Type.DOUBLE, 3.0)).successful
+    assert swarm.tau_exit.tolist() == [3.0] * swarm.n  # visible at once; the draws come with the next step
+    emu.step_once()
+    ref.set_tau_exit(slice(None), 3.0)
+    ref.step()
+    np.testing.assert_array_equal(swarm.pos, ref.pos)
+    np.testing.assert_array_equal(swarm.exit_left, ref.exit_left)
+    emu.destroy_node()
+    caller.destroy_node()
