@@ -2,23 +2,30 @@
 
 The paper picks its phase lengths by hand (Table II) and names better
 control of the switching as future work.  This policy runs the same sequence
-of motions, NM -> WF -> RW -> WF (-> RW -> WF ...), but ends each phase as
-soon as the phase has told what it can:
+of motions, NM -> WF -> RW -> WF (-> RW -> WF ...), but ends each phase once
+the phase has told what it can:
 
 - its barcode is *stable*: the persistent Betti numbers of the last
-  ``stable_updates`` barcodes of the phase agree, and
-- the swarm is *mixed*: the encounter rate of the phase (events per second,
-  which falls as a crowded swarm spreads out, since the rate grows with the
-  square of the density) changed by less than ``rate_tolerance`` over those
-  updates,
+  ``stable_updates`` barcodes of the phase agree;
+- it is old enough: ``min_phase`` s, and for wall following
+  ``min_phase_wf`` (walkers must reach the walls), for random walk
+  ``min_phase_rw`` (walkers must get through narrow passages);
+- a wall-following phase has *closed* its boundary (``closed_boundary``):
+  every component has a loop, beta_1 >= beta_0, since the boundary of a
+  bounded planar region is a union of closed curves;
+- optionally the swarm is *mixed*: the encounter rate (events per second,
+  which falls as a crowded swarm spreads out) changed by less than
+  ``rate_tolerance`` over those barcodes (1.0, the default, turns this off:
+  measured, it kept the first phase at 80-100 s without a better map),
 
-and not before ``min_phase`` s, nor later than ``max_phase`` s.  The run ends
-once a wall-following phase that follows a random-walk phase confirms the map
-(its boundary count agrees with the interior estimate: see
-:mod:`.map_description`), or at ``max_duration``.
+and never later than ``max_phase`` s.  The run ends once a wall-following
+phase that follows a random-walk phase confirms the map (its boundary count
+agrees with the interior estimate: see :mod:`.map_description`), or at
+``max_duration``.
 
 It sees only barcodes (Betti numbers), event counts and time: never
-positions or the arena's truth.
+positions or the arena's truth.  docs/adaptive.md has the measurements that
+chose the defaults.
 """
 from __future__ import annotations
 
@@ -36,10 +43,28 @@ class AdaptiveParams:
     sequence: tuple[str, ...] = ("NM", "WF", "RW", "WF")
     #: Barcodes of a phase that must agree before it may end.
     stable_updates: int = 3
-    #: Largest relative change of the encounter rate over those barcodes.
-    rate_tolerance: float = 0.15
+    #: Largest relative change of the encounter rate over those barcodes
+    #: (1.0 = no rate test; 0.3 held the NM phase to 80 s and gave 7/10
+    #: correct maps on D3 against 8/10 without: docs/adaptive.md).
+    rate_tolerance: float = 1.0
     #: Shortest phase, s (a barcode needs events of the phase to stand on).
     min_phase: float = 30.0
+    #: Shortest wall-following phase, s: after a switch to WF, the random
+    #: walkers must first reach a wall and the window fill with wall-following
+    #: events.  Measured on D3 (barcodes every 10 s of the Table II run, seeds
+    #: 0-9): the boundary's (2, 2) appears 60-70 s after the switch to WF.
+    min_phase_wf: float = 60.0
+    #: Shortest random-walk phase, s: time for random walkers to get through
+    #: narrow passages (they bounce at a passage's mouth, paper Sec. V.B).
+    #: 60 s: on D3 the right octagon's hole shows 20-30 s into Table II's RW
+    #: phase; RW phases ended after 30-60 s without it in 6/10 seeds when
+    #: only ``min_phase`` (30 s) applied (docs/adaptive.md).
+    min_phase_rw: float = 60.0
+    #: A wall-following phase may end (before ``max_phase``) only once every
+    #: component of its estimate has a loop (beta_1 >= beta_0): the boundary
+    #: of a bounded planar region is a union of closed curves, so a component
+    #: without a loop is a wall the swarm has not yet traced round.
+    closed_boundary: bool = True
     #: Longest phase, s (Table II's longest phase is 150 s).
     max_phase: float = 150.0
     #: Longest run, s.
@@ -80,6 +105,12 @@ class AdaptivePolicy:
     def tau_exit(self) -> float:
         return MOTION_TAU_EXIT[self.motion()]
 
+    def min_phase(self) -> float:
+        """Shortest length of the current phase, s."""
+        p = self.params
+        extra = {"WF": p.min_phase_wf, "RW": p.min_phase_rw}.get(self.motion(), 0.0)
+        return max(p.min_phase, extra)
+
     def observe(self, obs: Observation) -> bool:
         """Take one barcode of the current phase; True if the phase should end now."""
         if self.finished:
@@ -88,12 +119,15 @@ class AdaptivePolicy:
         age = obs.t - self.phase_start
         if obs.t >= self.params.max_duration or age >= self.params.max_phase:
             return True
-        if age < self.params.min_phase:
+        if age < self.min_phase():
             return False
         k = self.params.stable_updates
         last = self._obs[-k:]
         if len(last) < k or len({o.betti for o in last}) != 1:
             return False
+        b0, b1 = obs.betti
+        if self.motion() == "WF" and self.params.closed_boundary and b1 < b0:
+            return False  # a component of the boundary without a loop: not traced round yet
         rates = [o.n_events / o.window for o in last if o.window > 0]
         if len(rates) < k or min(rates) <= 0:
             return False

@@ -75,3 +75,40 @@ def test_policy_sequence_and_end_when_walls_confirm_interior():
         q.end_phase(100.0 * (k + 1), b)
     assert not q.end_phase(400.0, (1, 1))  # inconsistent: keep exploring
     assert q.motion() == "RW" and q.motion(5) == "WF"
+
+
+def _to_motion(policy, motion, t):
+    """End phases (with dummy Betti numbers) until ``motion`` is current; returns its start time."""
+    while policy.motion() != motion:
+        policy.end_phase(t, (1, 0))
+        t += 10.0
+    return policy.phase_start
+
+
+def test_wall_following_phase_waits_min_phase_wf_even_when_stable():
+    p = AdaptivePolicy(AdaptiveParams(min_phase=30, min_phase_wf=60, max_phase=150))
+    t0 = _to_motion(p, "WF", 40.0)
+    # a closed, stable boundary from the first barcode on: not before 60 s into the phase
+    assert _feed(p, t0, 12, (1, 1), 10.0) == t0 + 60.0
+
+
+def test_wall_following_phase_goes_on_while_a_component_has_no_loop():
+    p = AdaptivePolicy(AdaptiveParams(min_phase_wf=60, max_phase=150))
+    t0 = _to_motion(p, "WF", 40.0)
+    # (1, 0) is stable but open (a wall not yet traced round): only max_phase ends it
+    assert _feed(p, t0, 20, (1, 0), 10.0) == t0 + 150.0
+    q = AdaptivePolicy(AdaptiveParams(min_phase_wf=60, max_phase=150))
+    t0 = _to_motion(q, "WF", 40.0)
+    assert _feed(q, t0, 5, (2, 1), 10.0) is None  # two components, one loop: still open
+    assert _feed(q, t0 + 50.0, 10, (2, 2), 10.0) == t0 + 80.0  # closed: third agreeing barcode
+    r = AdaptivePolicy(AdaptiveParams(min_phase_wf=60, max_phase=150, closed_boundary=False))
+    t0 = _to_motion(r, "WF", 40.0)
+    assert _feed(r, t0, 12, (1, 0), 10.0) == t0 + 60.0  # rule off: stable is enough
+
+
+def test_random_walk_phase_waits_min_phase_rw_and_nm_only_min_phase():
+    p = AdaptivePolicy(AdaptiveParams(min_phase=30, min_phase_rw=70, max_phase=150))
+    assert _feed(p, 0.0, 10, (1, 0), 10.0) == 30.0  # NM: min_phase and 3 agreeing barcodes
+    t0 = _to_motion(p, "RW", 30.0)
+    assert _feed(p, t0, 12, (1, 1), 10.0) == t0 + 70.0
+    assert AdaptiveParams().rate_tolerance >= 1.0  # the rate test is off by default
