@@ -27,9 +27,10 @@ def _one(args):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds are FIRST..FIRST+SEEDS-1")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
-    jobs = [(c, s) for s in range(a.seeds) for c in ("schedule", "adaptive")]
+    jobs = [(c, s) for s in range(a.first_seed, a.first_seed + a.seeds) for c in ("schedule", "adaptive")]
     with ProcessPoolExecutor(a.workers) as pool:
         results = list(pool.map(_one, jobs))
     print("| controller | seed | phases (motion betti [t0, t1]) | map | correct | t correct (s) | sim s |")
@@ -38,13 +39,14 @@ def main() -> None:
         ph = "; ".join(f"{p.motion} {p.betti} [{p.t_start:g},{p.t_end:g}]" for p in r.phases)
         print(f"| {c} | {s} | {ph} | {r.map['text']} | {r.map_correct} | {r.t_map_correct} | {r.sim_time:g} |")
     print()
-    print("| controller | seeds | map correct | median t correct (s) | mean sim time (s) |")
-    print("|---|---|---|---|---|")
+    print("| controller | seeds | map correct | correct by 400 s | median t correct (s) | mean sim time (s) |")
+    print("|---|---|---|---|---|---|")
     for c in ("schedule", "adaptive"):
         rs = [r for cc, _, r in results if cc == c]
         ok = [r for r in rs if r.map_correct]
         tc = [r.t_map_correct for r in ok if r.t_map_correct is not None]
-        print(f"| {c} | {len(rs)} | {len(ok)}/{len(rs)} | {statistics.median(tc) if tc else '-'} | "
+        by400 = sum(1 for t in tc if t <= 400.0 + 1e-9)
+        print(f"| {c} | {len(rs)} | {len(ok)}/{len(rs)} | {by400}/{len(rs)} | {statistics.median(tc) if tc else '-'} | "
               f"{statistics.mean(r.sim_time for r in rs):.0f} |")
 
 

@@ -112,3 +112,21 @@ def test_random_walk_phase_waits_min_phase_rw_and_nm_only_min_phase():
     t0 = _to_motion(p, "RW", 30.0)
     assert _feed(p, t0, 12, (1, 1), 10.0) == t0 + 70.0
     assert AdaptiveParams().rate_tolerance >= 1.0  # the rate test is off by default
+
+
+def test_wall_following_after_random_walk_waits_until_it_confirms_the_interior():
+    p = AdaptivePolicy(AdaptiveParams(min_phase_wf=60, max_phase=150))
+    for t, b in ((40.0, (1, 0)), (150.0, (1, 1)), (300.0, (1, 1))):  # NM, WF, RW (a second region)
+        p.end_phase(t, b)
+    assert p.motion() == "WF"
+    # (1, 1) is closed and stable but contradicts 2 regions / 1 hole: wait
+    assert _feed(p, 300.0, 8, (1, 1), 10.0) is None
+    assert _feed(p, 380.0, 5, (2, 2), 10.0) == 410.0  # confirms: third agreeing barcode
+    assert p.end_phase(410.0, (2, 2)) and p.map().passages == 1
+    q = AdaptivePolicy(AdaptiveParams(min_phase_wf=60, max_phase=150, wait_to_confirm=False))
+    for t, b in ((40.0, (1, 0)), (150.0, (1, 1)), (300.0, (1, 1))):
+        q.end_phase(t, b)
+    assert _feed(q, 300.0, 8, (1, 1), 10.0) == 360.0  # off: stable and closed is enough
+    r = AdaptivePolicy(AdaptiveParams(min_phase_wf=60, max_phase=150))
+    r.end_phase(40.0, (1, 0))  # the first WF phase has nothing to confirm
+    assert _feed(r, 40.0, 8, (1, 1), 10.0) == 100.0
