@@ -25,10 +25,19 @@ def phases_ran(sc, mon) -> list[Phase]:
         return list(sc.phases)
     if mon is None:
         return []
+    # The phase-end barcodes first (one per ended phase, window_end = the phase's end;
+    # phases are contiguous from 0), so a phase message the monitor missed loses nothing.
+    out, t0 = [], 0.0
+    for bc in sorted(mon.phase_end.values(), key=lambda b: float(b.window_end)):
+        out.append(Phase(bc.phase, bc.motion, t0, float(bc.window_end)))
+        t0 = float(bc.window_end)
     msgs = dict(mon.phases)
     if mon.finished is not None:
         msgs[int(mon.finished.index)] = mon.finished
-    return [Phase(m.name, m.motion, float(m.t_start), float(m.t_end)) for _, m in sorted(msgs.items())]
+    # then phases started but not ended by a barcode (a run stopped early)
+    out += [Phase(m.name, m.motion, float(m.t_start), float(m.t_end)) for _, m in sorted(msgs.items())
+            if m.name not in mon.phase_end]
+    return out
 
 
 def _intervals(bc: dict | None) -> list:

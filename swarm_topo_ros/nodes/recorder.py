@@ -3,7 +3,7 @@
 ``RecorderNode`` ("recorder") subscribes *serialized* (``raw=True``: the CDR
 bytes go to the bag untouched, never deserialized) to
 
-- ``/encounter_tags`` - reliable, keep_last ``tag_qos_depth`` (as the biobots publish);
+- ``/encounter_tags`` - reliable, KEEP_ALL reader (the writers: keep_last ``tag_qos_depth``, as in the bag metadata);
 - ``/swarm/status``, ``/clock`` - reliable (the emulator's QoS);
 - ``/barcodes``, ``/controller/phase`` - reliable, transient local (so a
   recorder started late still gets the latest ones);
@@ -48,7 +48,7 @@ from swarm_topo_ros.bag.types import BARCODE_TYPE, CLOCK_TYPE, PHASE_TYPE, STATU
 from swarm_topo_ros.bag.writer import BagWriter
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.qos import (CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, phase_qos, status_qos,
-                                      tag_qos)
+                                      tag_qos, tag_subscription_qos)
 
 __all__ = ["RecorderNode", "recorded_topics", "qos_to_rosbags", "main"]
 
@@ -124,7 +124,11 @@ class RecorderNode(Node):
         for topic, cls, typ, qos in recorded_topics(depth):
             self._types[topic] = (typ, qos)
             self.received[topic] = 0
-            self.create_subscription(cls, topic, self._callback(topic), qos, raw=True)
+            # tags: KEEP_ALL like the base station (qos.tag_subscription_qos): a KEEP_LAST reader that
+            # falls behind 250 writers replaces unread tags (a Table II bag lacked some under load);
+            # the bag's metadata keeps the writers' profile
+            sub_qos = tag_subscription_qos() if topic == ROS.tag_topic else qos
+            self.create_subscription(cls, topic, self._callback(topic), sub_qos, raw=True)
         self._flush_timer = self.create_timer(self.flush_period, self.flush,
                                               clock=RclClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording {', '.join(self._types)} into {self.writer.path} "

@@ -85,16 +85,16 @@ class RunMonitorNode(Node):
         """True once the controller finished and every phase in ``phase_names`` has its phase-end barcode.
 
         ``phase_names`` None (an adaptive run: phases not known in advance):
-        every phase index 0 .. the finished one must have been seen, with its
-        phase-end barcode.
+        one phase-end barcode per phase index 0 .. the finished one (phase
+        names are distinct).  Counted on the barcodes, not on the phase
+        messages: the controller's writer keeps depth 1, so a reader can miss
+        a short phase's ControllerPhase under load (seen once in a full test
+        run), never its phase-end barcode.
         """
         if self.finished is None:
             return False
         if phase_names is None:
-            last = int(self.finished.index)
-            if any(k not in self.phases for k in range(last + 1)):
-                return False
-            phase_names = [self.phases[k].name for k in range(last + 1)]
+            return len(self.phase_end) >= int(self.finished.index) + 1
         return all(n in self.phase_end for n in phase_names)
 
     def progress_line(self) -> str:
