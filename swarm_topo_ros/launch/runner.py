@@ -154,7 +154,9 @@ def build_children(opt: LaunchOptions, sc: Scenario, out: Path) -> list[Child]:
            # missed every status of a short run
            "min_status_subscribers": 3 if opt.record else 2, "log_period": 50.0}
     base = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
-    ctl = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout)}
+    # emulator, base station and this launcher's monitor (+ recorder) must see every phase message
+    ctl = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
+           "min_phase_subscribers": 4 if opt.record else 3}
     ctl_module = "swarm_topo_ros.nodes.controller"
     if sc.adaptive is None:
         ctl["schedule_file"] = str(out / "schedule.yaml")

@@ -7,7 +7,8 @@ AdaptiveControllerNode``: from the base station's barcodes).  It does:
 
 1. start-up: wait (up to ``startup_timeout`` wall s) for the parameter
    services of every biobot (names from ``biobots``, or ``biobot_000`` ..
-   from ``agents``), naming the ones that did not appear; then
+   from ``agents``), naming the ones that did not appear, and for
+   ``min_phase_subscribers`` matched readers of ``/controller/phase``; then
    :meth:`on_ready`;
 2. :meth:`switch` (index, phase): set ``tau_exit`` on EVERY biobot through
    :class:`rclpy.parameter_client.AsyncParameterClient`, all requests in
@@ -29,6 +30,10 @@ Parameters (read-only after start):
     biobots (string array): node names of the biobots; empty = from ``agents``.
     agents (int): number of biobots biobot_000.. (used when ``biobots`` is empty).
     startup_timeout (double, wall s): wait this long for the biobots' services (default 60).
+    min_phase_subscribers (int): readers of /controller/phase to wait for (same timeout) before the
+        first phase (default 0).  The writer keeps depth 1, so a reader matched after a phase's
+        last message never learns of that phase (the launcher: emulator, base station, its run
+        monitor, the recorder).
     switch_timeout (double, wall s): give up on a biobot after this long per switch (default 10).
     request_timeout (double, wall s): re-send an unanswered request after this long (default 1).
     exit_when_finished (bool): ``main`` returns once the final message is out (default false).
@@ -116,6 +121,8 @@ class SwitchingNode(Node):
         self.switch_timeout = float(p("switch_timeout", 10.0, ro("wall s per switch before a biobot fails")).value)
         self.request_timeout = float(p("request_timeout", 1.0, ro("wall s before a request is re-sent")).value)
         self.exit_when_finished = bool(p("exit_when_finished", False, ro("main() returns when finished")).value)
+        self.min_phase_subscribers = int(p("min_phase_subscribers", 0,
+                                           ro("readers of /controller/phase to wait for before phase 0")).value)
         if not (self.startup_timeout >= 0 and self.switch_timeout > 0 and self.request_timeout > 0):
             raise ValueError(f"bad controller parameters: startup_timeout={self.startup_timeout} (>= 0), "
                              f"switch_timeout={self.switch_timeout} (> 0), request_timeout="
@@ -188,8 +195,13 @@ class SwitchingNode(Node):
             if name not in self._ready and client.services_are_ready():
                 self._ready.add(name)
         missing = [n for n in self.biobots if n not in self._ready]
-        if missing and now < self._startup_deadline:
+        readers = self._pub.get_subscription_count()
+        if (missing or readers < self.min_phase_subscribers) and now < self._startup_deadline:
             return
+        if readers < self.min_phase_subscribers:
+            self.get_logger().error(
+                f"only {readers} of {self.min_phase_subscribers} readers of {ROS.phase_topic} after "
+                f"{self.startup_timeout:g} s; starting anyway (a late reader misses the phases before it)")
         if missing:
             self.get_logger().error(
                 f"{len(missing)} of {len(self.biobots)} biobots have no parameter services after "

@@ -157,3 +157,18 @@ def test_schedule_file_parameter_errors_name_the_file(ctx, tmp_path):
                                                            Parameter("schedule_file", value=str(f))])
     assert ctl.phases == (Phase("I", "WF", 0.0, 40.0),)
     ctl.destroy_node()
+
+
+def test_first_phase_waits_for_min_phase_subscribers(ctx):
+    swarm = Swarm(load_arena("d1"), 3, seed=1)
+    bots = [BiobotNode(swarm, i, context=ctx) for i in range(swarm.n)]
+    h = Harness(ctx, [b.get_name() for b in bots], min_phase_subscribers=2)  # the probe is one reader
+    h.add(*bots)
+    spin_for(h.ex, 2.0)
+    assert h.ctl.current is None and h.phases == []  # services up, but only 1 of 2 readers
+    late = Node("late_reader", context=ctx, enable_rosout=False)
+    seen: list[ControllerPhase] = []
+    late.create_subscription(ControllerPhase, ROS.phase_topic, seen.append, phase_qos())
+    h.add(late)
+    assert h.wait_phase(0), "phase A never published once the second reader matched"
+    assert spin_until(h.ex, lambda: bool(seen), 5.0) and seen[0].index == 0
