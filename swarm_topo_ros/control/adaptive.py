@@ -54,12 +54,13 @@ class AdaptiveParams:
     #: Shortest wall-following phase, s: after a switch to WF, the random
     #: walkers must first reach a wall and the window fill with wall-following
     #: events.  Measured on D3 (barcodes every 10 s of the Table II run, seeds
-    #: 0-9): the boundary's (2, 2) appears 60-70 s after the switch to WF.
+    #: 0-9): phase IV's (2, 2) first appears 70 s after the switch to WF in 6
+    #: seeds, 90-100 s in 3, never in 1.
     min_phase_wf: float = 60.0
     #: Shortest random-walk phase, s: time for random walkers to get through
     #: narrow passages (they bounce at a passage's mouth, paper Sec. V.B).
-    #: 60 s: on D3 the right octagon's hole shows 20-30 s into Table II's RW
-    #: phase; RW phases ended after 30-60 s without it in 6/10 seeds when
+    #: 60 s: on D3 the right octagon's hole shows 10-40 s (median 30 s) into
+    #: Table II's RW phase; RW phases ended after 30-60 s without it in 6/10 seeds when
     #: only ``min_phase`` (30 s) applied (docs/adaptive.md).
     min_phase_rw: float = 60.0
     #: A wall-following phase may end (before ``max_phase``) only once every
@@ -133,22 +134,22 @@ class AdaptivePolicy:
         last = self._obs[-k:]
         if len(last) < k or len({o.betti for o in last}) != 1:
             return False
-        b0, b1 = obs.betti
-        if self.motion() == "WF" and self.params.closed_boundary and b1 < b0:
-            return False  # a component of the boundary without a loop: not traced round yet
-        if self.motion() == "WF" and self.params.wait_to_confirm and self._confirms_pending(obs.betti) is False:
-            return False  # the walls do not (yet) show the boundaries the interior phases predict
+        if self.motion() == "WF":
+            b0, b1 = obs.betti
+            if self.params.closed_boundary and b1 < b0:
+                return False  # a component of the boundary without a loop: not traced round yet
+            if self.params.wait_to_confirm and self._contradicts_interior(obs.betti):
+                return False  # the walls do not (yet) show the boundaries the interior phases predict
         rates = [o.n_events / o.window for o in last if o.window > 0]
         if len(rates) < k or min(rates) <= 0:
             return False
         return (max(rates) - min(rates)) / max(rates) <= self.params.rate_tolerance
 
-    def _confirms_pending(self, betti: tuple[int, int]) -> bool | None:
-        """Whether ending this WF phase with ``betti`` would confirm the map (None: nothing to confirm yet)."""
+    def _contradicts_interior(self, betti: tuple[int, int]) -> bool:
+        """Whether ending this WF phase with ``betti`` would leave the map inconsistent (False before any RW)."""
         if not any(p.motion == "RW" for p in self.history):
-            return None
-        m = describe_map(self.history + [PhaseBetti("WF", tuple(betti), 0.0)])
-        return bool(m.consistent)
+            return False
+        return not describe_map(self.history + [PhaseBetti("WF", tuple(betti), 0.0)]).consistent
 
     def end_phase(self, t: float, betti: tuple[int, int]) -> bool:
         """Close the current phase at ``t`` (s) with its final Betti numbers; True if the run is over."""

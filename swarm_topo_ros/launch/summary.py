@@ -15,11 +15,12 @@ from swarm_topo_ros.defaults import Phase
 
 
 def phases_ran(sc, mon) -> list[Phase]:
-    """The phases of the run: the scenario's schedule, or (adaptive) those the controller published, in order.
+    """The phases of the run: the scenario's schedule, or (adaptive) those that ran, in order.
 
-    An adaptive phase's ``t_end`` is the last one published for it (the
-    ``finished`` message's for the last phase; provisional if the run stopped
-    early).
+    An adaptive run's ended phases come from their phase-end barcodes (name,
+    motion, ``window_end`` = the phase's end; contiguous from 0); a phase
+    started but not ended by a barcode (a run stopped early) from the
+    controller's last message for it, with its provisional ``t_end``.
     """
     if sc.controller != "adaptive":
         return list(sc.phases)

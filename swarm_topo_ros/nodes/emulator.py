@@ -189,8 +189,10 @@ class EmulatorNode(Node):
 
     def _apply_pending_tau(self) -> None:
         pending, self._pending_tau = self._pending_tau, {}
-        for value in sorted(set(pending.values()), key=lambda v: min(i for i, x in pending.items() if x == v)):
-            self.swarm.set_tau_exit(np.array(sorted(i for i, x in pending.items() if x == value)), value)
+        agents = np.array(sorted(pending))
+        values = np.array([pending[i] for i in agents])
+        for value in dict.fromkeys(values.tolist()):  # values in the order of their first agent
+            self.swarm.set_tau_exit(agents[values == value], value)
 
     def _on_barcode(self, msg: Barcode) -> None:
         if math.isfinite(msg.window_end):

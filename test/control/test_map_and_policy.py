@@ -111,7 +111,10 @@ def test_random_walk_phase_waits_min_phase_rw_and_nm_only_min_phase():
     assert _feed(p, 0.0, 10, (1, 0), 10.0) == 30.0  # NM: min_phase and 3 agreeing barcodes
     t0 = _to_motion(p, "RW", 30.0)
     assert _feed(p, t0, 12, (1, 1), 10.0) == t0 + 70.0
-    assert AdaptiveParams().rate_tolerance >= 1.0  # the rate test is off by default
+    # the rate test is off by default: a rate that keeps falling does not hold the NM phase
+    q = AdaptivePolicy()
+    ends = [q.observe(Observation(10.0 * k, (1, 0), int(4000 / k), 40.0)) for k in range(1, 6)]
+    assert ends == [False, False, True, True, True]
 
 
 def test_wall_following_after_random_walk_waits_until_it_confirms_the_interior():
