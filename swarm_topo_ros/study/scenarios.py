@@ -8,7 +8,8 @@ picked up.
 
 Every scenario is a list of phases; an estimate is made at the end of each
 phase with its window clipped to the phase start.  A case (or an arena run)
-is one phase ``[0, duration]``; ``switching`` is the paper's Table II on d3.
+is one phase ``[0, duration]``; ``switching`` is the paper's Table II on d3;
+:func:`generated_scenarios` gives one-phase runs on seeded random arenas.
 """
 from __future__ import annotations
 
@@ -39,6 +40,9 @@ class Scenario:
             simulated with ``phases=``), False for one motion throughout.
         paper_betti: what the paper reports, one (b0, b1) per phase (None if
             the paper has no such experiment).
+        init_mode: initial placement override (``"cluster"`` or
+            ``"uniform"``, as ``InitParams.mode``); None = the study's
+            ``InitParams`` (defaults.INIT).  Generated arenas use ``"uniform"``.
     """
 
     name: str
@@ -50,6 +54,7 @@ class Scenario:
     phases: tuple[Phase, ...]
     switching: bool = False
     paper_betti: tuple[tuple[int, int], ...] | None = None
+    init_mode: str | None = None
 
     def arena(self) -> Arena:
         """The arena, rebuilt bit-for-bit from WKB."""
@@ -66,11 +71,11 @@ class Scenario:
 
 
 def _from_arena(name: str, arena: Arena, agents: int, duration: float, phases, switching: bool,
-                paper) -> Scenario:
+                paper, init_mode: str | None = None) -> Scenario:
     return Scenario(name=name, arena_name=arena.name, arena_source=arena.source,
                     arena_wkb=shapely.to_wkb(arena.geometry), agents=int(agents), duration=float(duration),
                     phases=tuple(phases), switching=switching,
-                    paper_betti=None if paper is None else tuple(tuple(b) for b in paper))
+                    paper_betti=None if paper is None else tuple(tuple(b) for b in paper), init_mode=init_mode)
 
 
 def named_scenario(name: str, duration: float | None = None) -> Scenario:
@@ -104,3 +109,42 @@ def arena_scenario(spec: str, motion: str, duration: float, agents: int) -> Scen
     arena = load_arena(spec)
     return _from_arena(f"{arena.name}-{motion}", arena, agents, duration, [Phase("-", motion, 0.0, float(duration))],
                        False, None)
+
+
+def generated_scenarios(first_arena: int, n_arenas: int, holes: list[int | None] | None, motion: str = "RW",
+                        duration: float | None = None, density: float | None = None, regions: int | None = 1,
+                        size: float | None = None) -> list[Scenario]:
+    """One scenario per generated arena, seeds ``first_arena .. first_arena + n_arenas - 1``.
+
+    Args:
+        first_arena, n_arenas: generator seeds (defaults.ARENA_GENERATOR.heldout_first_seed
+            and up are held out for reporting; tune below it).
+        holes: hole counts cycled over the seeds (seed k gets ``holes[k % len(holes)]``);
+            None, or a None entry, = random (the generator's choice).
+        motion: motion model of the single phase ``[0, duration]``.
+        duration: simulated time, s (None: defaults.ARENA_GENERATOR.duration).
+        density: agents per mm^2 (None: the paper's density,
+            ``density_reference_agents`` on the built-in ``density_reference_arena``).
+        regions, size: as in :func:`~swarm_topo_ros.sim.arena_generator.generate_arena` (mm).
+
+    Every scenario is named ``gen<seed>-h<holes>``, has ``round(density x area)``
+    agents (at least 2) and starts uniformly spread (``init_mode="uniform"``).
+    Raises :class:`~swarm_topo_ros.sim.arena.ArenaError` for impossible arena options.
+    """
+    from swarm_topo_ros.sim.arena_generator import generate_arena
+
+    if motion not in defaults.MOTION_TAU_EXIT:
+        raise ValueError(f"unknown motion {motion!r} (choose from {', '.join(sorted(defaults.MOTION_TAU_EXIT))})")
+    gen = defaults.ARENA_GENERATOR
+    if density is None:
+        density = gen.density_reference_agents / builtin_arena(gen.density_reference_arena).geometry.area
+    dur = float(gen.duration if duration is None else duration)
+    cycle = list(holes) if holes else [None]
+    out = []
+    for seed in range(int(first_arena), int(first_arena) + int(n_arenas)):
+        arena = generate_arena(seed, holes=cycle[seed % len(cycle)], regions=regions, size=size)
+        h = arena.truth_interior()[1]
+        agents = max(2, round(density * arena.geometry.area))
+        out.append(_from_arena(f"gen{seed}-h{h}", arena, agents, dur, [Phase("-", motion, 0.0, dur)], False, None,
+                               init_mode="uniform"))
+    return out
