@@ -92,6 +92,11 @@ class Bag:
     def duration_s(self) -> float:
         return (self.end_ns - self.start_ns) / NS_PER_S if self.message_count else 0.0
 
+    @property
+    def truncated(self) -> bool:
+        """True if a storage file is cut off (its writer was killed): messages after the cut are lost."""
+        return any(not s.complete for s in self._scans)
+
     def messages(self, topics: Sequence[str] | None = None) -> Iterator[tuple[str, int, bytes]]:
         """``(topic, log_time_ns, cdr_bytes)`` in log-time order (only ``topics`` if given)."""
         want = None if topics is None else set(topics)
@@ -166,7 +171,12 @@ def open_bag(path: str | Path) -> Bag:
     bag_dir = _resolve(path)
     meta, meta_problem = _load_metadata(bag_dir)
     if not list(bag_dir.glob("*.mcap")) and meta_problem is None:
-        return _open_with_rosbags(bag_dir, meta)  # e.g. sqlite3 storage
+        _check_storage_files(bag_dir, meta)
+        try:
+            return _open_with_rosbags(bag_dir, meta)  # e.g. sqlite3 storage
+        except Exception as exc:  # noqa: BLE001 - any refusal of the stock reader, in one line
+            raise BagError(f"{bag_dir}: not a readable bag: a stock reader refuses it "
+                           f"({exc.__class__.__name__}: {exc})") from None
     bag = _open_by_scan(bag_dir, meta, meta_problem)
     if meta_problem is None:
         try:
@@ -185,6 +195,19 @@ def open_bag(path: str | Path) -> Bag:
                               for k, v in bag.topics.items()}
     bag.complete = not bag.problems
     return bag
+
+
+def _check_storage_files(bag_dir: Path, meta: dict) -> None:
+    """:class:`BagError` naming the bag and every storage file metadata.yaml lists that is not there."""
+    names = [str(f) for f in meta["rosbag2_bagfile_information"]["relative_file_paths"] or []]
+    holds = ", ".join(sorted(p.name for p in bag_dir.iterdir())) or "nothing"
+    if not names:
+        raise BagError(f"{bag_dir}: not a readable bag: metadata.yaml lists no storage file (directory holds: "
+                       f"{holds})")
+    missing = [n for n in names if not (bag_dir / n).is_file()]
+    if missing:
+        raise BagError(f"{bag_dir}: not a readable bag: storage file {', '.join(missing)} listed in metadata.yaml "
+                       f"is missing (directory holds: {holds})")
 
 
 def _open_with_rosbags(bag_dir: Path, meta: dict) -> Bag:

@@ -38,7 +38,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Parse and check every option (exit 2 on a bad one, before any work), then run the subcommand."""
+    from swarm_topo_ros.cli.validate import run_checks
+
     args = build_parser().parse_args(argv)
+    run_checks(args)
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

@@ -17,11 +17,12 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from swarm_topo_ros.bag import BagError, repair_bag
+    from swarm_topo_ros.cli.common import bad_input
 
     try:
         rep = repair_bag(args.bag)
-    except BagError as exc:
-        raise SystemExit(f"swarm-topo: {exc}") from None
+    except BagError as exc:  # not a bag, or nothing to repair from (no MCAP): exit 2
+        bad_input(str(exc))
     what = {"none": "already complete, nothing done",
             "metadata": "metadata.yaml rebuilt from the MCAP file",
             "rewrite": "MCAP rewritten from its intact records (cut-off file kept as *.mcap.cut), metadata.yaml "

@@ -5,9 +5,10 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from swarm_topo_ros.cli import validate as v
 from swarm_topo_ros.cli.common import add_seed_arg
 from swarm_topo_ros.cli.estimate import add_topology_args, run_pipeline, topology_params
-from swarm_topo_ros.defaults import INIT, PAPER_CASES
+from swarm_topo_ros.defaults import INIT, MOTION, PAPER_CASES
 from swarm_topo_ros.sim.arena import builtin_arena
 
 
@@ -18,12 +19,14 @@ def add_parser(sub) -> None:
                        description=f"Simulate a case of the paper's Sec. V.A and estimate its topology ({lines}).",
                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("number", type=int, choices=sorted(PAPER_CASES), help="case number")
-    p.add_argument("--agents", type=int, default=None, help="override the number of agents")
-    p.add_argument("--duration", type=float, default=None, help="override the simulated time, s")
+    p.add_argument("--agents", type=v.agent_count, default=None, help="override the number of agents (>= 2)")
+    p.add_argument("--duration", type=v.positive_finite_float, default=None,
+                   help="override the simulated time, s")
     add_topology_args(p)
     add_seed_arg(p)
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(func=run)
+    v.add_check(p, lambda args: v.check_at_least_one_step(args.duration, MOTION.dt))
 
 
 def run(args) -> int:

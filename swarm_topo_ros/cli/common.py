@@ -4,8 +4,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from pathlib import Path
+from typing import NoReturn
 
+from swarm_topo_ros.cli.validate import nonnegative_int
 from swarm_topo_ros.sim.arena import Arena, ArenaError, load_arena
 
 
@@ -17,7 +20,14 @@ def add_arena_arg(p: argparse.ArgumentParser, default: str = "d1") -> None:
 
 
 def add_seed_arg(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=int, default=0, help="random seed: same seed, same run (default 0)")
+    p.add_argument("--seed", type=nonnegative_int, default=0,
+                   help="random seed, >= 0: same seed, same run (default 0)")
+
+
+def bad_input(message: str) -> NoReturn:
+    """Exit with code 2 and one line ``swarm-topo: MESSAGE`` on stderr (a bad file or bag given by the user)."""
+    print(f"swarm-topo: {message}", file=sys.stderr)
+    raise SystemExit(2)
 
 
 def arena_from_args(args) -> Arena:

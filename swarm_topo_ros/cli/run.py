@@ -5,6 +5,7 @@ import argparse
 import json
 from pathlib import Path
 
+from swarm_topo_ros.cli import validate as v
 from swarm_topo_ros.defaults import MOTION, PAPER_CASES, ROS, TABLE_II_AGENTS, TABLE_II_PHASES
 
 _CASES = "; ".join(f"case{k}: {c.arena}, {c.motion}, {c.agents} agents, {c.duration:g} s, paper betti "
@@ -31,12 +32,13 @@ def add_parser(sub) -> None:
     p.add_argument("--arena", default=None, metavar="{d1,d2,d3,FILE}",
                    help="arena instead of the scenario's: d1, d2, d3 or a GeoJSON/WKT file in mm "
                         "(then no paper comparison)")
-    p.add_argument("--agents", type=int, default=None, metavar="N", help="number of biobots (default: the scenario's)")
-    p.add_argument("--duration", type=float, default=None, metavar="S",
+    p.add_argument("--agents", type=v.agent_count, default=None, metavar="N",
+                   help="number of biobots, >= 2 (default: the scenario's)")
+    p.add_argument("--duration", type=v.positive_finite_float, default=None, metavar="S",
                    help="sim time, s (default: the scenario's; switching: the Table II phases are scaled "
                         "to S and rounded to the time step)")
-    p.add_argument("--seed", type=int, default=0, metavar="K",
-                   help="random seed of the swarm and the base station: same seed, same run (default 0)")
+    p.add_argument("--seed", type=v.nonnegative_int, default=0, metavar="K",
+                   help="random seed of the swarm and the base station, >= 0: same seed, same run (default 0)")
     p.add_argument("--schedule", type=Path, default=None, metavar="FILE",
                    help="YAML/JSON schedule replacing the scenario's phases: a list of {name, motion (NM/WF/RW), "
                         "t_start, t_end} in s, contiguous from 0, boundaries on the dt grid")
@@ -48,23 +50,26 @@ def add_parser(sub) -> None:
                    help="an AdaptiveParams field for --controller adaptive, repeatable: e.g. min_phase=20 "
                         "max_phase=60 max_duration=300 (s), stable_updates=3, sequence=NM,WF,RW,WF; "
                         "--duration S is max_duration=S")
-    p.add_argument("--realtime-factor", type=float, default=0.0, metavar="X",
+    p.add_argument("--realtime-factor", type=v.nonnegative_finite_float, default=0.0, metavar="X",
                    help="pace the emulator at X sim s per wall s; 0 = as fast as possible (default 0)")
-    p.add_argument("--domain-id", type=int, default=None, metavar="D",
-                   help="ROS_DOMAIN_ID of the run, 0..232 (default: $ROS_DOMAIN_ID, else 0)")
-    p.add_argument("--barcode-period", type=float, default=ROS.barcode_period, metavar="S",
+    p.add_argument("--domain-id", type=v.domain_id, default=None, metavar="D",
+                   help="ROS_DOMAIN_ID of the run, 0..232; 0..101 stay clear of Linux's ephemeral ports "
+                        "(default: $ROS_DOMAIN_ID, else 0)")
+    p.add_argument("--barcode-period", type=v.positive_finite_float, default=ROS.barcode_period, metavar="S",
                    help=f"sim time between the base station's periodic barcodes, s (default {ROS.barcode_period:g}); "
                         "the emulator never runs more than 2 periods ahead of the newest barcode")
-    p.add_argument("--dt", type=float, default=MOTION.dt, metavar="S", help=f"emulator time step, s (default {MOTION.dt:g})")
+    p.add_argument("--dt", type=v.positive_finite_float, default=MOTION.dt, metavar="S",
+                   help=f"emulator time step, s (default {MOTION.dt:g})")
     p.add_argument("--record", type=Path, default=None, metavar="BAGDIR",
                    help="also record every topic into a rosbag2 directory (MCAP) with the recorder node; "
                         "BAGDIR must not exist")
-    p.add_argument("--timeout", type=float, default=None, metavar="S",
+    p.add_argument("--timeout", type=v.positive_finite_float, default=None, metavar="S",
                    help="wall-clock limit of the whole run, s (default 120 + 2 x the sim duration)")
     p.add_argument("--quiet", action="store_true", help="no progress lines (one per wall second otherwise)")
     p.add_argument("--no-figures", action="store_true", help="do not draw DIR/barcodes.png")
     p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     p.set_defaults(func=run)
+    v.add_check(p, lambda args: v.check_at_least_one_step(args.duration, args.dt))
 
 
 def parse_adaptive(items: list[str]) -> dict:

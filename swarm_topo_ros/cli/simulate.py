@@ -5,6 +5,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from swarm_topo_ros.cli import validate as v
 from swarm_topo_ros.cli.common import add_arena_arg, add_seed_arg, arena_from_args, write_json
 from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, MOTION_TAU_EXIT
 
@@ -15,20 +16,23 @@ def add_parser(sub) -> None:
                                    "observed), DIR/summary.json and DIR/trajectories.png.",
                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     add_arena_arg(p)
-    p.add_argument("--agents", type=int, default=150, help="number of agents")
-    p.add_argument("--duration", type=float, default=100.0, help="simulated time, s")
+    p.add_argument("--agents", type=v.agent_count, default=150, help="number of agents, >= 2")
+    p.add_argument("--duration", type=v.positive_finite_float, default=100.0,
+                   help="simulated time, s (at least one --dt)")
     p.add_argument("--motion", choices=sorted(MOTION_TAU_EXIT), default="NM",
                    help="NM: natural motion (tau_exit 7.69 s), WF: pure wall following (inf), "
                         "RW: pure random walk (0)")
     p.add_argument("--init", choices=["cluster", "uniform"], default=INIT.mode,
                    help="agents start in a cluster (paper) or uniformly")
-    p.add_argument("--threshold", type=float, default=ENCOUNTER.threshold, help="encounter threshold T_e, mm")
-    p.add_argument("--rearm", type=float, default=ENCOUNTER.rearm,
+    p.add_argument("--threshold", type=v.positive_finite_float, default=ENCOUNTER.threshold,
+                   help="encounter threshold T_e, mm")
+    p.add_argument("--rearm", type=v.nonnegative_finite_float, default=ENCOUNTER.rearm,
                    help="re-arm time, s: a pair meets again only after this long apart")
-    p.add_argument("--dt", type=float, default=MOTION.dt, help="time step, s")
+    p.add_argument("--dt", type=v.positive_finite_float, default=MOTION.dt, help="time step, s")
     add_seed_arg(p)
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(func=run)
+    v.add_check(p, lambda args: v.check_at_least_one_step(args.duration, args.dt))
 
 
 def run(args) -> int:

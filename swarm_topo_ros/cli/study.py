@@ -8,41 +8,11 @@ import shlex
 import sys
 from pathlib import Path
 
-from swarm_topo_ros.defaults import MOTION_TAU_EXIT
+from swarm_topo_ros.cli import validate as v
+from swarm_topo_ros.defaults import ARENA_GENERATOR, MOTION_TAU_EXIT
 
 AXIS_OPTIONS = {"agents": "--agents", "n_events": "--n-events", "n_landmarks": "--n-landmarks",
                 "nu": "--nu", "window": "--window"}
-
-
-def _int_list(text: str) -> list[int]:
-    try:
-        vals = [int(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
-    if not vals:
-        raise argparse.ArgumentTypeError("empty list")
-    return vals
-
-
-def _window_list(text: str) -> list[float | None]:
-    out = []
-    for x in text.split(","):
-        x = x.strip().lower()
-        if not x:
-            continue
-        if x in ("0", "all", "none"):
-            out.append(None)
-            continue
-        try:
-            v = float(x)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected seconds, 0 or 'all', got {x!r}") from None
-        if v < 0:
-            raise argparse.ArgumentTypeError(f"a window must be >= 0 s, got {v:g}")
-        out.append(v)
-    if not out:
-        raise argparse.ArgumentTypeError("empty list")
-    return out
 
 
 def _scenario_list(text: str) -> list[str]:
@@ -53,10 +23,11 @@ def _scenario_list(text: str) -> list[str]:
         x = x.strip().lower()
         if x == "all":
             names.extend(SCENARIO_NAMES)
-        elif x in SCENARIO_NAMES:
+        elif x in SCENARIO_NAMES or x == "generated":
             names.append(x)
         elif x:
-            raise argparse.ArgumentTypeError(f"unknown scenario {x!r} (choose from {', '.join(SCENARIO_NAMES)}, all)")
+            raise argparse.ArgumentTypeError(f"unknown scenario {x!r} (choose from {', '.join(SCENARIO_NAMES)}, all, "
+                                             "generated)")
     return list(dict.fromkeys(names))
 
 
@@ -76,25 +47,46 @@ def add_parser(sub) -> None:
                     "DIR/tables.md and DIR/p_correct_<axis>.png and prints the tables.")
     p.add_argument("--scenario", type=_scenario_list, default=None,
                    help="comma list of case1..case4 (the paper's cases), switching (Table II on d3: one estimate "
-                        "per phase, window clipped to the phase start) or all (default: all, unless --arena)")
+                        "per phase, window clipped to the phase start), all (the five of them; default, unless "
+                        "--arena) or generated (--arenas random arenas of 'swarm-topo arena generate', one "
+                        "scenario each, under --motion from a uniform start, agents at the paper's density: "
+                        f"{ARENA_GENERATOR.density_reference_agents} on {ARENA_GENERATOR.density_reference_arena}'s "
+                        "area)")
     p.add_argument("--arena", default=None, metavar="{d1,d2,d3,FILE}",
                    help="also (or only) study this arena (built-in or GeoJSON/WKT file, mm) under --motion")
-    p.add_argument("--motion", choices=sorted(MOTION_TAU_EXIT), default="NM", help="motion of --arena (default NM)")
-    p.add_argument("--duration", type=float, default=None,
-                   help="simulated time, s, of --arena (default 100) and of the cases (default: the case's)")
-    p.add_argument("--seeds", type=int, default=20, help="seeds per setting (default 20)")
-    p.add_argument("--first-seed", type=int, default=0, help="seeds are FIRST..FIRST+SEEDS-1 (default 0)")
-    p.add_argument("--agents", type=_int_list, default=None,
-                   help="number of agents, comma list (default: the scenario's; 150 for --arena)")
-    p.add_argument("--n-events", type=_int_list, default=None, help="n_E, comma list (default defaults.TOPOLOGY)")
-    p.add_argument("--n-landmarks", type=_int_list, default=None, help="n_l, comma list")
-    p.add_argument("--nu", type=_int_list, default=None, help="lazy witness nu (0, 1, 2), comma list")
-    p.add_argument("--window", type=_window_list, default=None,
+    p.add_argument("--motion", choices=sorted(MOTION_TAU_EXIT), default=None,
+                   help="motion of --arena (default NM) and of the generated arenas (default RW)")
+    gen = ARENA_GENERATOR
+    p.add_argument("--arenas", type=v.positive_int, default=20,
+                   help="--scenario generated: number of generated arenas, >= 1 (default 20)")
+    p.add_argument("--first-arena", type=v.nonnegative_int, default=0,
+                   help=f"--scenario generated: generator seeds are FIRST..FIRST+ARENAS-1 (default 0); seeds below "
+                        f"{gen.heldout_first_seed} are for tuning, seeds from {gen.heldout_first_seed} up are held "
+                        "out for reporting")
+    p.add_argument("--holes", type=v.int_list(0, gen.max_holes), default=[0, 1, 2, 3],
+                   help=f"--scenario generated: hole counts (0..{gen.max_holes}), comma list cycled over the "
+                        "arenas: seed K gets HOLES[K mod len] (default 0,1,2,3)")
+    p.add_argument("--arena-size", type=v.positive_finite_float, default=None, metavar="MM",
+                   help=f"--scenario generated: largest extent of every arena, mm ({gen.size_min:g}..{gen.size_max:g}; "
+                        "default: random per arena)")
+    p.add_argument("--duration", type=v.positive_finite_float, default=None,
+                   help="simulated time, s, of --arena (default 100), of the generated arenas (default "
+                        f"{ARENA_GENERATOR.duration:g}) and of the cases (default: the case's)")
+    p.add_argument("--seeds", type=v.positive_int, default=20, help="seeds per setting, >= 1 (default 20)")
+    p.add_argument("--first-seed", type=v.nonnegative_int, default=0,
+                   help="seeds are FIRST..FIRST+SEEDS-1, FIRST >= 0 (default 0)")
+    p.add_argument("--agents", type=v.int_list(2), default=None,
+                   help="number of agents (>= 2), comma list (default: the scenario's; 150 for --arena)")
+    p.add_argument("--n-events", type=v.int_list(2), default=None,
+                   help="n_E (>= 2 and >= the n_l it is paired with), comma list (default defaults.TOPOLOGY)")
+    p.add_argument("--n-landmarks", type=v.int_list(2), default=None, help="n_l (>= 2), comma list")
+    p.add_argument("--nu", type=v.int_list(0, 2), default=None, help="lazy witness nu (0, 1, 2), comma list")
+    p.add_argument("--window", type=v.window_list, default=None,
                    help="time window, s, comma list; 0 or 'all' = every event (of the phase)")
     p.add_argument("--find-minimum", action="store_true",
                    help="for each scenario, the smallest agents / n_events / n_landmarks (each varied alone, from "
                         "the given lists, else 50..250 / 500..3000 / 25..150) keeping P(correct) >= 0.95")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+    p.add_argument("--workers", type=v.nonnegative_int, default=os.cpu_count() or 1,
                    help="local worker processes (default os.cpu_count(); 0 = serial in this process)")
     p.add_argument("--dask", default=None, metavar="ADDRESS",
                    help="submit the tasks to this running dask.distributed scheduler (e.g. tcp://host:8786) "
@@ -102,6 +94,30 @@ def add_parser(sub) -> None:
     p.add_argument("--no-plots", action="store_true", help="do not write PNG plots")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(func=run)
+    v.add_check(p, _check)
+
+
+def _check(args) -> None:
+    """Every (n_events, n_landmarks) pair the study will estimate has n_events >= n_landmarks.
+
+    As ``study.tasks.make_plan`` pairs them: a list of one value sets the base
+    (else the base is ``defaults.TOPOLOGY``'s), a list of two or more is swept
+    with the other at its base; ``--find-minimum`` sweeps the unset ones.
+    """
+    from swarm_topo_ros.defaults import TOPOLOGY
+    from swarm_topo_ros.study.runner import MINIMUM_CANDIDATES
+
+    def values(given, axis):
+        if given is None and args.find_minimum:
+            given = list(MINIMUM_CANDIDATES[axis])
+        return given or []
+
+    ne, nl = values(args.n_events, "n_events"), values(args.n_landmarks, "n_landmarks")
+    base_ne = ne[0] if len(ne) == 1 else TOPOLOGY.n_events
+    base_nl = nl[0] if len(nl) == 1 else TOPOLOGY.n_landmarks
+    pairs = [(base_ne, base_nl)] + [(x, base_nl) for x in ne if len(ne) > 1] + [(base_ne, x) for x in nl if len(nl) > 1]
+    for e, lm in pairs:
+        v.check_events_vs_landmarks(e, lm)
 
 
 def run(args) -> int:
@@ -109,24 +125,28 @@ def run(args) -> int:
     from swarm_topo_ros.study.execute import print_progress
     from swarm_topo_ros.study.report import plot_axis, render_tables
     from swarm_topo_ros.study.runner import MINIMUM_CANDIDATES, run_study
-    from swarm_topo_ros.study.scenarios import arena_scenario, named_scenario
+    from swarm_topo_ros.study.scenarios import arena_scenario, generated_scenarios, named_scenario
     from swarm_topo_ros.study.tasks import make_plan
     from swarm_topo_ros.topology.pipeline import to_jsonable
 
-    if args.seeds < 1:
-        raise SystemExit("swarm-topo: --seeds must be >= 1")
-    if args.nu and any(v not in (0, 1, 2) for v in args.nu):
-        raise SystemExit("swarm-topo: --nu values must be 0, 1 or 2")
     names = args.scenario if args.scenario is not None else ([] if args.arena else None)
     if names is None:
         from swarm_topo_ros.study.scenarios import SCENARIO_NAMES
         names = list(SCENARIO_NAMES)
     try:
-        scenarios = [named_scenario(n, duration=None if n == "switching" else args.duration) for n in names]
+        scenarios = [named_scenario(n, duration=None if n == "switching" else args.duration)
+                     for n in names if n != "generated"]
         if args.arena:
-            scenarios.append(arena_scenario(args.arena, args.motion, args.duration or 100.0, 150))
+            scenarios.append(arena_scenario(args.arena, args.motion or "NM", args.duration or 100.0, 150))
     except (ArenaError, ValueError) as exc:
         raise SystemExit(f"swarm-topo: {exc}") from None
+    if "generated" in names:
+        try:
+            scenarios.extend(generated_scenarios(args.first_arena, args.arenas, args.holes, motion=args.motion or "RW",
+                                                 duration=args.duration, size=args.arena_size))
+        except ArenaError as exc:  # impossible generator options (e.g. 3 holes in a 400 mm arena)
+            print(f"swarm-topo: {exc}", file=sys.stderr)
+            return 2
     if not scenarios:
         raise SystemExit("swarm-topo: nothing to study (give --scenario or --arena)")
     axes = {"agents": args.agents, "n_events": args.n_events, "n_landmarks": args.n_landmarks,
@@ -165,6 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="swarm-topo")
     add_parser(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(["study", *(sys.argv[1:] if argv is None else argv)])
+    v.run_checks(args)
     return int(args.func(args) or 0)
 
 

@@ -23,6 +23,54 @@ class LaunchError(ValueError):
     """Options that cannot be launched (exit code 2)."""
 
 
+#: Largest ROS domain id whose DDS ports fit in 16 bits (as ``swarm-topo run --domain-id`` takes).
+MAX_DOMAIN_ID = 232
+#: ROS integer parameters are int64 (the seed goes to the emulator and base station as one).
+MAX_SEED = 2**63 - 1
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def check_options(opt) -> None:
+    """:class:`LaunchError` naming the option (as ``swarm-topo run`` spells it) for a value no run can take.
+
+    Called before anything is started, so a bad value never starts a process:
+    agents >= 2 (an encounter needs two), seed 0..2**63-1 (numpy seed, ROS
+    int64), duration / dt / barcode period / timeouts finite and > 0 (nan and
+    inf too: a launched run needs an end), realtime factor finite and >= 0,
+    domain id 0..232, duration at least one dt.
+    """
+    def bad(option: str, want: str, got) -> LaunchError:
+        return LaunchError(f"{option} must be {want}, got {got!r}")
+
+    if opt.agents is not None and not (_is_int(opt.agents) and opt.agents >= 2):
+        raise bad("--agents", "an integer >= 2 (an encounter needs two biobots)", opt.agents)
+    if not (_is_int(opt.seed) and 0 <= opt.seed <= MAX_SEED):
+        raise bad("--seed", f"an integer in 0..{MAX_SEED}", opt.seed)
+    positive = {"--dt": opt.dt, "--barcode-period": opt.barcode_period, "--duration": opt.duration,
+                "--timeout": opt.run_timeout}
+    for option, value in positive.items():
+        if value is not None and not (_is_number(value) and math.isfinite(value) and value > 0):
+            raise bad(option, "a finite number of seconds > 0", value)
+    rf = opt.realtime_factor
+    if not (_is_number(rf) and math.isfinite(rf) and rf >= 0):
+        raise bad("--realtime-factor", "a finite number >= 0 (0 = as fast as possible)", rf)
+    if opt.domain_id is not None and not (_is_int(opt.domain_id) and 0 <= opt.domain_id <= MAX_DOMAIN_ID):
+        raise bad("--domain-id", f"a ROS domain id in 0..{MAX_DOMAIN_ID}", opt.domain_id)
+    for name in ("startup_timeout", "end_grace", "progress_period"):
+        value = getattr(opt, name)
+        if not (_is_number(value) and math.isfinite(value) and value >= 0):
+            raise bad(f"LaunchOptions.{name}", "a finite number of seconds >= 0", value)
+    if opt.duration is not None and opt.duration < opt.dt - 1e-12:
+        raise LaunchError(f"--duration {opt.duration:g} s is shorter than one time step (--dt {opt.dt:g} s)")
+
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -58,7 +106,8 @@ def _round_to(x: float, dt: float) -> float:
 
 
 def resolve_scenario(opt) -> Scenario:
-    """The arena, swarm size and schedule of a run; :class:`LaunchError` on a bad combination."""
+    """The arena, swarm size and schedule of a run; :class:`LaunchError` on a bad value or combination."""
+    check_options(opt)
     if opt.scenario not in SCENARIOS:
         raise LaunchError(f"unknown scenario {opt.scenario!r} (known: {', '.join(SCENARIOS)})")
     if opt.controller not in CONTROLLERS:
@@ -84,6 +133,12 @@ def resolve_scenario(opt) -> Scenario:
         phases = (Phase(opt.scenario, case.motion, 0.0, float(duration)),)
         if duration != case.duration:
             notes.append(f"duration {duration:g} s instead of {case.duration:g} s")
+    if opt.duration is not None and opt.schedule is None:
+        try:
+            sched.validate(phases, "scaled to --duration")
+        except sched.ScheduleError as exc:
+            raise LaunchError(f"--duration {opt.duration:g} s is too short for the scenario's {len(phases)} "
+                              f"phases on the --dt {opt.dt:g} s grid: {exc.problem}") from None
     if opt.schedule is not None:
         try:
             phases = sched.load_schedule(opt.schedule)
@@ -139,8 +194,8 @@ def adaptive_params(overrides: dict) -> AdaptiveParams:
     bad = [m for m in p.sequence if m not in MOTION_TAU_EXIT]
     if not p.sequence or bad:
         raise LaunchError(f"adaptive parameter sequence: {list(p.sequence)} (motions: {', '.join(MOTION_TAU_EXIT)})")
-    if not (0 <= p.min_phase <= p.max_phase and p.max_duration > 0 and p.stable_updates >= 1):
-        raise LaunchError(f"adaptive parameters: need 0 <= min_phase <= max_phase, max_duration > 0, "
+    if not (0 <= p.min_phase <= p.max_phase and 0 < p.max_duration < math.inf and p.stable_updates >= 1):
+        raise LaunchError(f"adaptive parameters: need 0 <= min_phase <= max_phase, max_duration finite and > 0, "
                           f"stable_updates >= 1; got {p}")
     return p
 

@@ -55,6 +55,7 @@ from swarm_topo_msgs.msg import ControllerPhase
 
 from swarm_topo_ros.defaults import ROS, Phase, biobot_name
 from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_ns
+from swarm_topo_ros.nodes.params import freeze_use_sim_time
 from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, clock_qos, phase_qos
 
 #: Wall period of the start-up poll and of the switch timeout check, s.
@@ -153,6 +154,7 @@ class SwitchingNode(Node):
         self._pub = self.create_publisher(ControllerPhase, ROS.phase_topic, phase_qos())
         self.create_subscription(Clock, CLOCK_TOPIC, self._on_clock, clock_qos())
         self._tick_timer = self.create_timer(TICK_S, self._tick, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+        freeze_use_sim_time(self)
 
     # ------------------------------------------------------------ subclass hooks
     def on_ready(self) -> None:
@@ -348,10 +350,10 @@ def controller_main(cls, args=None) -> int:
 
     from swarm_topo_ros.nodes.node_main import node_main
 
-    def spin(node, executor) -> int:
+    def spin(node, executor, stop) -> int:
         # spin_once loop: EventsExecutor.spin() and spin_until_future_complete without a
         # timeout are unreliable here (docs: /work/shared/ros-on-pip.md).
-        while rclpy.ok(context=node.context) and node.error is None:
+        while not stop() and rclpy.ok(context=node.context) and node.error is None:
             executor.spin_once(timeout_sec=0.2)
             if node.exit_when_finished and node.finished:
                 break

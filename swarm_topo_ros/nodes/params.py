@@ -1,0 +1,53 @@
+"""Guards shared by the nodes: ``use_sim_time`` fixed after start-up, no publishing into a closed context.
+
+Every parameter of the emulator, the base station and the controllers is
+declared read-only; ``use_sim_time`` is declared by rclpy itself (writable),
+so :func:`freeze_use_sim_time` adds a parameter callback that refuses any
+change of it once the node is built: a clock switching between wall and sim
+time mid-run would mix the two time bases in the barcodes' windows and the
+controller's phase ends.
+"""
+from __future__ import annotations
+
+from rcl_interfaces.msg import SetParametersResult
+
+USE_SIM_TIME = "use_sim_time"
+
+
+def freeze_use_sim_time(node) -> None:
+    """Refuse every later change of ``node``'s ``use_sim_time`` (setting its current value is accepted).
+
+    Call at the end of the node's ``__init__``.  The callback runs before
+    rclpy's own time-source callback, so a refused change has no effect.
+    """
+    fixed = bool(node.get_parameter(USE_SIM_TIME).value)
+
+    def refuse(params) -> SetParametersResult:
+        for p in params:
+            if p.name == USE_SIM_TIME and p.value != fixed:
+                return SetParametersResult(
+                    successful=False,
+                    reason=f"{USE_SIM_TIME} is fixed at start-up ({str(fixed).lower()}): switching the clock "
+                           f"mid-run would mix wall and sim time; restart {node.get_name()} with "
+                           f"-p {USE_SIM_TIME}:={str(not fixed).lower()} instead")
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(refuse)
+
+
+def publish_unless_shut_down(node, publisher, msg) -> bool:
+    """Publish ``msg`` unless ``node``'s context is shut down (True if published).
+
+    For publishers used outside the executor (a worker thread): the context
+    may be shut down between the check and the call, so an error from a
+    closed context is taken as "not published" too; any other error is raised.
+    """
+    if not node.context.ok():
+        return False
+    try:
+        publisher.publish(msg)
+    except Exception:  # noqa: BLE001 - rclpy raises RCLError (not importable as such) on a closed context
+        if node.context.ok():
+            raise
+        return False
+    return True
