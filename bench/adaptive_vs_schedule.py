@@ -16,6 +16,7 @@ from concurrent.futures import ProcessPoolExecutor
 from swarm_topo_ros.control.closed_loop import run_loop
 from swarm_topo_ros.defaults import TABLE_II_AGENTS
 from swarm_topo_ros.sim.arena import builtin_arena
+from swarm_topo_ros.study.stats import wilson_interval
 
 
 def _one(args):
@@ -33,21 +34,25 @@ def main() -> None:
     jobs = [(c, s) for s in range(a.first_seed, a.first_seed + a.seeds) for c in ("schedule", "adaptive")]
     with ProcessPoolExecutor(a.workers) as pool:
         results = list(pool.map(_one, jobs))
-    print("| controller | seed | phases (motion betti [t0, t1]) | map | correct | t correct (s) | sim s |")
+    print("| controller | seed | phases (motion betti verdict [t0, t1]) | map | correct | t correct (s) | sim s |")
     print("|---|---|---|---|---|---|---|")
     for c, s, r in results:
-        ph = "; ".join(f"{p.motion} {p.betti} [{p.t_start:g},{p.t_end:g}]" for p in r.phases)
+        ph = "; ".join(f"{p.motion} {p.betti}{'' if p.verdict == 'confident' else '?'} [{p.t_start:g},{p.t_end:g}]"
+                       for p in r.phases)
         print(f"| {c} | {s} | {ph} | {r.map['text']} | {r.map_correct} | {r.t_map_correct} | {r.sim_time:g} |")
     print()
-    print("| controller | seeds | map correct | correct by 400 s | median t correct (s) | mean sim time (s) |")
-    print("|---|---|---|---|---|---|")
+    print("| controller | seeds | map correct [Wilson 95%] | last phase confident | correct by 400 s | "
+          "median t correct (s) | mean sim time (s) |")
+    print("|---|---|---|---|---|---|---|")
     for c in ("schedule", "adaptive"):
         rs = [r for cc, _, r in results if cc == c]
         ok = [r for r in rs if r.map_correct]
         tc = [r.t_map_correct for r in ok if r.t_map_correct is not None]
         by400 = sum(1 for t in tc if t <= 400.0 + 1e-9)
-        print(f"| {c} | {len(rs)} | {len(ok)}/{len(rs)} | {by400}/{len(rs)} | {statistics.median(tc) if tc else '-'} | "
-              f"{statistics.mean(r.sim_time for r in rs):.0f} |")
+        lo, hi = wilson_interval(len(ok), len(rs))
+        conf = sum(1 for r in rs if r.phases and r.phases[-1].verdict == "confident")
+        print(f"| {c} | {len(rs)} | {len(ok)}/{len(rs)} [{lo:.2f}, {hi:.2f}] | {conf}/{len(rs)} | {by400}/{len(rs)} | "
+              f"{statistics.median(tc) if tc else '-'} | {statistics.mean(r.sim_time for r in rs):.0f} |")
 
 
 if __name__ == "__main__":

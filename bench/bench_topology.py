@@ -4,9 +4,12 @@ Event streams: the project simulator (``swarm_topo_ros.sim.run.simulate``,
 arena d1, 300 agents, natural motion, 400 s: ~1e5 events) when it is
 importable, else a numpy random walk of 300 agents in an 800 mm box with
 events at distance < 25 mm.  For n events the LAST n events of the stream are
-used (what a trailing window sees) with ``window=None``; the graph distances
-are on the full graph of those n events, witnesses are a 3000-event
-subsample (TopologyParams.n_events).  Prints a Markdown table.
+the window (a fixed window holding them: ``window_agent_events=None``), and
+the n before them the disjoint window that confirms the result, as every
+estimate does (``confirm s``: the second window's whole pipeline); the graph
+distances are on the full graph of each window's events, witnesses are a
+3000-event subsample (TopologyParams.n_events).  Prints a Markdown table.
+Run it on one core for the per-estimate budget: ``taskset -c 0``.
 
     .venv/bin/python bench/bench_topology.py
 """
@@ -24,7 +27,7 @@ from swarm_topo_ros.defaults import TOPOLOGY
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.topology.pipeline import estimate
 
-SIZES = (3_000, 10_000, 30_000, 100_000)
+SIZES = (3_000, 10_000, 30_000)
 LANDMARKS = (100, 200)
 REPEATS = 3  # best of
 
@@ -55,25 +58,30 @@ def main() -> None:
     print(f"# topology benchmark ({platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"{time.strftime('%Y-%m-%d')})")
     print(f"stream: {origin}: {len(stream)} events ({time.perf_counter() - tic:.1f} s to generate)\n")
-    print("| events | landmarks | graph s | maxmin s | witness s | persistence s | total s | betti |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| events | landmarks | graph s | maxmin s | witness s | persistence s | confirm s | total s | betti | "
+          "verdict |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    estimate(stream.take(np.arange(0, 500)), TOPOLOGY, seed=0)  # warm up ripser's first call (~1 s)
     for n in SIZES:
-        if n > len(stream):
+        if 2 * n > len(stream):
             continue
-        ev = stream.take(np.arange(len(stream) - n, len(stream)))
+        ev = stream.take(np.arange(len(stream) - 2 * n, len(stream)))
+        t_end = float(ev.t[-1])
+        window = t_end - float(ev.t[-n])
         for n_l in LANDMARKS:
-            p = dataclasses.replace(TOPOLOGY, n_landmarks=n_l, window=None)
+            p = dataclasses.replace(TOPOLOGY, n_landmarks=n_l, window=window, window_agent_events=None)
             best = None
             for r in range(REPEATS):
                 t0 = time.perf_counter()
-                est = estimate(ev, p, seed=r)
+                est = estimate(ev, p, t_end=t_end, seed=r)
                 total = time.perf_counter() - t0
                 if best is None or total < best[0]:
                     best = (total, est)
             total, est = best
             tm = est.timings
-            print(f"| {n} | {n_l} | {tm['graph']:.3f} | {tm['maxmin']:.3f} | {tm['witness']:.3f} | "
-                  f"{tm['persistence']:.3f} | {total:.3f} | {est.betti} |")
+            print(f"| {est.n_events_window} | {n_l} | {tm['graph']:.3f} | {tm['maxmin']:.3f} | {tm['witness']:.3f} | "
+                  f"{tm['persistence']:.3f} | {tm.get('confirm', 0.0):.3f} | {total:.3f} | {est.betti} | "
+                  f"{est.verdict} |")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"\npeak RSS of the whole run: {rss:.0f} MB")
 

@@ -118,22 +118,55 @@ class TopologyParams:
     #: 40 (was 80): 30-50 s all give 5/5 on cases 1-3 (nu 2, fraction 0.2-0.25);
     #: at 80 s cases 2-3 drop to 0-3/5, at 160 s to 0/5.  None = every event.
     window: float | None = 40.0
-    #: A bar is persistent if its length is at least this fraction of the
-    #: filtration range (largest finite edge value of its component of the
-    #: landmark complex).  0.25 kept: the middle of the 0.2-0.3 plateau where
-    #: cases 1-3 are 5/5.
-    min_persistence_fraction: float = 0.25
-    #: Gap rule for beta_1 (new): when no H1 bar of a component reaches the
-    #: fraction above, its longest bar still counts if it is at least
-    #: ``gap_ratio`` times the second longest and at least
-    #: ``gap_min_fraction`` of the component's range: one hole clearly apart
-    #: from the noise but small against a large arena (Table II phase III: the
-    #: right octagon's hole is 0.14-0.23 of the range of the whole of D3).
-    #: Seeds 0-19 at the other defaults: phase III 0/20 -> 15/20, phase IV
-    #: 13/20 -> 15/20, cases 1-4 20, 20, 19, 18 -> 20, 20, 20, 19 of 20
-    #: (1.5/0.14, 1.5/0.12, 2.0/0.12, 1.4/0.15 were tried too: docs/topology.md).
-    gap_ratio: float | None = 1.6
-    gap_min_fraction: float = 0.14
+    #: Window from the event stream (new): the window actually used is
+    #: ``window_agent_events`` times the mean time between two events of one
+    #: agent (tau_a = agents seen x span / (2 x events), s, over the longest
+    #: window above), clamped to [``window_min``, ``window``]: long enough
+    #: that each agent's chain links that many events (the metric needs
+    #: them), short enough that the space-time slab stays thin against the
+    #: holes (a 40 s slab hid 200 mm holes that 10-20 s resolve: gen-2/3 in
+    #: docs/significance.md).  None = always the whole ``window``.
+    window_agent_events: float | None = 8.0
+    #: Shortest window the event-stream rule may choose, s.
+    window_min: float = 10.0
+    #: The event-stream window also grows (up to ``window``) until it holds
+    #: at least this many events: sparse swarms (150 agents clustered, NM)
+    #: give ~600 events in 11 s, too few for 200 landmarks; the 40 s windows
+    #: the cases were tuned on held 1600-2300.
+    window_min_events: int = 1500
+    #: Motions whose estimates always use the whole ``window``: under WF the
+    #: swarm maps wall rings, 1-D loops that agent chains must close all the
+    #: way round; at the event-stream window (12-15 s) D2's outer ring gave
+    #: no H1 bar at all (case 4: 0/4), at 40 s it closes.
+    full_window_motions: tuple[str, ...] = ("WF",)
+    #: Motions that map the boundary: an estimate with fewer loops than
+    #: components is undetermined (every component of a boundary is a closed
+    #: curve; topology/significance.py ``check_boundary``).
+    boundary_motions: tuple[str, ...] = ("WF",)
+    #: Feature floor: a bar (H1, or a finite H0 bar) can be a feature only if
+    #: its length is at least this fraction of its component's filtration
+    #: end (topology/significance.py).  Chosen on generated arenas with seeds
+    #: < 1000 and the paper's cases on seeds 0-19 (bench/significance_rules.py;
+    #: held-out results in docs/significance.md).  Was 0.25 alone, which
+    #: missed every hole smaller than a quarter of a large room's range.
+    min_persistence_fraction: float = 0.14
+    #: A feature must be at least this many times longer than the next bar
+    #: below it: the features are the bars above the lowest such gap (any
+    #: number of them; the old gap rule admitted one).  Chosen as above.
+    feature_gap: float = 1.5
+    #: Ambiguity ratio around both tests: a cut that passes or fails the
+    #: floor or the gap by less than this factor is undetermined.  Chosen as above.
+    ambiguity_band: float = 1.1
+    #: A result needs its features in the disjoint window just before as well
+    #: (fresh events on the same environment: noise loops of the space-time
+    #: cloud do not repeat, holes do); otherwise it is undetermined.
+    confirm_previous_window: bool = True
+    #: Fewer kept events than this in the window: undetermined.
+    min_events: int = 200
+    #: Fewer kept events per landmark than this: undetermined.
+    min_events_per_landmark: float = 2.0
+    #: Confidence cap of an estimate with too few events.
+    low_data_confidence: float = 0.1
     #: Event-graph components holding fewer than this fraction of the window's
     #: events are dropped before witnesses and landmarks are chosen (new, was
     #: effectively 0): isolated pairs of agents give tiny components that are
@@ -235,6 +268,54 @@ class ArenaSizes:
     narrow_passage: float = 100.0
 
 
+@dataclass(frozen=True)
+class ExploredParams:
+    """What the swarm could have seen: the explored-region truth (sim/explored.py).
+
+    The simulator knows every position; the explored region of a window is
+    the union of the discs of radius ``radius`` swept by the agents over the
+    window, inside the arena.  Its topology (or, under WF, that of the walked
+    part of each wall ring) is what an estimate of that window is judged
+    against.  Used for evaluation only: the mapper never sees positions.
+    """
+
+    #: Radius of the swept discs, mm: the encounter threshold T_e (two agents
+    #: closer than this meet), so a place is explored if an agent passed
+    #: within one encounter distance of it.
+    radius: float = 25.0
+    #: Positions are sampled every this many seconds, s: 15 mm of random
+    #: walk or 10 mm of wall following, well under the disc radius, so the
+    #: swept band has no gaps between samples.
+    sample_period: float = 1.0
+    #: A gap in the explored region counts as a hole only if its area is at
+    #: least that of a disc of this diameter, mm: the arena generator's
+    #: smallest obstacle (100 mm); smaller gaps between swept bands are
+    #: sampling gaps, not places an encounter complex can resolve.
+    min_hole_diameter: float = 100.0
+    #: Holes at least this large (area of a disc of this diameter, mm) must
+    #: be found: the map's resolution.  Measured (docs/significance.md, one
+    #: round hole in a 600 mm room, RW, d2's density): holes of >= 200 mm
+    #: always stand clear of the noise bars, 150 mm ones sometimes, 100-125 mm
+    #: ones never.  A hole between ``min_hole_diameter`` and this may be
+    #: reported or not: both count as correct (:meth:`ExploredTruth.matches`).
+    resolved_hole_diameter: float = 200.0
+    #: A walked arc of a wall ring counts (as one component) only if at least
+    #: this long, mm: four disc radii, one agent's few seconds on the wall.
+    min_arc_length: float = 100.0
+    #: A wall ring counts as a closed circle when no unwalked stretch of it
+    #: is longer than this, mm (two disc radii: a gap one agent's encounter
+    #: disc would bridge); otherwise each walked arc is a segment.
+    max_ring_gap: float = 50.0
+    #: Explored components smaller than this fraction of the explored area
+    #: are dropped (the area analogue of TopologyParams.min_component_fraction).
+    min_component_fraction: float = 0.05
+    #: Spacing of the sample points along each wall ring, mm.
+    ring_step: float = 5.0
+
+
+EXPLORED = ExploredParams()
+
+
 ARENA_SIZES = ArenaSizes()
 MOTION = MotionParams()
 ENCOUNTER = EncounterParams()
@@ -256,6 +337,14 @@ class RosParams:
     barcode_period: float = 10.0
     #: Depth of the reliable tag QoS history.
     tag_qos_depth: int = 10000
+    #: Evaluation-only ground truth: every agent's position (geometry_msgs/PoseArray,
+    #: metres, frame ``ground_truth_frame``), published by the emulator every
+    #: ``ground_truth_period`` s of sim time when asked.  The base station never
+    #: subscribes; the launcher's run monitor judges each phase against it.
+    ground_truth_topic: str = "/ground_truth/poses"
+    ground_truth_frame: str = "arena"
+    #: Transient-local depth of the ground-truth topic: samples a late reader still gets.
+    ground_truth_depth: int = 1200
 
 
 ROS = RosParams()

@@ -12,6 +12,9 @@ float64 persistence_threshold   # s; bars at least this long are persistent
 float64 filtration_end          # s; largest finite filtration value
 PersistenceInterval[] intervals # dims 0 and 1
 uint32[] betti                  # persistent Betti numbers, index = dimension
+string verdict                  # "confident" or "undetermined" (then see reasons)
+float64 confidence              # in [0, 1]; >= 0.5 exactly when verdict is "confident"
+string[] reasons                # why undetermined, e.g. "features not separated from noise"
 string phase                    # controller phase name when computed ("" if none)
 string motion                   # NM / WF / RW / "" (none)
 bool phase_end                  # true if published at the end of a controller phase

@@ -7,8 +7,9 @@ import math
 import time
 from pathlib import Path
 
-from swarm_topo_ros.cli.common import write_json
-from swarm_topo_ros.control.schedule import periodic_window_start
+from swarm_topo_ros.cli import validate as v
+from swarm_topo_ros.cli.common import bad_input, write_json
+from swarm_topo_ros.control.schedule import periodic_window_start, phase_start_at
 from swarm_topo_ros.cli.estimate import add_topology_args, topology_params
 
 
@@ -25,15 +26,16 @@ def add_parser(sub) -> None:
     p.add_argument("bag", type=Path, metavar="BAG", help="bag directory (a killed recorder's bag is read as far "
                                                          "as it is intact)")
     add_topology_args(p)
-    p.add_argument("--min-persistence-fraction", type=float, default=None,
+    p.add_argument("--min-persistence-fraction", type=v.fraction, default=None,
                    help="persistent bar: length >= this x filtration end (default from defaults.TOPOLOGY)")
-    p.add_argument("--t-end", type=float, default=None,
+    p.add_argument("--t-end", type=v.positive_finite_float, default=None,
                    help="end of the overall window, s of sim time (default: the last /swarm/status stamp, "
                         "else the last tag)")
-    p.add_argument("--period", type=float, default=None,
+    p.add_argument("--period", type=v.positive_finite_float, default=None,
                    help="also estimate every PERIOD s of sim time up to t_end (the base station's periodic "
                         "barcodes)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the witness subsample and the first landmark")
+    p.add_argument("--seed", type=v.nonnegative_int, default=0,
+                   help="seed of the witness subsample and the first landmark, >= 0")
     p.add_argument("--no-figures", action="store_true", help="write summary.json only")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(func=run)
@@ -47,6 +49,7 @@ def compact(est) -> dict:
             "threshold": d["threshold"], "filtration_end": d["filtration_end"], "window": d["window"],
             "n_events_window": d["n_events_window"], "n_events_used": d["n_events_used"],
             "n_landmarks": d["n_landmarks"], "nu": d["nu"], "covering_radius": d["covering_radius"],
+            "verdict": d["verdict"], "confidence": d["confidence"], "reasons": d["reasons"],
             "timings": d["timings"]}
 
 
@@ -99,7 +102,7 @@ def run(args) -> int:
         statuses = read_statuses(bag)
         phases = read_phases(bag)
     except BagError as exc:
-        raise SystemExit(f"swarm-topo: {exc}") from None
+        bad_input(str(exc))
     read_s = time.perf_counter() - tic
     last_status = max(statuses, key=lambda m: (m.stamp.sec, m.stamp.nanosec)) if statuses else None
     if args.t_end is not None:
@@ -125,7 +128,7 @@ def run(args) -> int:
     for ph in windows:
         p = dataclasses.replace(params, window=ph["end"] - ph["t0"])
         tic = time.perf_counter()
-        e = estimate(events, p, t_end=ph["end"], seed=args.seed)
+        e = estimate(events, p, t_end=ph["end"], seed=args.seed, t_min=ph["t_start"], motion=ph["motion"] or None)
         entry = {"index": ph["index"], "name": ph["name"], "motion": ph["motion"], "t_start": ph["t_start"],
                  "t_end": ph["end"], "closed": ph["closed"], **compact(e), "estimate_s": time.perf_counter() - tic}
         if not args.no_figures:
@@ -142,9 +145,14 @@ def run(args) -> int:
         k = 1
         while k * args.period <= t_end + 1e-9:
             T = round(k * args.period, 9)
-            t0 = periodic_window_start(T, params.window, [ph["t_start"] for ph in windows], 1e-9)
+            starts = [ph["t_start"] for ph in windows]
+            t0 = periodic_window_start(T, params.window, starts, 1e-9)
             p = dataclasses.replace(params, window=T - t0)
-            periodic.append({"t_end": T, **compact(estimate(events, p, t_end=T, seed=args.seed))})
+            motion = next((ph["motion"] for ph in reversed(windows) if ph["t_start"] == phase_start_at(T, starts, 1e-9)),
+                          None)
+            periodic.append({"t_end": T, **compact(estimate(events, p, t_end=T, seed=args.seed,
+                                                            t_min=phase_start_at(T, starts, 1e-9),
+                                                            motion=motion or None))})
             k += 1
 
     summary = {

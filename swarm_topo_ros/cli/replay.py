@@ -24,7 +24,8 @@ import os
 import time
 from pathlib import Path
 
-from swarm_topo_ros.cli.common import write_json
+from swarm_topo_ros.cli import validate as v
+from swarm_topo_ros.cli.common import bad_input, write_json
 from swarm_topo_ros.cli.estimate import add_topology_args, topology_params
 from swarm_topo_ros.defaults import ROS
 
@@ -39,23 +40,25 @@ def add_parser(sub) -> None:
     p.add_argument("bag", type=Path, metavar="BAG", help="bag directory")
     pace = p.add_mutually_exclusive_group()
     pace.add_argument("--fast", action="store_true", help="as fast as the base station takes them (default)")
-    pace.add_argument("--rate", type=float, default=None, help="X times the recorded pace")
-    p.add_argument("--domain-id", type=int, default=None,
-                   help="ROS domain of the replay (default: $ROS_DOMAIN_ID, else 0); use one no live run uses")
+    pace.add_argument("--rate", type=v.positive_finite_float, default=None, help="X times the recorded pace")
+    p.add_argument("--domain-id", type=v.domain_id, default=None,
+                   help="ROS domain of the replay, 0..232 (default: $ROS_DOMAIN_ID, else 0); use one no live "
+                        "run uses")
     add_topology_args(p)
-    p.add_argument("--min-persistence-fraction", type=float, default=None,
+    p.add_argument("--min-persistence-fraction", type=v.fraction, default=None,
                    help="persistent bar: length >= this x filtration end (default from defaults.TOPOLOGY)")
-    p.add_argument("--barcode-period", type=float, default=ROS.barcode_period, help="s of sim time")
-    p.add_argument("--seed", type=int, default=0, help="seed of the base station's estimates")
-    p.add_argument("--timeout", type=float, default=600.0, help="give up after this many wall s")
+    p.add_argument("--barcode-period", type=v.positive_finite_float, default=ROS.barcode_period,
+                   help="s of sim time")
+    p.add_argument("--seed", type=v.nonnegative_int, default=0, help="seed of the base station's estimates, >= 0")
+    p.add_argument("--timeout", type=v.positive_finite_float, default=600.0, help="give up after this many wall s")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(func=run)
 
 
 def barcode_key(d: dict) -> tuple:
-    """What must be identical between two runs' barcodes: window, phase-end flag, betti, intervals."""
-    return (tuple(d["window"]), d["phase_end"], tuple(d["betti"]), tuple(map(tuple, d["barcode"]["h0"])),
-            tuple(map(tuple, d["barcode"]["h1"])))
+    """What must be identical between two runs' barcodes: window, phase-end flag, betti, verdict, intervals."""
+    return (tuple(d["window"]), d["phase_end"], tuple(d["betti"]), d.get("verdict", ""),
+            tuple(map(tuple, d["barcode"]["h0"])), tuple(map(tuple, d["barcode"]["h1"])))
 
 
 def compare_barcodes(recorded: list[dict], replayed: list[dict]) -> dict:
@@ -74,6 +77,25 @@ def compare_barcodes(recorded: list[dict], replayed: list[dict]) -> dict:
             "match": bool(a) and a == b}
 
 
+def _why_different(bag) -> str:
+    """What the verdict DIFFERENT owes to a truncated bag ('' for a complete one)."""
+    if bag.truncated:
+        return ("; the bag is TRUNCATED (its recorder was killed before closing it): messages lost at the cut "
+                "may have fed the recorded barcodes, which the replay then cannot reproduce")
+    if not bag.complete:
+        return f"; the bag is incomplete ({'; '.join(bag.problems)})"
+    return ""
+
+
+def _env_domain_id() -> int:
+    """``$ROS_DOMAIN_ID`` (0 if unset); exit 2 naming it if it is not a domain id."""
+    text = os.environ.get("ROS_DOMAIN_ID", "") or "0"
+    try:
+        return v.domain_id(text)
+    except argparse.ArgumentTypeError as exc:
+        bad_input(f"ROS_DOMAIN_ID in the environment {exc} (or give --domain-id)")
+
+
 def run(args) -> int:
     from swarm_topo_ros.bag import BagError, open_bag
     from swarm_topo_ros.bag.reader import CLOCK_TOPIC, STATUS_TOPIC
@@ -83,11 +105,11 @@ def run(args) -> int:
         bag = open_bag(args.bag)
         bag.require(ROS.tag_topic, TAG_TYPE)
     except BagError as exc:
-        raise SystemExit(f"swarm-topo: {exc}") from None
+        bad_input(str(exc))
     params = topology_params(args)
     if args.min_persistence_fraction is not None:
         params = dataclasses.replace(params, min_persistence_fraction=args.min_persistence_fraction)
-    domain = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    domain = args.domain_id if args.domain_id is not None else _env_domain_id()
     topics = [t for t in (ROS.tag_topic, STATUS_TOPIC, CLOCK_TOPIC, ROS.phase_topic) if t in bag.topics]
     messages = list(bag.messages(topics))
 
@@ -197,7 +219,9 @@ def run(args) -> int:
         recorded = [barcode_to_dict(deserialize_message(d, Barcode)) for _t, _ts, d in bag.messages([ROS.barcode_topic])]
     cmp = compare_barcodes(recorded, replayed) if recorded else None
     args.out.mkdir(parents=True, exist_ok=True)
-    summary = {"bag": str(bag.path), "domain_id": domain, "pace": f"rate {args.rate}" if args.rate else "fast",
+    summary = {"bag": str(bag.path), "bag_complete": bag.complete, "bag_truncated": bag.truncated,
+               "bag_problems": list(bag.problems),
+               "domain_id": domain, "pace": f"rate {args.rate}" if args.rate else "fast",
                "messages_published": sent, "publish_wall_s": publish_s, "wall_s": wall,
                "base_station": {**stats, "parameters": dataclasses.asdict(params), "seed": args.seed,
                                 "barcode_period": args.barcode_period},
@@ -212,6 +236,9 @@ def run(args) -> int:
         verdict = "IDENTICAL to" if cmp["match"] else "DIFFERENT from"
         print(f"  {verdict} the {cmp['recorded']} barcodes recorded in the bag ({cmp['identical']} identical, "
               f"{len(cmp['different'])} different, {len(cmp['missing_in_replay'])} missing, "
-              f"{len(cmp['extra_in_replay'])} extra)")
+              f"{len(cmp['extra_in_replay'])} extra)" + ("" if cmp["match"] else _why_different(bag)))
+    if not bag.complete:
+        print(f"  note: the bag is {'truncated' if bag.truncated else 'incomplete'} ({'; '.join(bag.problems)}); "
+              "only its intact messages were replayed")
     print(f"-> {args.out}/summary.json")
     return 0 if cmp is None or cmp["match"] else 1

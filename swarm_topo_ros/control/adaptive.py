@@ -15,6 +15,8 @@ the phase has told what it can:
   bounded planar region is a union of closed curves;
 - a wall-following phase after a random walk confirms the map of the
   interior phases (``wait_to_confirm``), unless ``max_phase`` is reached;
+- its latest barcode is *confident* (``require_confident``: the estimate's
+  own verdict, topology/significance.py), so the map is one it stands behind;
 - optionally the swarm is *mixed*: the encounter rate (events per second,
   which falls as a crowded swarm spreads out) changed by less than
   ``rate_tolerance`` over those barcodes (1.0, the default, turns this off:
@@ -74,6 +76,10 @@ class AdaptiveParams:
     #: (D3, seeds 0-19: 17/20 correct maps, mean 443 s, against 16/20 and
     #: 520 s without: a WF phase that waits costs less than another RW/WF cycle).
     wait_to_confirm: bool = True
+    #: A phase may end (before ``max_phase``) only on a barcode whose verdict
+    #: is confident (topology/significance.py), so a run ends with a map it can
+    #: stand behind: an undetermined estimate keeps the phase going.
+    require_confident: bool = True
     #: Longest phase, s (Table II's longest phase is 150 s).
     max_phase: float = 150.0
     #: Longest run, s.
@@ -82,12 +88,13 @@ class AdaptiveParams:
 
 @dataclass
 class Observation:
-    """One barcode of the current phase: its time (s), Betti numbers, and events in its window."""
+    """One barcode of the current phase: its time (s), Betti numbers, events in its window, verdict."""
 
     t: float
     betti: tuple[int, int]
     n_events: int
     window: float  # s, length of the window the barcode used
+    confident: bool = True  # the barcode's verdict is "confident"
 
 
 @dataclass
@@ -134,6 +141,8 @@ class AdaptivePolicy:
         last = self._obs[-k:]
         if len(last) < k or len({o.betti for o in last}) != 1:
             return False
+        if self.params.require_confident and not obs.confident:
+            return False  # the estimate itself says it does not know yet
         if self.motion() == "WF":
             b0, b1 = obs.betti
             if self.params.closed_boundary and b1 < b0:

@@ -22,12 +22,13 @@ from swarm_topo_ros.sim.arena import Arena
 from swarm_topo_ros.sim.encounters import EncounterDetector
 from swarm_topo_ros.sim.motion import Swarm
 from swarm_topo_ros.topology.event_store import EventStore, seconds_to_ns
-from swarm_topo_ros.topology.pipeline import estimate
+from swarm_topo_ros.topology.pipeline import estimate, events_needed_from
+from swarm_topo_ros.topology.significance import CONFIDENT
 
 
 @dataclass
 class PhaseRecord:
-    """One phase as it ran: name, motion, [t_start, t_end] s, final Betti numbers, events in it."""
+    """One phase as it ran: name, motion, [t_start, t_end] s, final Betti numbers, events in it, verdict."""
 
     name: str
     motion: str
@@ -35,6 +36,7 @@ class PhaseRecord:
     t_end: float
     betti: tuple[int, int]
     n_events: int
+    verdict: str = CONFIDENT
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self) | {"betti": list(self.betti)}
@@ -51,12 +53,18 @@ class LoopResult:
     wall_time: float = 0.0
 
 
-def phase_estimate(events: EventStore, t_start: float, t: float, params: TopologyParams, seed: int):
-    """The barcode at ``t`` over the phase's window [max(t_start, t - window), t]."""
+def phase_estimate(events: EventStore, t_start: float, t: float, params: TopologyParams, seed: int,
+                   motion: str | None = None):
+    """The barcode at ``t`` within the phase's window [max(t_start, t - window), t] (confirmed inside the phase).
+
+    Returns (estimate, events in the window it used, that window's length in s): what
+    the barcode message carries (``n_events_window``, ``window_end - window_start``).
+    """
     t0 = t_start if params.window is None else max(t_start, t - params.window)
-    ev = events.events(t0, t)
+    ev = events.events(events_needed_from(t0, t, t_start, params), t)
     p = dataclasses.replace(params, window=t - t0)
-    return estimate(ev, p, t_end=t, seed=seed), len(ev), t - t0
+    est = estimate(ev, p, t_end=t, seed=seed, t_min=t_start, motion=motion)
+    return est, int(est.n_events_window), float(est.window[1] - est.window[0])
 
 
 def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
@@ -93,15 +101,15 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             ends = t >= sched[phase_i].t_end - 1e-9
             est = None
         else:
-            est, n_ev, win = phase_estimate(events, phase_start, t, topology, seed)
-            ends = policy.observe(Observation(t, est.betti, n_ev, win))
+            est, n_ev, win = phase_estimate(events, phase_start, t, topology, seed, policy.motion())
+            ends = policy.observe(Observation(t, est.betti, n_ev, win, est.verdict == CONFIDENT))
         if not ends:
             continue
-        if est is None:
-            est, n_ev, _ = phase_estimate(events, phase_start, t, topology, seed)
         motion = policy.motion() if policy else sched[phase_i].motion
+        if est is None:
+            est, n_ev, _ = phase_estimate(events, phase_start, t, topology, seed, motion)
         name = sched[phase_i].name if policy is None else f"{phase_i + 1}"
-        res.phases.append(PhaseRecord(name, motion, phase_start, t, tuple(est.betti), n_ev))
+        res.phases.append(PhaseRecord(name, motion, phase_start, t, tuple(est.betti), n_ev, est.verdict))
         history.append(PhaseBetti(motion, tuple(est.betti), t))
         ok = map_matches(describe_map(history), truth_map)
         if ok and res.t_map_correct is None:

@@ -204,16 +204,24 @@ def on_grid(phases: Sequence[Phase], dt: float, tol: float = 1e-6) -> list[str]:
     return bad
 
 
-def periodic_window_start(t_end: float, window: float | None, phase_starts: Sequence[float],
-                          tol: float = TIME_TOL) -> float:
-    """Start (s) of the window of a periodic barcode at ``t_end``: it never reaches back
-    into an earlier phase (whose motion model differs) nor before t = 0.
+def phase_start_at(t_end: float, phase_starts: Sequence[float], tol: float = TIME_TOL) -> float:
+    """Start (s) of the phase a barcode at ``t_end`` belongs to (0 before any phase).
 
     ``phase_starts`` are the start times of the phases seen so far, in order;
     the barcode at a phase boundary belongs to the phase that ends there.
+    No window (nor the confirming window before it) reaches back past it.
     """
     start = 0.0
     for k, s in enumerate(phase_starts):
         if s < t_end - tol or (k == 0 and s <= t_end + tol):
             start = s
+    return start
+
+
+def periodic_window_start(t_end: float, window: float | None, phase_starts: Sequence[float],
+                          tol: float = TIME_TOL) -> float:
+    """Start (s) of the longest window of a periodic barcode at ``t_end``: it never reaches back
+    into an earlier phase (whose motion model differs, :func:`phase_start_at`) nor before t = 0.
+    """
+    start = phase_start_at(t_end, phase_starts, tol)
     return start if window is None else max(start, t_end - window)

@@ -38,7 +38,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from swarm_topo_ros.control import schedule as sched
-from swarm_topo_ros.defaults import MOTION, ROS
+from swarm_topo_ros.defaults import EXPLORED, MOTION, ROS
 from swarm_topo_ros.launch.scenario import (CONTROLLERS, SCENARIOS, LaunchError, Scenario, adaptive_params,
                                             resolve_scenario)
 from swarm_topo_ros.launch.summary import build_summary, phase_table, phases_ran, plot_phase_barcodes
@@ -152,7 +152,9 @@ def build_children(opt: LaunchOptions, sc: Scenario, out: Path) -> list[Child]:
            "min_tag_subscribers": 2 if opt.record else 1,
            # base station + this launcher's monitor (+ recorder): a monitor matched late
            # missed every status of a short run
-           "min_status_subscribers": 3 if opt.record else 2, "log_period": 50.0}
+           "min_status_subscribers": 3 if opt.record else 2, "log_period": 50.0,
+           # evaluation only: positions for the summary's explored-region truth (never read by the base station)
+           "ground_truth_period": float(EXPLORED.sample_period)}
     base = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
     # emulator, base station and this launcher's monitor (+ recorder) must see every phase message
     ctl = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
@@ -218,9 +220,14 @@ def launch(opt: LaunchOptions, log=None) -> int:
         if Path(opt.record).exists():
             log(f"swarm-topo run: --record {opt.record}: the bag directory already exists")
             return 2
-    domain_id = opt.domain_id if opt.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    try:
+        domain_id = opt.domain_id if opt.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    except ValueError:
+        log(f"swarm-topo run: ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')!r} in the environment is not an "
+            "integer (or give --domain-id)")
+        return 2
     if not 0 <= domain_id <= 232:
-        log(f"swarm-topo run: --domain-id must be in 0..232, got {domain_id}")
+        log(f"swarm-topo run: --domain-id (or $ROS_DOMAIN_ID) must be in 0..232, got {domain_id}")
         return 2
     out = Path(opt.out)
     (out / "logs").mkdir(parents=True, exist_ok=True)

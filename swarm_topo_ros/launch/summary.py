@@ -57,14 +57,28 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
     from swarm_topo_ros.sim.arena import load_arena
 
+    from swarm_topo_ros.sim.explored import explored_truth
+
     arena = load_arena(sc.arena)
+    times, frames = mon.ground_truth() if mon is not None else (None, None)
     phases = []
     for k, ph in enumerate(phases_ran(sc, mon)):
         bc = mon.phase_record(ph.name) if mon is not None else None
         pm = mon.phases.get(k) if mon is not None else None
+        betti = None if bc is None else [int(b) for b in bc["betti"][:2]]
+        # what the swarm covered in the barcode's window, from the emulator's ground-truth positions
+        ex = None
+        if bc is not None and times is not None and times.size:
+            ex = explored_truth(arena, times, frames, ph.motion, (float(bc["window"][0]), float(bc["window"][1])))
         phases.append({
             "name": ph.name, "motion": ph.motion, "tau_exit": ph.tau_exit, "t_start": ph.t_start, "t_end": ph.t_end,
-            "betti": None if bc is None else [int(b) for b in bc["betti"][:2]],
+            "betti": betti,
+            "verdict": None if bc is None else bc.get("verdict") or None,
+            "confidence": None if bc is None else bc.get("confidence"),
+            "reasons": None if bc is None else list(bc.get("reasons", [])),
+            "explored_truth": None if ex is None else list(ex.betti),
+            "explored": None if ex is None else ex.to_dict(),
+            "correct": None if ex is None or betti is None else ex.matches(betti),
             "truth": list(arena.truth(ph.motion)),
             "paper": None if sc.paper is None or k >= len(sc.paper) else list(sc.paper[k]),
             "n_events": None if bc is None else bc["n_events_window"],
@@ -158,14 +172,21 @@ def phase_table(summary: dict) -> str:
     paper value (not for an adaptive run or an own schedule).
     """
     with_paper = any(p.get("paper") is not None for p in summary["phases"])
-    head = ("phase", "interval (s)", "motion", "switched", "betti") + (("paper",) if with_paper else ()) + (
-        "truth", "events")
+    head = ("phase", "interval (s)", "motion", "switched", "betti", "verdict") + (("paper",) if with_paper else ()) + (
+        "explored", "whole arena", "events")
     rows = [head]
     for p in summary["phases"]:
         fmt = (lambda b: "-" if b is None else f"({b[0]}, {b[1]})")
         sw = "-" if p["n_switched"] is None else f"{p['n_switched']}/{p['n_switched'] + p['n_failed']}"
-        rows.append((p["name"], f"[{p['t_start']:g}, {p['t_end']:g}]", p["motion"], sw, fmt(p["betti"]))
+        verdict = "-" if p.get("verdict") is None else f"{p['verdict']} {p['confidence']:.2f}"
+        ex = p.get("explored") or {}
+        lo, hi = ex.get("b1_range", [None, None])
+        explored = "-" if p.get("explored_truth") is None else (
+            fmt(p["explored_truth"]) if lo == hi else f"({p['explored_truth'][0]}, {lo}..{hi})")
+        if p.get("correct") is not None:
+            explored += " ok" if p["correct"] else " WRONG"
+        rows.append((p["name"], f"[{p['t_start']:g}, {p['t_end']:g}]", p["motion"], sw, fmt(p["betti"]), verdict)
                     + ((fmt(p["paper"]),) if with_paper else ())
-                    + (fmt(p["truth"]), "-" if p["n_events"] is None else str(p["n_events"])))
+                    + (explored, fmt(p["truth"]), "-" if p["n_events"] is None else str(p["n_events"])))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows)

@@ -56,6 +56,7 @@ from swarm_topo_ros.control.closed_loop import PhaseRecord
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS, Phase
 from swarm_topo_ros.nodes.qos import barcode_qos
 from swarm_topo_ros.nodes.switching import SwitchingNode, SwitchResult, controller_main, ro
+from swarm_topo_ros.topology.significance import CONFIDENT
 
 PREFIX = "adaptive."
 
@@ -190,14 +191,16 @@ class AdaptiveControllerNode(SwitchingNode):
         self._barcodes = {t: m for t, m in self._barcodes.items() if t > T + self.time_tolerance}
         betti = (int(msg.betti[0]), int(msg.betti[1])) if len(msg.betti) >= 2 else (int(msg.betti[0]), 0)
         window = float(msg.window_end) - float(msg.window_start)
-        ends = self.policy.observe(Observation(T, betti, int(msg.n_events_window), window))
+        ends = self.policy.observe(Observation(T, betti, int(msg.n_events_window), window,
+                                               msg.verdict == CONFIDENT))
         if not ends:
             sw.phase = dataclasses.replace(sw.phase, t_end=self._next_time(T))
             self.publish_phase(sw)
             self._await(sw.phase.t_end)
             return
         ph = sw.phase = dataclasses.replace(sw.phase, t_end=T)
-        self.records.append(PhaseRecord(ph.name, ph.motion, ph.t_start, T, betti, int(msg.n_events_window)))
+        self.records.append(PhaseRecord(ph.name, ph.motion, ph.t_start, T, betti, int(msg.n_events_window),
+                                        msg.verdict or CONFIDENT))
         done = self.policy.end_phase(T, betti)
         self.get_logger().info(f"phase {ph.name} ({ph.motion}) ends at sim t = {T:g} s with betti {betti}"
                                + ("; the run is over" if done else ""))

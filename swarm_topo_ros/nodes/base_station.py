@@ -52,12 +52,13 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 
-from swarm_topo_ros.control.schedule import periodic_window_start
+from swarm_topo_ros.control.schedule import periodic_window_start, phase_start_at
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
 from swarm_topo_ros.nodes.convert import estimate_to_barcode, tag_problem, time_to_ns, time_to_seconds
+from swarm_topo_ros.nodes.params import freeze_use_sim_time, publish_unless_shut_down
 from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos
 from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker, ns_to_seconds
-from swarm_topo_ros.topology.pipeline import estimate
+from swarm_topo_ros.topology.pipeline import estimate, events_needed_from
 
 EPS = 1e-9
 #: Events this much older than a window's start are kept anyway (float slack), s.
@@ -79,13 +80,14 @@ class _PhaseInfo:
 
 @dataclass(frozen=True)
 class BarcodeJob:
-    """One barcode to compute: window ``[t0, t_end]`` (s)."""
+    """One barcode to compute: longest window ``[t0, t_end]`` (s) inside the phase that starts at ``t_min``."""
 
     t_end: float
     t0: float
     phase: str
     motion: str
     phase_end: bool
+    t_min: float = 0.0
 
 
 class BaseStationNode(Node):
@@ -158,10 +160,16 @@ class BaseStationNode(Node):
             self._worker.start()
         self.get_logger().info(f"window {window} s, barcode every {self.barcode_period} s, {t}")
         if seed_bag:
+            from swarm_topo_ros.bag import BagError
             from swarm_topo_ros.bag.seed import seed_base_station
 
-            # tags both in the bag and still arriving live are taken once
-            self._is_duplicate = seed_base_station(self, seed_bag, subscribed_ns=subscribed_ns)
+            try:
+                # tags both in the bag and still arriving live are taken once
+                self._is_duplicate = seed_base_station(self, seed_bag, subscribed_ns=subscribed_ns)
+            except BagError as exc:  # a start-up error in one line (node_main: exit 2), not a traceback
+                self.destroy_node()
+                raise ValueError(f"parameter seed_bag: {exc}") from None
+        freeze_use_sim_time(self)
 
     # ---------------------------------------------------------------- input
     def _on_tag(self, msg: EncounterTag) -> None:
@@ -195,7 +203,7 @@ class BaseStationNode(Node):
             self._closed.add(cur.index)
             w = self.topology.window
             t0 = cur.t_start if w is None else max(cur.t_start, end - w)
-            self._phase_jobs.append(BarcodeJob(end, t0, cur.name, cur.motion, True))
+            self._phase_jobs.append(BarcodeJob(end, t0, cur.name, cur.motion, True, cur.t_start))
             self._phase_jobs.sort(key=lambda j: j.t_end)
         if not msg.finished and (cur is None or msg.index != cur.index):
             self._phases.append(_PhaseInfo(int(msg.index), msg.name, msg.motion, float(msg.t_start),
@@ -226,8 +234,9 @@ class BaseStationNode(Node):
             if self._phases and self._phases[-1].t_end < T - EPS and self._phases[-1].index not in self._closed:
                 break  # the phase T belongs to is not known yet: wait for its phase message (deterministic)
             name, motion = self._phase_at(T)
-            t0 = periodic_window_start(T, w, [ph.t_start for ph in self._phases], EPS)
-            jobs.append(BarcodeJob(T, t0, name, motion, False))
+            starts = [ph.t_start for ph in self._phases]
+            t0 = periodic_window_start(T, w, starts, EPS)
+            jobs.append(BarcodeJob(T, t0, name, motion, False, phase_start_at(T, starts, EPS)))
             self._next_T = round(self._next_T + self.barcode_period, 9)
         while self._phase_jobs and self._phase_jobs[0].t_end <= confirmed + EPS:
             jobs.append(self._phase_jobs.pop(0))
@@ -241,19 +250,21 @@ class BaseStationNode(Node):
         w = self.topology.window
         if w is None:
             return
-        lo = self._next_T - w
+        reach = 2.0 if self.topology.confirm_previous_window else 1.0  # the confirming window before
+        lo = self._next_T - reach * w
         for job in self._phase_jobs:
-            lo = min(lo, job.t0)
+            lo = min(lo, events_needed_from(job.t0, job.t_end, job.t_min, self.topology))
         if self._phases and self._phases[-1].index not in self._closed:
             ph = self._phases[-1]
             if math.isfinite(ph.t_end):
-                lo = min(lo, max(ph.t_start, ph.t_end - w))
+                lo = min(lo, max(ph.t_start, ph.t_end - reach * w))
             else:
-                lo = min(lo, max(ph.t_start, (self.tracker.confirmed or 0.0) - 2 * w))
+                lo = min(lo, max(ph.t_start, (self.tracker.confirmed or 0.0) - (reach + 1) * w))
         self.store.discard_before(lo - WINDOW_SLACK)
 
     def _submit(self, job: BarcodeJob) -> None:
-        events = self.store.events(job.t0 - WINDOW_SLACK, job.t_end)
+        events = self.store.events(events_needed_from(job.t0, job.t_end, job.t_min, self.topology) - WINDOW_SLACK,
+                                   job.t_end)
         params = self.topology if math.isinf(job.t0) else replace(self.topology, window=job.t_end - job.t0)
         if job.t0 < self.store.horizon - WINDOW_SLACK:
             self.get_logger().warning(f"window [{job.t0:g}, {job.t_end:g}] s starts before the kept events "
@@ -279,10 +290,11 @@ class BaseStationNode(Node):
 
     def _compute(self, job: BarcodeJob, events, params: TopologyParams, counts: tuple[int, int]) -> None:
         tic = time.perf_counter()
-        est = estimate(events, params, t_end=job.t_end, seed=self.seed)
+        est = estimate(events, params, t_end=job.t_end, seed=self.seed, t_min=job.t_min, motion=job.motion or None)
         msg = estimate_to_barcode(est, phase=job.phase, motion=job.motion, phase_end=job.phase_end,
                                   tags_received=counts[0], tags_dropped=counts[1])
-        self._barcode_pub.publish(msg)
+        if not publish_unless_shut_down(self, self._barcode_pub, msg):
+            return  # shutting down: the barcode (and its log line) would go to a closed context
         self.barcodes.append(msg)
         kind = f"phase {job.phase} end" if job.phase_end else "periodic"
         self.get_logger().info(
@@ -333,8 +345,8 @@ def main(args=None) -> int:
     if not os.environ.get("SWARM_TOPO_NO_READER_PROFILE"):
         ensure_reader_resource_limits(ROS.tag_qos_depth)
 
-    def spin(node, executor) -> int:
-        while rclpy.ok(context=node.context):
+    def spin(node, executor, stop) -> int:
+        while not stop() and rclpy.ok(context=node.context):
             executor.spin_once(timeout_sec=0.5)
         return 0
 

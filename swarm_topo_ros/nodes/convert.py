@@ -122,6 +122,9 @@ def estimate_to_barcode(est, *, stamp_s: float | None = None, phase: str = "", m
             intervals.append(PersistenceInterval(dimension=dim, birth=float(birth), death=float(death)))
     msg.intervals = intervals
     msg.betti = [int(b) for b in est.betti]
+    msg.verdict = str(est.verdict)
+    msg.confidence = float(est.confidence)
+    msg.reasons = [str(r) for r in est.reasons]
     msg.phase = phase
     msg.motion = motion
     msg.phase_end = bool(phase_end)
@@ -156,6 +159,9 @@ def barcode_to_dict(msg: Barcode) -> dict:
         "filtration_end": _num(msg.filtration_end),
         "barcode": bars,
         "betti": [int(b) for b in msg.betti],
+        "verdict": msg.verdict,
+        "confidence": _num(msg.confidence),
+        "reasons": list(msg.reasons),
         "phase": msg.phase,
         "motion": msg.motion,
         "phase_end": bool(msg.phase_end),

@@ -44,6 +44,9 @@ Parameters (all read-only after start):
         reader (one tag at t = 0.7 s of 250 writers -> base station process), and the lossless
         protocol then stalls for good.
     log_period (double, s of sim time): INFO progress log period (default 10).
+    ground_truth_period (double, s of sim time): publish every agent's position on
+        /ground_truth/poses (geometry_msgs/PoseArray, m; evaluation only, the base
+        station never reads it) every this many s; 0 = never (default).
 """
 from __future__ import annotations
 
@@ -64,6 +67,8 @@ from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, ROS, TAU_EXIT_NM
 from swarm_topo_ros.nodes.biobot import BiobotNode
 from swarm_topo_ros.nodes.convert import ns_to_time
+from swarm_topo_ros.nodes.ground_truth import GroundTruthPublisher
+from swarm_topo_ros.nodes.params import freeze_use_sim_time
 from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, phase_qos, status_qos
 from swarm_topo_ros.sim.arena import load_arena
 from swarm_topo_ros.sim.encounters import EncounterDetector
@@ -124,6 +129,8 @@ class EmulatorNode(Node):
         self.match_settle = float(p("match_settle", 1.0, _ro(
             "wall s to wait after min_tag_subscribers is met, so the subscribers match every writer too")).value)
         self.log_period = float(p("log_period", 10.0, _ro("progress log period, s of sim time")).value)
+        gt_period = float(p("ground_truth_period", 0.0, _ro(
+            "publish every agent's position (evaluation only) every this many s of sim time; 0 = never")).value)
         if not (n >= 1 and dt > 0 and self.realtime_factor >= 0 and self.duration >= 0
                 and self.max_lead >= 0 and self.log_period > 0):
             raise ValueError(f"bad emulator parameters: agents={n} (>= 1), dt={dt} (> 0), realtime_factor="
@@ -155,8 +162,12 @@ class EmulatorNode(Node):
         self.error: Exception | None = None
         self._clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, clock_qos())
         self._status_pub = self.create_publisher(SwarmStatus, STATUS_TOPIC, status_qos())
+        self._ground_truth = GroundTruthPublisher(self, gt_period) if gt_period > 0 else None
+        if self._ground_truth:
+            self._ground_truth.maybe_publish(self.swarm.t, self.swarm.pos)
         self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
+        freeze_use_sim_time(self)
         self.get_logger().info(
             f"{n} biobots on {self.swarm.arena.name} (seed {seed}, tau_exit {tau0} s, dt {dt} s) created in "
             f"{self.biobot_creation_s:.2f} s; duration {self.duration} s, realtime_factor {self.realtime_factor}, "
@@ -264,6 +275,8 @@ class EmulatorNode(Node):
                 n += self.biobots[i].publish_tags(t_ns, others)
         self.tags_published += n
         self.publish_status()
+        if self._ground_truth:
+            self._ground_truth.maybe_publish(t, self.swarm.pos)
         if self.duration - t <= EPS:
             self.done = True
         if t + EPS >= self._next_log:
@@ -343,8 +356,9 @@ class EmulatorNode(Node):
             self._last_heartbeat = time.perf_counter()
         self._kick()
 
-    def run(self, executor, *, wall_timeout: float | None = None, flush_timeout: float = 2.0) -> bool:
-        """Start, spin ``executor`` until ``duration`` (True), shutdown or ``wall_timeout`` wall s (False).
+    def run(self, executor, *, wall_timeout: float | None = None, flush_timeout: float = 2.0,
+            should_stop=None) -> bool:
+        """Spin ``executor`` until ``duration`` (True), shutdown, ``should_stop()`` or ``wall_timeout`` s (False).
 
         Every node in ``executor`` (this one, the biobots, any other) is
         served between steps.  At the end waits up to ``flush_timeout`` s for
@@ -352,7 +366,7 @@ class EmulatorNode(Node):
         """
         self.start(executor)
         deadline = None if wall_timeout is None else time.perf_counter() + wall_timeout
-        while self.context.ok() and not self.done:
+        while self.context.ok() and not self.done and not (should_stop is not None and should_stop()):
             if deadline is not None and time.perf_counter() > deadline:
                 break
             executor.spin_once(timeout_sec=0.1)
@@ -385,8 +399,8 @@ def main(args=None) -> int:
     """``emulator`` console script: run the world until ``duration`` (exit 0) or SIGINT/SIGTERM."""
     from swarm_topo_ros.nodes.node_main import node_main
 
-    def spin(node, executor) -> int:
-        node.run(executor)
+    def spin(node, executor, stop) -> int:
+        node.run(executor, should_stop=stop)
         return 0
 
     return node_main("emulator", EmulatorNode, spin, args)

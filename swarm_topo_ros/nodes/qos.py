@@ -56,6 +56,13 @@ def phase_qos(depth: int = 1) -> QoSProfile:
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def ground_truth_qos() -> QoSProfile:
+    """``/ground_truth/poses``: reliable, transient local, depth ``ROS.ground_truth_depth``
+    (at 1 sample per sim s, a reader that joins late still gets the whole of a 20 min run)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=ROS.ground_truth_depth,
+                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
 #: Topic of the emulator's lossless-accounting heartbeat.
 STATUS_TOPIC = "/swarm/status"
 #: Topic of the simulated clock.

@@ -1,7 +1,8 @@
 """The launcher's run monitor: progress of a run and the phase-end barcodes it collects.
 
 ``RunMonitorNode`` ("run_monitor") lives in the launcher's process and only
-listens: ``/swarm/status`` (sim time, tags published), ``/barcodes``
+listens: ``/swarm/status`` (sim time, tags published), ``/ground_truth/poses``
+(evaluation only: positions, for the explored-region truth), ``/barcodes``
 (transient local, so none published before it joined is missed while the 50
 deep history lasts) and ``/controller/phase`` (transient local, depth 1).  It
 keeps the latest status, every phase message, the latest periodic barcode and
@@ -13,12 +14,15 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from geometry_msgs.msg import PoseArray
 from rclpy.node import Node
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_to_dict, time_to_seconds
-from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos
+from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions
+from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, ground_truth_qos, phase_qos, status_qos
 
 
 class RunMonitorNode(Node):
@@ -53,6 +57,19 @@ class RunMonitorNode(Node):
         # a deeper reader history than the contract's depth 1: an adaptive controller publishes
         # a phase's start and its extensions in quick succession, and every index must be seen
         self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos(depth=20))
+        self._truth: dict[float, np.ndarray] = {}  # sim time s -> (N, 2) positions mm (ground truth)
+        self.create_subscription(PoseArray, ROS.ground_truth_topic, self._on_poses, ground_truth_qos())
+
+    def _on_poses(self, msg: PoseArray) -> None:
+        t, xy = pose_array_to_positions(msg)
+        self._truth[t] = xy
+
+    def ground_truth(self) -> tuple[np.ndarray, np.ndarray]:
+        """(T,) sim times s and (T, N, 2) positions mm of the ground-truth samples received, in time order."""
+        ts = sorted(self._truth)
+        if not ts:
+            return np.zeros(0), np.zeros((0, self.n_agents, 2))
+        return np.asarray(ts), np.stack([self._truth[t] for t in ts])
 
     def _on_status(self, msg: SwarmStatus) -> None:
         t = time_to_seconds(msg.stamp)

@@ -123,6 +123,22 @@ def phase_info(records: list[dict]) -> dict:
     return info
 
 
+def _pcell(c: dict) -> str:
+    if not c["n"]:
+        return "–"
+    return f"{c['k']}/{c['n']} = {c['p']:.2f} [{c['lo']:.2f}, {c['hi']:.2f}]"
+
+
+def verdict_lines(verdicts: list[dict]) -> list[str]:
+    """Markdown lines: P(confident), P(correct | confident), P(correct), P(undetermined | wrong) per group."""
+    lines = ["| group | P(confident) | P(correct given confident) | P(correct) | wrong that say undetermined |",
+             "|---|---|---|---|---|"]
+    for v in verdicts:
+        lines.append(f"| {v['group']} | {_pcell(v['p_confident'])} | {_pcell(v['p_correct_given_confident'])} | "
+                     f"{_pcell(v['p_correct'])} | {_pcell(v['p_undetermined_given_wrong'])} |")
+    return lines
+
+
 def render_tables(study: dict) -> str:
     """The whole tables.md text of a study dict (as written to results.json)."""
     rows, cfg = study["tables"], study["config"]
@@ -136,8 +152,12 @@ def render_tables(study: dict) -> str:
     out.append(f"Commit {cfg.get('commit') or 'unknown'}{dirty_note}; "
                f"{cfg.get('executor', '')}; wall time {study.get('wall_time_s', 0):.0f} s.")
     out.append("")
-    out.append("P(correct) = fraction of seeds whose persistent (beta_0, beta_1) equal the truth from the "
-               "arena geometry (boundary for WF, region otherwise); cells are `P (k/n) [Wilson 95% CI]`.")
+    out.append("P(correct) = fraction of estimates whose (beta_0, beta_1) match what the swarm explored in the "
+               "estimate's window (explored-region truth: beta_0 equal, beta_1 between the holes of at least the "
+               "resolved size and all holes; walked wall rings for WF); cells are `P (k/n) [Wilson 95% CI]`.")
+    if study.get("verdicts"):
+        out += ["", "## Verdicts at the base setting", ""]
+        out += verdict_lines(study["verdicts"])
     out += ["", f"## P(correct) at the base setting", ""]
     out += base_table(rows, study.get("outcomes", []), phase_info(study["runs"]))
     for axis in cfg["sweeps"]:

@@ -10,7 +10,7 @@ from swarm_topo_ros import defaults
 from swarm_topo_ros.topology.pipeline import to_jsonable
 
 from .execute import Progress, run_dask, run_local
-from .stats import aggregate, find_minimum, outcomes
+from .stats import aggregate, find_minimum, outcomes, verdict_table
 from .tasks import StudyPlan
 
 #: Candidate lists of ``--find-minimum`` for axes the user did not give.
@@ -96,6 +96,7 @@ def run_study(plan: StudyPlan, workers: int = 2, dask: str | None = None, find_m
         "runs": runs,
         "tables": tables,
         "outcomes": outcomes(runs, plan.base_agents, base_topo),
+        "verdicts": verdict_table(runs, plan.base_agents, base_topo),
         "minimum": find_minimum(tables) if find_min else None,
     }
     return to_jsonable(study)

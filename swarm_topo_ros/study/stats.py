@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections import Counter, defaultdict
 
 #: z of a two-sided 95% normal interval.
@@ -178,4 +179,44 @@ def find_minimum(rows: list[dict], axes=("agents", "n_events", "n_landmarks"), t
                     "minimum": None if minimum is None else minimum["value"],
                     "at_minimum": None if minimum is None else {k: minimum[k] for k in ("k", "n", "p", "lo", "hi")},
                     "first_pass": None if first is None else first["value"]})
+    return out
+
+
+def verdict_group(r: dict) -> str:
+    """Row label of a record in :func:`verdict_table`: generated arenas by hole count, else scenario (phase)."""
+    m = re.fullmatch(r"gen\d+-h(\d+|any)", r["scenario"])
+    if m:
+        return f"generated, {m.group(1)} holes"
+    return r["scenario"] if r.get("phase") in (None, ALL_PHASES) else f"{r['scenario']} {r['phase']}"
+
+
+def verdict_table(records: list[dict], base_agents: dict[str, int], base_topology: dict) -> list[dict]:
+    """How trustworthy the verdicts are, at the base setting, per group and over all.
+
+    Per group (:func:`verdict_group`) and ``all``: n, confident, correct
+    among the confident, correct, wrong, wrong that said undetermined, each
+    proportion with its Wilson 95% interval.  Correct is against the explored
+    truth (the record's ``correct``).
+    """
+    base_key = _key(base_topology)
+    groups: dict[str, list[dict]] = defaultdict(list)
+    for r in records:
+        if r.get("verdict") is None or _key(r["parameters"]) != base_key \
+                or r["agents"] != base_agents.get(r["scenario"]):
+            continue
+        groups[verdict_group(r)].append(r)
+        groups["all"].append(r)
+    out = []
+    for g, rs in sorted(groups.items(), key=lambda kv: (kv[0] == "all", kv[0])):
+        conf = [r for r in rs if r["verdict"] == "confident"]
+        wrong = [r for r in rs if not r["correct"]]
+        cells = {"n": (len(rs), len(rs)), "p_confident": (len(conf), len(rs)),
+                 "p_correct_given_confident": (sum(r["correct"] for r in conf), len(conf)),
+                 "p_correct": (len(rs) - len(wrong), len(rs)),
+                 "p_undetermined_given_wrong": (sum(r["verdict"] != "confident" for r in wrong), len(wrong))}
+        row = {"group": g, "n": len(rs)}
+        for name, (k, n) in list(cells.items())[1:]:
+            lo, hi = wilson_interval(k, n)
+            row[name] = {"k": k, "n": n, "p": (k / n) if n else None, "lo": lo, "hi": hi}
+        out.append(row)
     return out

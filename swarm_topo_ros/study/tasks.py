@@ -125,6 +125,11 @@ def _params_dict(p: TopologyParams) -> dict:
 def run_task(task: SimTask) -> dict:
     """Simulate once, estimate every setting at the end of every phase.
 
+    Each record is judged against the explored-region truth of its window
+    (``correct``; :mod:`swarm_topo_ros.sim.explored`) and also carries the
+    whole arena's truth (``truth``, ``correct_vs_whole_arena``) and the
+    estimate's ``verdict``, ``confidence`` and ``reasons``.
+
     The estimate of a phase uses ``t_end = phase.t_end`` and the window
     clipped to the phase start: ``window_start = max(phase.t_start, t_end -
     window)``; window None means the whole phase.  The estimate seed is the
@@ -137,16 +142,20 @@ def run_task(task: SimTask) -> dict:
     from swarm_topo_ros.sim.run import simulate
     from swarm_topo_ros.topology.pipeline import estimate
 
+    from swarm_topo_ros.sim.explored import explored_truth
+
     sc = task.scenario
     arena = sc.arena()
     truth = sc.truth()
+    init = task.init if sc.init_mode is None else dataclasses.replace(task.init, mode=sc.init_mode)
+    every = defaults.EXPLORED.sample_period
     tic = time.perf_counter()
     if sc.switching:
         sim = simulate(arena, task.agents, sc.duration, None, phases=sc.phases, seed=task.seed,
-                       params=task.motion, encounter=task.encounter, init=task.init)
+                       params=task.motion, encounter=task.encounter, init=init, record_every=every)
     else:
         sim = simulate(arena, task.agents, sc.duration, sc.phases[0].motion, seed=task.seed,
-                       params=task.motion, encounter=task.encounter, init=task.init)
+                       params=task.motion, encounter=task.encounter, init=init, record_every=every)
     sim_s = time.perf_counter() - tic
     events = sim.events
     records = []
@@ -155,9 +164,11 @@ def run_task(task: SimTask) -> dict:
             span = phase.t_end - phase.t_start
             eff = span if params.window is None else min(float(params.window), span)
             tic = time.perf_counter()
-            est = estimate(events, dataclasses.replace(params, window=eff), t_end=phase.t_end, seed=task.seed)
+            est = estimate(events, dataclasses.replace(params, window=eff), t_end=phase.t_end, seed=task.seed,
+                           t_min=phase.t_start, motion=phase.motion)
             est_s = time.perf_counter() - tic
             betti = [int(b) for b in est.betti]
+            explored = explored_truth(arena, sim.times, sim.frames, phase.motion, est.window)
             paper = list(sc.paper_betti[k]) if sc.paper_betti is not None else None
             records.append({
                 "scenario": sc.name,
@@ -175,7 +186,14 @@ def run_task(task: SimTask) -> dict:
                 "window_used": [float(est.window[0]), float(est.window[1])],
                 "betti": betti,
                 "truth": list(truth[k]),
-                "correct": betti == list(truth[k]),
+                "explored_truth": list(explored.betti),
+                "explored_b1_range": list(explored.b1_range),
+                "explored_fraction": explored.explored_fraction,
+                "correct": explored.matches(betti),
+                "correct_vs_whole_arena": betti == list(truth[k]),
+                "verdict": est.verdict,
+                "confidence": float(est.confidence),
+                "reasons": list(est.reasons),
                 "paper_betti": paper,
                 "correct_vs_paper": None if paper is None else betti == paper,
                 "n_events_total": len(events),

@@ -6,12 +6,9 @@ of their edges (flag complex, gudhi ``SimplexTree.expansion(2)``).  No
 threshold cut is applied, so a finite bar stays finite.  Coefficients Z/2.
 Filtration values are in the unit of ``E`` (s for the event metric).
 
-Persistence rule (scale-free): let ``filtration_end`` be the largest finite
-edge value.  A bar is *persistent* if it is infinite or if
-``death - birth >= fraction * filtration_end`` (``fraction`` =
-``TopologyParams.min_persistence_fraction``); with the gap rule
-(``gap_ratio``), a single H1 bar clearly longer than all others also counts
-(see :func:`persistent_betti`).  Infinite dimension-0 bars are
+Which bars are features, with the verdict and confidence of the estimate,
+is decided in :mod:`.significance`; :func:`persistent_betti` here is a plain
+threshold for tests and pictures.  Infinite dimension-0 bars are
 the connected components of the whole complex (components of the event graph
 that received a landmark); infinite dimension-1 bars cannot occur because
 each component ends as a full simplex.
@@ -32,7 +29,6 @@ __all__ = [
     "persistent_betti",
     "landmark_components",
     "component_persistence",
-    "persistent_betti_by_component",
     "describe",
 ]
 
@@ -141,28 +137,18 @@ def persistence_threshold(barcode: Barcode, fraction: float = TOPOLOGY.min_persi
     return float(fraction) * barcode.filtration_end
 
 
-def persistent_betti(
-    barcode: Barcode, fraction: float = TOPOLOGY.min_persistence_fraction,
-    gap_ratio: float | None = None, gap_min_fraction: float = TOPOLOGY.gap_min_fraction,
-) -> tuple[int, int]:
-    """(b0, b1): counts of persistent bars (see the module docstring).
+def persistent_betti(barcode: Barcode, fraction: float = TOPOLOGY.min_persistence_fraction) -> tuple[int, int]:
+    """(b0, b1): infinite bars plus finite bars at least ``fraction * filtration_end`` long.
 
-    With ``gap_ratio``, if no H1 bar reaches ``fraction * filtration_end``,
-    the longest one still counts when it is at least ``gap_ratio`` times the
-    second longest (or the only one) and at least
-    ``gap_min_fraction * filtration_end`` long: a single hole clearly
-    separated from the noise bars though small against the whole space.
+    A plain threshold on one barcode, for tests and for pictures; the
+    estimate's rule (gaps, per component, verdict) is
+    :func:`swarm_topo_ros.topology.significance.judge`.
     """
     thr = persistence_threshold(barcode, fraction)
     out = []
     for dim in (0, 1):
         lengths = barcode.lengths(dim)
         out.append(int(np.sum(np.isinf(lengths) | (lengths >= thr) & (lengths > 0))))
-    if gap_ratio is not None and out[1] == 0 and barcode.h1.shape[0]:
-        top = np.sort(barcode.lengths(1))[::-1]
-        second = top[1] if top.size > 1 else 0.0
-        if top[0] >= gap_min_fraction * barcode.filtration_end and top[0] >= gap_ratio * second and top[0] > 0:
-            out[1] = 1
     return out[0], out[1]
 
 
@@ -198,24 +184,6 @@ def component_persistence(edges: np.ndarray) -> list[Barcode]:
     edges = np.asarray(edges, dtype=np.float64)
     k, lab = landmark_components(edges)
     return [flag_persistence(edges[np.ix_(lab == c, lab == c)]) for c in range(k)]
-
-
-def persistent_betti_by_component(
-    barcodes: list[Barcode], fraction: float = TOPOLOGY.min_persistence_fraction,
-    gap_ratio: float | None = None, gap_min_fraction: float = TOPOLOGY.gap_min_fraction,
-) -> tuple[int, int]:
-    """Sum over components of :func:`persistent_betti`, each with its own threshold.
-
-    Components that never connect are separate spaces: a hole of a small
-    component is measured against that component's filtration range, not
-    against the range of the largest component.
-    """
-    b0 = b1 = 0
-    for bc in barcodes:
-        x0, x1 = persistent_betti(bc, fraction, gap_ratio, gap_min_fraction)
-        b0 += x0
-        b1 += x1
-    return b0, b1
 
 
 def _plural(k: int, word: str, plural: str) -> str:

@@ -2,7 +2,8 @@
 
 ``estimate(events)``:
 
-1. window: events with ``t_end - window <= t <= t_end`` (s);
+1. window: events with ``t_end - W <= t <= t_end`` (s), W chosen from the
+   event stream within ``window`` (:func:`data_window`);
 2. the event graph of ALL window events and its shortest-path metric (s);
 3. components of the event graph holding < ``min_component_fraction`` of the
    window events are dropped (:func:`component_filter`); ``n_events``
@@ -10,9 +11,10 @@
 4. ``n_landmarks`` maxmin landmarks among the witnesses, distances measured
    on the full window graph (never on a subgraph of the witnesses);
 5. lazy witness edges (nu) with every witness, flag complex, persistence;
-6. persistent Betti numbers by the rule of :mod:`.persistence`, applied to
-   each connected component of the landmark complex with that component's
-   own filtration range when ``per_component`` (see docs/topology.md).
+6. Betti numbers, verdict and confidence by the rule of :mod:`.significance`,
+   applied to each connected component of the landmark complex with that
+   component's own filtration range, confirmed on the disjoint window before
+   (docs/significance.md).
 
 JSON: :meth:`TopologyEstimate.to_dict` returns only JSON-native values; an
 infinite float is written as the string ``"inf"`` (``"-inf"`` for minus
@@ -31,19 +33,16 @@ from ..defaults import TOPOLOGY, TopologyParams
 from ..events import Events
 from .event_graph import build_event_graph
 from .landmarks import maxmin_landmarks
-from .persistence import (
-    Barcode,
-    component_persistence,
-    describe,
-    flag_persistence,
-    persistent_betti,
-    persistent_betti_by_component,
-)
+from .persistence import Barcode, component_persistence, describe, flag_persistence
+from .significance import CONFIDENT, ComponentBars, Significance, confirm, judge
 from .witness import lazy_witness_edges
 
-__all__ = ["TopologyEstimate", "estimate", "component_filter", "to_jsonable", "from_jsonable"]
+__all__ = ["TopologyEstimate", "estimate", "component_filter", "agent_event_time", "data_window",
+           "events_needed_from", "to_jsonable", "from_jsonable"]
 
 STAGES = ("graph", "maxmin", "witness", "persistence")
+#: Tolerance of window boundaries, s (events are on a 0.1 s grid).
+TIME_TOL = 1e-9
 
 
 @dataclass
@@ -73,6 +72,14 @@ class TopologyEstimate:
         n_components_kept: event-graph components that passed
             ``min_component_fraction``.
         n_events_kept: window events in those components.
+        verdict: ``"confident"`` or ``"undetermined"`` (topology/significance.py).
+        confidence: in [0, 1], >= 0.5 exactly when confident.
+        reasons: why undetermined (empty when confident).
+        previous_window, previous_betti: the disjoint window before that
+            confirmed (or not) the result, and its Betti numbers; None when
+            there was no room for it or confirmation is off.
+        significance: the full :class:`.significance.Significance`.
+        previous: the estimate of the previous window itself (not serialised).
     """
 
     betti: tuple[int, int]
@@ -92,6 +99,13 @@ class TopologyEstimate:
     witness_distances: np.ndarray | None = None
     n_components_kept: int = 0
     n_events_kept: int = 0
+    verdict: str = CONFIDENT
+    confidence: float = 1.0
+    reasons: list[str] = field(default_factory=list)
+    previous_window: tuple[float, float] | None = None
+    previous_betti: tuple[int, int] | None = None
+    significance: Significance | None = None
+    previous: "TopologyEstimate | None" = None
 
     @property
     def description(self) -> str:
@@ -119,6 +133,11 @@ class TopologyEstimate:
             "timings": dict(self.timings),
             "n_components_kept": self.n_components_kept,
             "n_events_kept": self.n_events_kept,
+            "verdict": self.verdict,
+            "confidence": self.confidence,
+            "reasons": list(self.reasons),
+            "previous_window": None if self.previous_window is None else list(self.previous_window),
+            "previous_betti": None if self.previous_betti is None else list(self.previous_betti),
         }
         if include_witness_distances and self.witness_distances is not None:
             d["witness_distances"] = self.witness_distances
@@ -153,6 +172,13 @@ class TopologyEstimate:
             witness_distances=None if wd is None else arr(wd).reshape(n_l, -1),
             n_components_kept=int(d.get("n_components_kept", 0)),
             n_events_kept=int(d.get("n_events_kept", 0)),
+            verdict=str(d.get("verdict", CONFIDENT)),
+            confidence=float(from_jsonable(d.get("confidence", 1.0))),
+            reasons=[str(r) for r in d.get("reasons", [])],
+            previous_window=None if d.get("previous_window") is None else
+            (float(from_jsonable(d["previous_window"][0])), float(from_jsonable(d["previous_window"][1]))),
+            previous_betti=None if d.get("previous_betti") is None else
+            (int(d["previous_betti"][0]), int(d["previous_betti"][1])),
         )
 
 
@@ -205,6 +231,53 @@ def _window(events: Events, params: TopologyParams, t_end: float | None) -> tupl
     return t0, float(t_end)
 
 
+def agent_event_time(events: Events) -> float:
+    """Mean time between two events of one agent, s: agents seen x span / (2 x events).
+
+    Every event involves two agents, so n events over a span T give each of
+    the A agents seen 2 n / A events, one every A T / (2 n) seconds.  inf
+    with fewer than two events.
+    """
+    n = len(events)
+    if n < 2:
+        return math.inf
+    span = float(events.t.max() - events.t.min())
+    return events.n_agents_seen * span / (2.0 * n)
+
+
+def data_window(events: Events, params: TopologyParams, t0: float, t1: float) -> float:
+    """Start of the window chosen from the event stream inside [t0, t1] (s).
+
+    ``params.window_agent_events`` x :func:`agent_event_time` of the events
+    in [t0, t1], at least ``params.window_min`` and long enough to hold
+    ``params.window_min_events`` events, at most t1 - t0; ``t0`` itself when
+    the rule is off or the span is shorter than ``window_min``.
+    """
+    k = params.window_agent_events
+    span = t1 - t0
+    if k is None or not math.isfinite(span) or span <= params.window_min:
+        return t0
+    win = events.in_window(t0, t1)
+    tau = agent_event_time(win)
+    if not math.isfinite(tau):
+        return t0
+    w = max(params.window_min, k * tau)
+    n = params.window_min_events
+    if n and len(win) > n:
+        w = max(w, t1 - float(np.sort(win.t)[-n]))
+    elif n:
+        w = span
+    return t1 - min(span, w)
+
+
+def events_needed_from(t0: float, t_end: float, t_min: float | None, params: TopologyParams = TOPOLOGY) -> float:
+    """Earliest event time (s) :func:`estimate` may read for the window [t0, t_end]:
+    with ``confirm_previous_window``, one more window length before ``t0``,
+    but not before ``t_min`` (the phase start)."""
+    lo = t0 - (t_end - t0) if params.confirm_previous_window else t0
+    return lo if t_min is None else max(float(t_min), lo)
+
+
 def component_filter(graph, min_fraction: float) -> tuple[np.ndarray, int]:
     """Events of the event-graph components that hold at least ``min_fraction`` of the events.
 
@@ -229,29 +302,10 @@ def component_filter(graph, min_fraction: float) -> tuple[np.ndarray, int]:
     return np.flatnonzero(big[lab]).astype(np.int64), int(big.sum())
 
 
-def estimate(
-    events: Events,
-    params: TopologyParams = TOPOLOGY,
-    t_end: float | None = None,
-    seed: int = 0,
-) -> TopologyEstimate:
-    """Persistent topology of the encounter complex of ``events``.
-
-    Args:
-        events: all encounter events (times in s).
-        params: n_events, n_landmarks, nu, window (s), min_persistence_fraction.
-        t_end: end of the window, s (default: the last event time).
-        seed: seeds the witness subsample and the first maxmin landmark.
-
-    Returns:
-        :class:`TopologyEstimate`.  No events in the window gives betti (0, 0);
-        fewer distinct events than ``n_landmarks`` uses them all as landmarks.
-    """
-    if params.nu not in (0, 1, 2):
-        raise ValueError(f"nu must be 0, 1 or 2, got {params.nu}")
+def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: float, seed: int,
+                     boundary: bool = False) -> TopologyEstimate:
+    """The pipeline on the events of [t0, t1] (s), judged by :func:`.significance.judge` (not confirmed)."""
     timings = {s: 0.0 for s in STAGES}
-    t0, t1 = _window(events, params, t_end)
-
     tic = time.perf_counter()
     win = events.in_window(t0, t1)
     n_win = len(win)
@@ -275,20 +329,16 @@ def estimate(
 
     tic = time.perf_counter()
     barcode = flag_persistence(edges)
-    frac = params.min_persistence_fraction
-    if params.per_component:
-        comps = component_persistence(edges)
-        betti = persistent_betti_by_component(comps, frac, params.gap_ratio, params.gap_min_fraction)
-        # threshold reported: that of the component with the most bars (the largest)
-        main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
-        threshold = frac * main.filtration_end
-    else:
-        betti = persistent_betti(barcode, frac, params.gap_ratio, params.gap_min_fraction)
-        threshold = frac * barcode.filtration_end
+    comps = component_persistence(edges) if params.per_component else [barcode]
+    sig = judge([ComponentBars.from_barcode(bc) for bc in comps], int(pool.size), int(lm.index.size), params,
+                boundary=boundary)
+    # threshold reported: the floor of the component with the most bars (the largest)
+    main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
+    threshold = params.min_persistence_fraction * main.filtration_end
     timings["persistence"] = time.perf_counter() - tic
 
     return TopologyEstimate(
-        betti=betti,
+        betti=sig.betti,
         barcode=barcode,
         threshold=threshold,
         filtration_end=barcode.filtration_end,
@@ -305,4 +355,69 @@ def estimate(
         witness_distances=lm.distances,
         n_components_kept=n_comp_kept,
         n_events_kept=int(pool.size),
+        verdict=sig.verdict,
+        confidence=sig.confidence,
+        reasons=list(sig.reasons),
+        significance=sig,
     )
+
+
+def estimate(
+    events: Events,
+    params: TopologyParams = TOPOLOGY,
+    t_end: float | None = None,
+    seed: int = 0,
+    *,
+    t_min: float | None = None,
+    motion: str | None = None,
+) -> TopologyEstimate:
+    """Persistent topology of the encounter complex of ``events``, with its verdict and confidence.
+
+    The window ends at ``t_end`` and starts no earlier than ``t_end -
+    params.window`` nor ``t_min``; inside that, its length follows the event
+    stream (:func:`data_window`), except under a motion of
+    ``params.full_window_motions`` (WF), which uses all of it.  The result is
+    judged by :func:`.significance.judge` and, with
+    ``params.confirm_previous_window``, confirmed on the disjoint window of the
+    same length just before (:func:`.significance.confirm`; seed + 1 there),
+    which must start at or after ``t_min`` (the phase start; None: the first event).
+
+    Args:
+        events: all encounter events (times in s).
+        params: n_events, n_landmarks, nu, window (s), the significance rule.
+        t_end: end of the window, s (default: the last event time).
+        seed: seeds the witness subsample and the first maxmin landmark.
+        t_min: earliest time any window may start, s (e.g. the controller phase's start).
+        motion: the motion model of the window (``NM``/``WF``/``RW``; None: not known).
+
+    Returns:
+        :class:`TopologyEstimate`.  No events in the window gives betti (0, 0)
+        and verdict undetermined; fewer distinct events than ``n_landmarks``
+        uses them all as landmarks.
+    """
+    if params.nu not in (0, 1, 2):
+        raise ValueError(f"nu must be 0, 1 or 2, got {params.nu}")
+    lo, t1 = _window(events, params, t_end)
+    first = float(events.t.min()) if len(events) else t1
+    earliest = first if t_min is None else max(float(t_min), min(first, t1))
+    lo = min(t1, max(lo, earliest))  # no window starts before the first event or the phase
+    tic = time.perf_counter()
+    full = motion is not None and motion in params.full_window_motions
+    t0 = lo if full else data_window(events, params, lo, t1)
+    choose_s = time.perf_counter() - tic
+    boundary = motion is not None and motion in params.boundary_motions
+    est = _estimate_window(events, params, t0, t1, seed, boundary)
+    est.timings["graph"] += choose_s
+    if not params.confirm_previous_window:
+        return est
+    w = t1 - t0
+    prev = None
+    if w > 0 and t0 - w >= earliest - TIME_TOL:
+        prev = _estimate_window(events, params, t0 - w, t0, seed + 1, boundary)
+        est.timings["confirm"] = sum(prev.timings.values())
+        est.previous_window = prev.window
+        est.previous_betti = prev.betti
+        est.previous = prev
+    sig = confirm(est.significance, None if prev is None else prev.significance)
+    est.verdict, est.confidence, est.reasons, est.significance = sig.verdict, sig.confidence, list(sig.reasons), sig
+    return est

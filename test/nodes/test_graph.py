@@ -116,7 +116,11 @@ def test_case2_barcodes_are_the_offline_pipeline(case2):
         est = estimate(ref, TOPOLOGY, t_end=b.window_end, seed=0)
         assert list(b.betti) == list(est.betti)
         assert b.n_events_window == est.n_events_window
-        assert b.window_start == pytest.approx(b.window_end - TOPOLOGY.window)
+        # the window is chosen from the events inside the longest one, the same as offline
+        assert b.window_start == pytest.approx(est.window[0])
+        assert b.window_start >= b.window_end - TOPOLOGY.window - 1e-9
+        assert b.verdict == est.verdict and b.confidence == pytest.approx(est.confidence)
+        assert list(b.reasons) == list(est.reasons)
         d = barcode_to_dict(b)
         assert len(d["barcode"]["h0"]) == len(est.barcode.h0) and len(d["barcode"]["h1"]) == len(est.barcode.h1)
 

@@ -39,7 +39,7 @@ def direct():
         ev = simulate(arena, AGENTS, DURATION, "NM", seed=seed).events
         for nl in NL:
             out[(seed, nl)] = list(estimate(ev, dataclasses.replace(base_topology(), n_landmarks=nl),
-                                            t_end=DURATION, seed=seed).betti)
+                                            t_end=DURATION, seed=seed, t_min=0.0, motion="NM").betti)
     return out
 
 
@@ -60,11 +60,21 @@ def test_process_pool_matches_direct_serial_run(pool_study, direct):
     assert all(t["pid"] != os.getpid() for t in pool_study["tasks"])
     assert len(pool_study["tasks"]) == len(SEEDS)
     for r in pool_study["runs"]:
-        assert r["truth"] == [1, 0] and r["correct"] == (r["betti"] == [1, 0])
-        assert r["window_used"] == [max(0.0, DURATION - (r["parameters"]["window"] or DURATION)), DURATION]
+        assert r["truth"] == [1, 0] and r["correct_vs_whole_arena"] == (r["betti"] == [1, 0])
+        # correct: against what the swarm explored in the window used
+        lo, hi = r["explored_b1_range"]
+        assert r["correct"] == (r["betti"][0] == r["explored_truth"][0] and lo <= r["betti"][1] <= hi)
+        assert r["verdict"] in ("confident", "undetermined") and 0.0 <= r["confidence"] <= 1.0
+        # the window ends at the phase end and lies inside the longest window (its length from the events)
+        longest = r["parameters"]["window"] or DURATION
+        assert r["window_used"][1] == DURATION and r["window_used"][0] >= max(0.0, DURATION - longest) - 1e-9
     (base,) = [r for r in pool_study["tables"] if r["axis"] == "base"]
     assert base["n"] == len(SEEDS)
-    assert base["k"] == sum(direct[(s, NL[-1])] == [1, 0] for s in SEEDS)
+    base_runs = [r for r in pool_study["runs"] if r["parameters"]["n_landmarks"] == NL[-1]]
+    assert base["k"] == sum(r["correct"] for r in base_runs)
+    (all_row,) = [v for v in pool_study["verdicts"] if v["group"] == "all"]
+    assert all_row["n"] == len(base_runs)
+    assert all_row["p_confident"]["k"] == sum(r["verdict"] == "confident" for r in base_runs)
 
 
 def test_dask_local_cluster_gives_identical_results(pool_study):
@@ -90,12 +100,16 @@ def test_phases_are_estimated_at_their_ends_with_the_window_clipped_to_the_phase
     ev = simulate(arena, 40, 45.0, None, phases=phases, seed=3).events
     rI, rII = res["records"]
     assert defaults.TOPOLOGY.window is None or defaults.TOPOLOGY.window > 25.0
-    assert rII["window_used"] == [20.0, 45.0]  # max(t_start, t_end - window)
-    assert rI["window_used"] == [0.0, 20.0]
+    # WF uses the whole window, clipped to the phase: max(t_start, t_end - window)
+    assert rII["window_used"] == [20.0, 45.0]
+    # NM: a window from the event stream, inside the phase
+    assert rI["window_used"][1] == 20.0 and 0.0 <= rI["window_used"][0] < 20.0
     assert rII["betti"] == list(estimate(ev, dataclasses.replace(base_topology(), window=25.0), t_end=45.0,
-                                         seed=3).betti)
+                                         seed=3, t_min=20.0, motion="WF").betti)
     assert rII["n_events_window"] == len(ev.in_window(20.0, 45.0))
     assert (rI["truth"], rII["truth"]) == ([1, 1], [2, 2])
+    # the swarm starts in the left octagon: what it explored in phase I has no hole
+    assert rI["explored_truth"][1] == 0
     assert rI["correct_vs_paper"] == (rI["betti"] == [1, 0])
 
 

@@ -86,7 +86,8 @@ def test_empty_and_describe():
 def test_per_component_rule_judges_each_component_on_its_own_scale():
     # a big circle (radius 3) and a small one (radius 0.5), never connected: globally the small
     # hole (~0.8 long) is short against the big range (~6), per component it is persistent.
-    from swarm_topo_ros.topology.persistence import component_persistence, landmark_components, persistent_betti_by_component
+    from swarm_topo_ros.topology.persistence import component_persistence, landmark_components
+    from swarm_topo_ros.topology.significance import ComponentBars, judge
     rng = np.random.default_rng(0)
     big, small = circle(rng, r=3.0, noise=0.01, jitter=0.1), circle(rng, n=30, r=0.5, noise=0.005, jitter=0.1)
     p = np.vstack([big, small + 20.0])
@@ -97,8 +98,8 @@ def test_per_component_rule_judges_each_component_on_its_own_scale():
     comps = component_persistence(d)
     assert [np.isinf(bc.h0[:, 1]).sum() for bc in comps] == [1, 1]
     assert persistent_betti(flag_persistence(d)) == (2, 1)
-    assert persistent_betti_by_component(comps) == (2, 2)
-    assert persistent_betti_by_component([]) == (0, 0)
+    assert judge([ComponentBars.from_barcode(bc) for bc in comps], 1000, 90).betti == (2, 2)
+    assert judge([], 0, 0).betti == (0, 0)
 
 
 def test_ripser_and_gudhi_engines_give_identical_barcodes():
@@ -120,20 +121,3 @@ def test_ripser_and_gudhi_engines_give_identical_barcodes():
             assert np.allclose(np.sort(ia, axis=0), np.sort(ib, axis=0))
         assert a.filtration_end == b.filtration_end
         assert np.isinf(a.h0[:, 1]).sum() == (2 if trial % 2 else 1)
-
-
-def test_gap_rule_counts_one_clearly_separated_short_bar_only():
-    from swarm_topo_ros.topology.persistence import Barcode, persistent_betti as pb
-    h0 = np.array([[0.0, np.inf]])
-    # longest H1 bar 0.2 of the range (under 0.25) but twice the second: a hole by the gap rule
-    bc = Barcode(h0, np.array([[0.0, 20.0], [0.0, 10.0], [1.0, 6.0]]), 100.0)
-    assert pb(bc, 0.25) == (1, 0)
-    assert pb(bc, 0.25, gap_ratio=1.6, gap_min_fraction=0.14) == (1, 1)
-    # not separated enough, or too short against the range: no hole
-    near = Barcode(h0, np.array([[0.0, 20.0], [0.0, 14.0]]), 100.0)
-    assert pb(near, 0.25, gap_ratio=1.6, gap_min_fraction=0.14) == (1, 0)
-    tiny = Barcode(h0, np.array([[0.0, 10.0], [0.0, 2.0]]), 100.0)
-    assert pb(tiny, 0.25, gap_ratio=1.6, gap_min_fraction=0.14) == (1, 0)
-    # bars over the fraction are counted as before, the gap rule adds nothing then
-    two = Barcode(h0, np.array([[0.0, 40.0], [0.0, 30.0], [0.0, 5.0]]), 100.0)
-    assert pb(two, 0.25, gap_ratio=1.6, gap_min_fraction=0.14) == (1, 2)

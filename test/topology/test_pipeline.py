@@ -50,7 +50,12 @@ def test_estimate_uses_full_window_graph_and_subsample():
     ref = build_event_graph(win).distances(est.landmark_index, targets=est.landmark_index)
     assert np.allclose(est.landmark_distances, ref, equal_nan=False)
     assert est.edges.shape == (30, 30)
-    assert set(est.timings) == {"graph", "maxmin", "witness", "persistence"}
+    assert {"graph", "maxmin", "witness", "persistence"} <= set(est.timings)
+    # the disjoint window before, of the same length, confirms (or not) the result
+    assert est.previous_window is not None
+    assert est.previous_window[1] == pytest.approx(est.window[0])
+    assert est.previous_window[1] - est.previous_window[0] == pytest.approx(est.window[1] - est.window[0])
+    assert "confirm" in est.timings
     again = estimate(ev, p, seed=5)
     assert np.array_equal(again.landmark_index, est.landmark_index) and again.betti == est.betti
 
@@ -67,7 +72,10 @@ def test_few_and_no_events():
     assert 0 < len(ev) < TOPOLOGY.n_landmarks
     est = estimate(ev, dataclasses.replace(TOPOLOGY, window=None))
     assert est.n_landmarks <= len(ev)
-    assert est.betti[0] == build_event_graph(ev).components()[0]
+    # every component of the event graph is one (late-joining parts may add more), and with so
+    # few events the estimate says it does not know
+    assert est.betti[0] >= build_event_graph(ev).components()[0]
+    assert est.verdict == "undetermined" and "too few events in the window" in est.reasons
     # window before all events
     assert estimate(ev, t_end=-100.0).betti == (0, 0)
 

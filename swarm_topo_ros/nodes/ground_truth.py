@@ -1,0 +1,60 @@
+"""Evaluation-only ground truth: the agents' positions as ``geometry_msgs/PoseArray`` (m, sim time).
+
+The emulator publishes, when its ``ground_truth_period`` parameter is > 0,
+one PoseArray every that many seconds of sim time on ``ROS.ground_truth_topic``
+(``header.frame_id = ROS.ground_truth_frame``, positions in metres as ROS
+expects, z = 0, identity orientation, pose i = agent i).  Viewers (RViz,
+Foxglove) show it as is.  The base station never subscribes: the mapper sees
+encounter tags only.  The launcher's run monitor keeps the samples and judges
+each phase's barcode against the explored-region truth of its window
+(:mod:`swarm_topo_ros.sim.explored`).
+"""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import Pose, PoseArray
+from std_msgs.msg import Header
+
+from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.nodes.convert import ns_to_time, time_to_seconds
+from swarm_topo_ros.nodes.qos import ground_truth_qos
+from swarm_topo_ros.topology.event_store import seconds_to_ns
+
+#: mm per m: the simulator works in mm, ROS messages in m.
+MM_PER_M = 1000.0
+
+
+def positions_to_pose_array(t: float, pos_mm: np.ndarray) -> PoseArray:
+    """(N, 2) positions in mm at sim time ``t`` (s) -> PoseArray in m."""
+    msg = PoseArray(header=Header(stamp=ns_to_time(seconds_to_ns(t)), frame_id=ROS.ground_truth_frame))
+    poses = []
+    for x, y in np.asarray(pos_mm, dtype=np.float64).reshape(-1, 2) / MM_PER_M:
+        p = Pose()
+        p.position.x, p.position.y = float(x), float(y)
+        poses.append(p)
+    msg.poses = poses
+    return msg
+
+
+def pose_array_to_positions(msg: PoseArray) -> tuple[float, np.ndarray]:
+    """PoseArray -> (sim time s, (N, 2) positions in mm)."""
+    xy = np.array([[p.position.x, p.position.y] for p in msg.poses], dtype=np.float64).reshape(-1, 2)
+    return time_to_seconds(msg.header.stamp), xy * MM_PER_M
+
+
+class GroundTruthPublisher:
+    """Publishes the swarm's positions every ``period`` s of sim time on a node's behalf."""
+
+    def __init__(self, node, period: float) -> None:
+        self.period = float(period)
+        self._pub = node.create_publisher(PoseArray, ROS.ground_truth_topic, ground_truth_qos())
+        self._next = 0.0
+
+    def maybe_publish(self, t: float, pos_mm: np.ndarray) -> bool:
+        """Publish if sim time ``t`` (s) reached the next sample time; returns whether it did."""
+        if t + 1e-9 < self._next:
+            return False
+        self._pub.publish(positions_to_pose_array(t, pos_mm))
+        while self._next <= t + 1e-9:
+            self._next += self.period
+        return True

@@ -1,0 +1,228 @@
+"""Which bars are features, and how sure the estimate is: verdict and confidence.
+
+The rule (its numbers are fields of :class:`swarm_topo_ros.defaults.TopologyParams`):
+
+Each connected component of the landmark complex is a separate space and is
+judged on its own scale ``s``, its filtration end (largest finite lazy-witness
+edge value inside it, s), so the rule is scale-free: the same numbers serve a
+0.4 m room and a 1.6 m one, D2's short inner wall ring and its outer one.
+Within a component, the finite bars of one dimension (H1, and H0 bars of
+parts that join late), as fractions ``q_1 >= q_2 >= ...`` of ``s``
+(``q_{m+1} = 0``), are cut at a **gap**: the features are the top ``K``,
+
+    K = max { k : q_k >= floor  and  q_k >= gap * q_{k+1} }   (0 if none),
+
+``floor = min_persistence_fraction`` and ``gap = feature_gap``.  Any number
+of bars may be features (two similar pillars give two similar bars, above
+one gap); bars of the continuum of noise below the cut are not.  This is the
+cut of persistence-based clustering (Chazal, Guibas, Oudot, Skraba, J. ACM
+2013: the number of clusters is read off a gap in the prominence diagram),
+with a floor below which no bar is a feature.
+
+**Ambiguity.**  Points of a persistence diagram close to the decision cannot
+be told apart from noise (the band of the confidence sets of Fasy, Lecci,
+Rinaldo, Wasserman, Balakrishnan, Singh, Ann. Statist. 2014).  A bootstrap
+band (witnesses or landmarks resampled) was measured to be far too narrow
+here: the noise loops of the encounter complex are stable features of the
+space-time point cloud, bias rather than variance (docs/significance.md).
+So the band is a ratio ``ambiguity_band`` around both tests: the cut is
+*clear* when ``q_K >= gap * band * q_{K+1}`` and ``q_K >= floor * band``,
+and no lower cut nearly qualifies (``q_j >= floor / band`` and
+``q_j >= gap / band * q_{j+1}`` for some j > K).  Otherwise the estimate is
+``undetermined``.
+
+**Confidence** in [0, 1]: the smallest margin of those tests, in units of
+``ln(band)`` (1 = one band clear of every test), mapped to
+``0.5 + margin / 2`` (clipped); 0.5 is the verdict's boundary.  Too few
+events (``min_events``, ``min_events_per_landmark``) cap it at
+``low_data_confidence``.  :func:`confirm` adds the second test of
+:mod:`.pipeline`: the same Betti numbers in the disjoint window before;
+:func:`check_boundary` a third under wall following: every component of a
+boundary is a closed curve.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..defaults import TOPOLOGY, TopologyParams
+
+__all__ = ["ComponentBars", "Significance", "judge", "confirm", "gap_cut", "check_boundary",
+           "CONFIDENT", "UNDETERMINED", "REASONS"]
+
+CONFIDENT = "confident"
+UNDETERMINED = "undetermined"
+
+#: Why an estimate is undetermined (stable strings: summaries and messages carry them).
+REASON_FEW_EVENTS = "too few events in the window"
+REASON_AMBIGUOUS = "features not separated from noise"
+REASON_NO_COMPLEX = "no landmark complex (no events)"
+REASON_UNCONFIRMED = "not confirmed by the previous window"
+REASON_NO_SECOND = "too little time for a second window"
+REASON_OPEN_BOUNDARY = "a wall not yet traced round (fewer loops than components under WF)"
+REASONS = (REASON_FEW_EVENTS, REASON_AMBIGUOUS, REASON_NO_COMPLEX, REASON_UNCONFIRMED, REASON_NO_SECOND,
+           REASON_OPEN_BOUNDARY)
+
+
+@dataclass(frozen=True)
+class ComponentBars:
+    """The finite bars of one component of the landmark complex.
+
+    Attributes:
+        h1: (k1,) H1 bar lengths, s.
+        h0: (k0,) finite H0 bar lengths, s.
+        scale: the component's filtration end, s.
+    """
+
+    h1: np.ndarray
+    h0: np.ndarray
+    scale: float
+
+    @staticmethod
+    def from_barcode(bc) -> "ComponentBars":
+        """From the :class:`~swarm_topo_ros.topology.persistence.Barcode` of one component."""
+        h0 = bc.h0[np.isfinite(bc.h0[:, 1])]
+        return ComponentBars(h1=bc.h1[:, 1] - bc.h1[:, 0], h0=h0[:, 1] - h0[:, 0], scale=float(bc.filtration_end))
+
+
+@dataclass(frozen=True)
+class Significance:
+    """A judged estimate.
+
+    Attributes:
+        betti: (b0, b1) counted features.
+        verdict: ``"confident"`` or ``"undetermined"``.
+        confidence: in [0, 1]; >= 0.5 exactly when the verdict is confident.
+        reasons: why undetermined (empty when confident), from :data:`REASONS`.
+        margin: smallest margin of the tests in units of ln(band) (negative:
+            inside the band); inf when there is nothing to test.
+    """
+
+    betti: tuple[int, int]
+    verdict: str
+    confidence: float
+    reasons: list[str] = field(default_factory=list)
+    margin: float = math.inf
+
+    def to_dict(self) -> dict:
+        return {"betti": list(self.betti), "verdict": self.verdict, "confidence": float(self.confidence),
+                "reasons": list(self.reasons), "margin": "inf" if math.isinf(self.margin) else float(self.margin)}
+
+
+def gap_cut(q: np.ndarray, floor: float, gap: float, band: float) -> tuple[int, float]:
+    """(K, margin) of one dimension of one component (see the module docstring).
+
+    Args:
+        q: bar lengths as fractions of the component's scale, any order.
+        floor, gap: the feature tests; band: the ambiguity ratio (> 1).
+
+    Returns:
+        the number of features K and the smallest margin of the tests in
+        units of ln(band) (inf when there is no bar near any test).
+    """
+    q = np.sort(np.asarray(q, dtype=np.float64))[::-1]
+    m = q.size
+    if m == 0:
+        return 0, math.inf
+    nxt = np.append(q[1:], 0.0)
+    with np.errstate(divide="ignore"):
+        ratio = np.where(nxt > 0, q / np.where(nxt > 0, nxt, 1.0), np.inf)
+    lb = math.log(band)
+    ok = (q >= floor) & (ratio >= gap)
+    k = int(np.flatnonzero(ok)[-1]) + 1 if ok.any() else 0
+    margins = []
+    if k:
+        margins.append(math.log(ratio[k - 1] / gap) / lb if math.isfinite(ratio[k - 1]) else math.inf)
+        margins.append(math.log(q[k - 1] / floor) / lb)
+    # every lower cut must fail one of its tests by a band: its margin is the larger of the two failures
+    for j in range(k, m):
+        fail_floor = math.log(floor / q[j]) / lb if q[j] > 0 else math.inf
+        fail_gap = math.log(gap / ratio[j]) / lb if math.isfinite(ratio[j]) else -math.inf
+        margins.append(max(fail_floor, fail_gap))
+        if q[j] < floor / band:
+            break  # every later bar is smaller still: its floor test fails by more than a band
+    return k, min(margins) - 1.0 if margins else math.inf
+
+
+def _confidence(margin: float) -> float:
+    return 1.0 if math.isinf(margin) and margin > 0 else float(min(1.0, max(0.0, 0.5 + margin / 2)))
+
+
+def judge(components: list[ComponentBars], n_events: int, n_landmarks: int,
+          params: TopologyParams = TOPOLOGY, boundary: bool = False) -> Significance:
+    """Count features, give the verdict and the confidence (see the module docstring).
+
+    Args:
+        components: one :class:`ComponentBars` per component of the landmark complex.
+        n_events: events kept in the window (after the component filter).
+        n_landmarks: landmarks of the complex.
+        boundary: the swarm maps the boundary (wall following): what it maps
+            is a union of closed curves, so each component counts at most one
+            loop (more are artifacts of the metric where two walls run close,
+            e.g. D3's outer wall pinched at its passage) and fewer loops than
+            components is undetermined (:func:`check_boundary`).
+    """
+    if not components:
+        return Significance((0, 0), UNDETERMINED, 0.0, [REASON_NO_COMPLEX])
+    b0 = b1 = 0
+    margin = math.inf
+    args = (params.min_persistence_fraction, params.feature_gap, params.ambiguity_band)
+    for c in components:
+        if c.scale <= 0:  # a single landmark: one component, no bars
+            b0 += 1
+            continue
+        k0, m0 = gap_cut(np.asarray(c.h0) / c.scale, *args)
+        k1, m1 = gap_cut(np.asarray(c.h1) / c.scale, *args)
+        if boundary and k1 > 1:
+            k1, m1 = 1, math.inf  # a closed curve has one loop: the cut below the longest bar does not matter
+        b0 += 1 + k0
+        b1 += k1
+        margin = min(margin, m0, m1)
+    confidence = _confidence(margin)
+    reasons = [REASON_AMBIGUOUS] if margin < 0 else []
+    if n_events < params.min_events or n_events < params.min_events_per_landmark * max(1, n_landmarks):
+        reasons.append(REASON_FEW_EVENTS)
+        confidence = min(confidence, params.low_data_confidence)
+    if reasons:
+        confidence = min(confidence, 0.49)
+    sig = Significance((b0, b1), UNDETERMINED if reasons else CONFIDENT, confidence, reasons, margin)
+    return check_boundary(sig) if boundary else sig
+
+
+def confirm(primary: Significance, previous: Significance | None) -> Significance:
+    """The primary estimate, undetermined unless the disjoint previous window gives the same Betti numbers.
+
+    ``previous`` None means there was no room for a second window.  The
+    confidence is the smaller of the two (the previous window must be clear too).
+    """
+    if previous is None:
+        reasons = primary.reasons + [REASON_NO_SECOND]
+        return Significance(primary.betti, UNDETERMINED, min(primary.confidence, 0.49), reasons, primary.margin)
+    reasons = list(primary.reasons)
+    conf = min(primary.confidence, previous.confidence)
+    if tuple(previous.betti) != tuple(primary.betti):
+        reasons.append(REASON_UNCONFIRMED)
+    elif previous.verdict != CONFIDENT:
+        reasons.extend(r for r in previous.reasons if r not in reasons)
+    if reasons:
+        conf = min(conf, 0.49)
+    return Significance(primary.betti, UNDETERMINED if reasons else CONFIDENT, conf, reasons,
+                        min(primary.margin, previous.margin))
+
+
+def check_boundary(sig: Significance) -> Significance:
+    """Under wall following: undetermined unless every component has a loop (beta_1 >= beta_0).
+
+    What WF maps is the boundary of a bounded planar region, a union of
+    closed curves: each component of a complete map is a circle.  A component
+    without its loop is a wall the agent chains have not yet closed round
+    (seen as a confident (1, 0) on D3 in phase II of Table II, whose outer
+    wall the swarm had walked).  No parameter.
+    """
+    if sig.betti[1] >= sig.betti[0]:
+        return sig
+    return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49),
+                        sig.reasons + [REASON_OPEN_BOUNDARY], sig.margin)
+

@@ -1,0 +1,83 @@
+"""The significance rule: gap cut with a floor, ambiguity band, verdict, confidence, confirmation."""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from swarm_topo_ros.defaults import TOPOLOGY
+from swarm_topo_ros.topology.significance import (
+    CONFIDENT, REASON_AMBIGUOUS, REASON_FEW_EVENTS, REASON_NO_SECOND, REASON_UNCONFIRMED, UNDETERMINED,
+    ComponentBars, Significance, confirm, gap_cut, judge,
+)
+
+P = dataclasses.replace(TOPOLOGY, min_persistence_fraction=0.14, feature_gap=1.5, ambiguity_band=1.1)
+
+
+def comp(h1, h0=(), scale=1.0):
+    return ComponentBars(np.asarray(h1, dtype=float), np.asarray(h0, dtype=float), scale)
+
+
+def test_gap_cut_counts_every_bar_above_the_gap():
+    # two similar pillars: both bars count (the old rule could add one at most)
+    assert gap_cut(np.array([0.30, 0.26, 0.08, 0.07]), 0.14, 1.5, 1.1)[0] == 2
+    # three holes above one gap
+    assert gap_cut(np.array([0.137, 0.127, 0.121, 0.037, 0.03]), 0.12, 1.5, 1.1)[0] == 3
+    # a bar under the floor is never a feature, whatever the gap
+    assert gap_cut(np.array([0.10, 0.02]), 0.14, 1.5, 1.1)[0] == 0
+    # no gap: a continuum of noise
+    assert gap_cut(np.array([0.16, 0.15, 0.14, 0.13]), 0.14, 1.5, 1.1)[0] == 0
+    assert gap_cut(np.zeros(0), 0.14, 1.5, 1.1) == (0, math.inf)
+    # the lowest qualifying gap wins: 0.4 | 0.25, 0.2 | 0.05 gives three features
+    assert gap_cut(np.array([0.4, 0.25, 0.2, 0.05]), 0.14, 1.5, 1.1)[0] == 3
+
+
+def test_margin_is_negative_inside_the_band_and_positive_outside():
+    k, m = gap_cut(np.array([0.30, 0.05]), 0.14, 1.5, 1.1)  # ratio 6, far above the floor
+    assert k == 1 and m > 1
+    k, m = gap_cut(np.array([0.30, 0.19]), 0.14, 1.5, 1.1)  # nothing below 0.19: both are features
+    assert k == 2 and m > 0
+    k, m = gap_cut(np.array([0.30, 0.19, 0.13]), 0.14, 1.5, 1.1)  # gap 1.58 passes by < 1.1x
+    assert k == 1 and m < 0
+    k, m = gap_cut(np.array([0.135, 0.02]), 0.14, 1.5, 1.1)  # just under the floor: ambiguous
+    assert k == 0 and m < 0
+    k, m = gap_cut(np.array([0.06, 0.05]), 0.14, 1.5, 1.1)  # far under the floor: clear noise
+    assert k == 0 and m > 0
+
+
+def test_judge_scale_free_per_component_with_finite_h0():
+    # the same fractions at any scale give the same answer
+    for scale in (1.0, 37.0, 1e4):
+        sig = judge([comp(np.array([0.3, 0.04]) * scale, scale=scale)], 3000, 200, P)
+        assert sig.betti == (1, 1) and sig.verdict == CONFIDENT and 0.5 <= sig.confidence <= 1.0
+    # two components each with its own hole; a late-joining part is a finite H0 feature
+    sig = judge([comp([0.4, 0.03]), comp([0.3, 0.02], h0=[0.5, 0.01])], 3000, 200, P)
+    assert sig.betti == (3, 2)
+
+
+def test_judge_undetermined_with_reasons():
+    amb = judge([comp([0.30, 0.19, 0.13])], 3000, 200, P)
+    assert amb.verdict == UNDETERMINED and REASON_AMBIGUOUS in amb.reasons and amb.confidence < 0.5
+    few = judge([comp([0.3, 0.02])], 150, 100, P)  # under min_events
+    assert few.verdict == UNDETERMINED and REASON_FEW_EVENTS in few.reasons
+    assert few.confidence <= P.low_data_confidence
+    assert judge([], 0, 0, P).verdict == UNDETERMINED
+
+
+def test_confirm_needs_the_same_betti_in_the_previous_window():
+    a = Significance((1, 2), CONFIDENT, 0.9)
+    assert confirm(a, Significance((1, 2), CONFIDENT, 0.7)).verdict == CONFIDENT
+    assert confirm(a, Significance((1, 2), CONFIDENT, 0.7)).confidence == pytest.approx(0.7)
+    other = confirm(a, Significance((1, 1), CONFIDENT, 0.9))
+    assert other.verdict == UNDETERMINED and REASON_UNCONFIRMED in other.reasons and other.betti == (1, 2)
+    none = confirm(a, None)
+    assert none.verdict == UNDETERMINED and REASON_NO_SECOND in none.reasons
+    unsure = confirm(a, Significance((1, 2), UNDETERMINED, 0.3, [REASON_AMBIGUOUS]))
+    assert unsure.verdict == UNDETERMINED and REASON_AMBIGUOUS in unsure.reasons
+
+
+def test_significance_to_dict_is_json_native():
+    d = judge([comp([0.3, 0.02])], 3000, 200, P).to_dict()
+    assert d["verdict"] == CONFIDENT and isinstance(d["confidence"], float) and d["betti"] == [1, 1]
