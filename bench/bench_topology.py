@@ -63,9 +63,10 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|")
     estimate(stream.take(np.arange(0, 500)), TOPOLOGY, seed=0)  # warm up ripser's first call (~1 s)
     for n in SIZES:
-        if 2 * n > len(stream):
+        if 2 * n + n // 5 > len(stream):
             continue
-        ev = stream.take(np.arange(len(stream) - 2 * n, len(stream)))
+        # the window, the confirming window before it, and a margin (the event rate varies)
+        ev = stream.take(np.arange(max(0, len(stream) - 2 * n - n // 5), len(stream)))
         t_end = float(ev.t[-1])
         window = t_end - float(ev.t[-n])
         for n_l in LANDMARKS:

@@ -112,6 +112,8 @@ def table(recs: list[dict], rule: str, params) -> str:
     groups = defaultdict(list)
     for r in recs:
         groups[group_of(r)].append(r)
+        if r["kind"] == "generated":
+            groups["generated, all"].append(r)
     groups["all"] = recs
     lines = ["| group | P(confident) | P(correct given confident) | P(correct) | wrong that say undetermined |",
              "|---|---|---|---|---|"]

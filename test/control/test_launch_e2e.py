@@ -48,6 +48,16 @@ def test_two_phase_run_writes_a_consistent_summary(tmp_path):
         assert p["n_events"] > 0 and p["intervals"]
         assert p["paper"] is None  # own schedule: not the paper's experiment
     assert [p["truth"] for p in s["phases"]] == [[1, 1], [1, 0]]  # d1: boundary (WF) and region (RW)
+    for p in s["phases"]:
+        # the verdict from the barcode, judged against what the swarm covered (emulator's ground truth)
+        assert p["verdict"] in ("confident", "undetermined") and 0.0 <= p["confidence"] <= 1.0
+        assert p["verdict"] == "confident" or p["reasons"]
+        assert p["explored"]["kind"] == ("boundary" if p["motion"] == "WF" else "interior")
+        assert p["explored"]["window"] == p["window"]
+        lo, hi = p["explored"]["b1_range"]
+        assert p["correct"] == (p["betti"][0] == p["explored_truth"][0] and lo <= p["betti"][1] <= hi)
+    # 40 agents clustered at the centre of d1 for 10 s of WF: the swarm has not reached the wall yet
+    assert s["phases"][0]["explored"]["explored_fraction"] < 1.0
     assert s["wall_time_s"] > 0 and s["realtime_factor"] > 0
     assert (out / "barcodes.png").stat().st_size > 1000
     assert (out / "schedule.yaml").exists() and (out / "logs" / "emulator.err").exists()
