@@ -131,9 +131,11 @@ class TopologyParams:
     window_min: float = 10.0
     #: The event-stream window also grows (up to ``window``) until it holds
     #: at least this many events: sparse swarms (150 agents clustered, NM)
-    #: give ~600 events in 11 s, too few for 200 landmarks; the 40 s windows
-    #: the cases were tuned on held 1600-2300.
-    window_min_events: int = 1500
+    #: give ~600 events in 11 s, too few for 200 landmarks.  3000 (= n_events)
+    #: against 1500 on the tuning set (generated 0-79, seeds 0-9): correct
+    #: 0.86 -> 0.89, correct given confident 0.98 -> 0.99, Table II phase III
+    #: 4/10 -> 7/10 (docs/significance.md).
+    window_min_events: int = 3000
     #: Motions whose estimates always use the whole ``window``: under WF the
     #: swarm maps wall rings, 1-D loops that agent chains must close all the
     #: way round; at the event-stream window (12-15 s) D2's outer ring gave
