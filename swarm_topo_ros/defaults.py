@@ -339,6 +339,28 @@ class RosParams:
     barcode_period: float = 10.0
     #: Depth of the reliable tag QoS history.
     tag_qos_depth: int = 10000
+    #: How far a tag's stamp may be ahead of the newest /swarm/status stamp
+    #: before the base station refuses it ("stamp ahead of the sim clock"), in
+    #: barcode periods (the base station's ``tag_lead`` default, s, is this x
+    #: its ``barcode_period``: 20 s at the default 10 s).
+    #: Measured (250 agents, d3, emulator in another process, no holds): real
+    #: tags arrive 0.1 s (one step) ahead of the newest status on an idle
+    #: machine, up to 2.4-5.9 s with the 2 cores loaded (the status reader
+    #: lags the tag reader).  A refused real tag stalls the lossless protocol
+    #: for good, so the bound is what a launched run can reach: the emulator
+    #: never runs more than its max_lead (1.5 barcode periods = 15 s) past the
+    #: newest barcode, whose window ends at or before the newest status the
+    #: base station holds.  2 periods cover that; a forged stamp inside it gains
+    #: nothing (it still needs its partner and is refused when its window is
+    #: confirmed), and 1e9 s stamps are refused at once.
+    tag_lead_periods: float = 2.0
+    #: Tags the base station keeps, unjudged, before its first /swarm/status
+    #: (more are refused, "no swarm status yet").  The emulator publishes its
+    #: first status before its first step and waits for the base station to
+    #: match it; real tags come before it only by reordering between writers
+    #: (measured: none of 3 x 30,510).  100,000 tags (a few MB) bound what a flood
+    #: sent before the run can take.
+    tags_before_status_max: int = 100_000
     #: Evaluation-only ground truth: every agent's position (geometry_msgs/PoseArray,
     #: metres, frame ``ground_truth_frame``), published by the emulator every
     #: ``ground_truth_period`` s of sim time when asked.  The base station never

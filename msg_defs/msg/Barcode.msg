@@ -20,3 +20,7 @@ string motion                   # NM / WF / RW / "" (none)
 bool phase_end                  # true if published at the end of a controller phase
 uint64 tags_received            # cumulative tags received by the base station
 uint64 tags_dropped             # malformed tags counted and dropped
+uint64 tags_admitted            # cumulative tags admitted into the map (both tags of each corroborated encounter)
+uint64 tags_excess              # admitted tags beyond the emulator's tags_published at a confirmed time (0 normally)
+string[] rejected_reasons       # why tags were refused (docs/ros_graph.md "Tag admission"); parallel to rejected_counts
+uint64[] rejected_counts        # cumulative tags refused for each reason (malformed ones are also in tags_dropped)

@@ -208,6 +208,7 @@ def run(args) -> int:
         wall = time.perf_counter() - tic
         replayed = [barcode_to_dict(m) for m in got]
         stats = {"tags_received": station.tags_received, "tags_dropped": station.tags_dropped,
+                 "tags_admitted": station.tags_admitted, "tags_rejected": station.tags_rejected,
                  "confirmed_s": station.tracker.confirmed, "missing": station.tracker.missing}
     finally:
         if station is not None:

@@ -5,16 +5,22 @@ subscribes to ``/encounter_tags`` (reliable, keep_last ``ROS.tag_qos_depth``),
 ``/swarm/status`` and ``/controller/phase`` and publishes ``/barcodes``
 (reliable, transient local, depth 50).  It holds no science:
 
-- each tag goes through :func:`~swarm_topo_ros.nodes.convert.tag_problem`; a
-  malformed tag (observer == observed, an id >= the swarm size announced by
-  the status, an invalid stamp) is counted in ``tags_dropped`` and dropped;
-- a valid tag becomes an event ``(t, min, max)`` in an
-  :class:`~swarm_topo_ros.topology.event_store.EventStore` (the two tags of an
-  encounter are one event) and is counted by a
-  :class:`~swarm_topo_ros.topology.event_store.LosslessTracker`;
+- each tag goes through a :class:`~swarm_topo_ros.topology.tag_filter.TagFilter`
+  (the topic is open to any writer on the domain): an encounter enters the
+  map only when both biobots of the pair reported it with one stamp; ids must
+  be < the swarm size of the status, stamps after what is confirmed and not
+  ahead of the newest status by more than ``tag_lead``; a one-sided tag is
+  held until its partner comes or its window is confirmed lossless.  Every
+  refused tag is counted by reason (``tags_rejected``, and in each Barcode);
+  malformed ones (invalid stamp, self encounter, unknown agent) also in
+  ``tags_dropped``;
+- the two admitted tags of an encounter become one event ``(t, min, max)`` in
+  an :class:`~swarm_topo_ros.topology.event_store.EventStore` and are counted
+  by the filter's :class:`~swarm_topo_ros.topology.event_store.LosslessTracker`
+  (admitted tags only: foreign ones cannot make a window look complete);
 - every ``barcode_period`` s of sim time, for the window ending at
   ``T = k * barcode_period``, once a status with stamp >= T has been matched by
-  that many received tags (the contract's lossless condition), it runs
+  that many admitted tags (the contract's lossless condition), it runs
   :func:`~swarm_topo_ros.topology.pipeline.estimate` and publishes a Barcode;
 - when a controller phase ends (the next phase message, or ``finished``,
   arrives) it publishes a ``phase_end`` barcode over
@@ -32,7 +38,8 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
     n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
     min_persistence_fraction (double), seed (int), barcode_period (double, s of sim time),
     tag_qos_depth (int), tag_keep_all (bool, default true: KEEP_ALL tag history, see
-    ``qos.tag_subscription_qos``), compute_in_thread (bool, default true), seed_bag (str: a rosbag2
+    ``qos.tag_subscription_qos``), tag_lead (double, s: stamps further ahead of the newest status
+    are refused; default ``ROS.tag_lead_periods`` x barcode_period), compute_in_thread (bool, default true), seed_bag (str: a rosbag2
     directory recorded so far; its events are preloaded, so a station restarted mid-run continues
     with the barcodes of an uninterrupted one).
 """
@@ -54,11 +61,12 @@ from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmSta
 
 from swarm_topo_ros.control.schedule import periodic_window_start, phase_start_at
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
-from swarm_topo_ros.nodes.convert import estimate_to_barcode, tag_problem, time_to_ns, time_to_seconds
+from swarm_topo_ros.nodes.convert import estimate_to_barcode, time_to_ns, time_to_seconds
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, publish_unless_shut_down
 from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos
-from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker, ns_to_seconds
+from swarm_topo_ros.topology.event_store import EventStore, ns_to_seconds, seconds_to_ns
 from swarm_topo_ros.topology.pipeline import estimate, events_needed_from
+from swarm_topo_ros.topology.tag_filter import MALFORMED_REASONS, Admission, TagFilter
 
 EPS = 1e-9
 #: Events this much older than a window's start are kept anyway (float slack), s.
@@ -98,9 +106,10 @@ class BaseStationNode(Node):
         parameter_overrides: list of ``rclpy.parameter.Parameter`` (see the module docstring).
 
     Attributes:
-        store: the event store; tracker: the lossless accounting.
+        store: the event store; admission: the tag filter; tracker: its lossless accounting.
         tags_received: every tag taken from DDS (valid or not).
         tags_dropped: malformed tags counted and dropped.
+        tags_rejected: reason -> tags refused (malformed included); tags_admitted: tags in the map.
         barcodes: the last 100 published Barcode messages.
         n_agents: swarm size from the latest status (None before one).
     """
@@ -125,6 +134,9 @@ class BaseStationNode(Node):
         depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("history depth of the tag subscription")).value)
         self.keep_all = bool(p("tag_keep_all", True, _ro(
             "KEEP_ALL tag history (lossless when behind); false = the contract's KEEP_LAST tag_qos_depth")).value)
+        tag_lead = float(p("tag_lead", ROS.tag_lead_periods * self.barcode_period, _ro(
+            "refuse tags stamped more than this ahead of the newest /swarm/status, s of sim time "
+            "(default ROS.tag_lead_periods x barcode_period)")).value)
         self.compute_in_thread = bool(p("compute_in_thread", True,
                                         _ro("run the estimate in a worker thread")).value)
         seed_bag = str(p("seed_bag", "", _ro(
@@ -133,13 +145,15 @@ class BaseStationNode(Node):
         subscribed_ns = time.time_ns()
         t = self.topology
         if not (t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2) and window > 0
-                and self.barcode_period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1):
+                and self.barcode_period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
+                and 0 <= tag_lead < math.inf):
             raise ValueError(f"bad base_station parameters: {t}, barcode_period={self.barcode_period}, "
-                             f"tag_qos_depth={depth}")
+                             f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0)")
         self.store = EventStore()
-        self.tracker = LosslessTracker()
+        self.admission = TagFilter(lead_ns=seconds_to_ns(tag_lead), max_unclocked=ROS.tags_before_status_max)
+        self.tracker = self.admission.tracker
         self.tags_received = 0
-        self.tags_dropped = 0
+        self._rejected_logged = dict(self.admission.rejected)
         self.n_agents: int | None = None
         self.barcodes: deque[Barcode] = deque(maxlen=100)
         self._next_T = self.barcode_period
@@ -172,23 +186,41 @@ class BaseStationNode(Node):
         freeze_use_sim_time(self)
 
     # ---------------------------------------------------------------- input
+    @property
+    def tags_dropped(self) -> int:
+        """Malformed tags counted and dropped (invalid stamp, self encounter, unknown agent)."""
+        return self.admission.malformed
+
+    @property
+    def tags_rejected(self) -> dict[str, int]:
+        """reason -> tags refused so far (every reason of ``tag_filter.REASONS``)."""
+        return dict(self.admission.rejected)
+
+    @property
+    def tags_admitted(self) -> int:
+        """Tags admitted into the map (both tags of each corroborated encounter)."""
+        return self.admission.admitted
+
     def _on_tag(self, msg: EncounterTag) -> None:
         if self._is_duplicate is not None and self._is_duplicate(msg):
             return
         self.tags_received += 1
-        problem = tag_problem(msg, self.n_agents)
-        if problem is not None:
-            self.tags_dropped += 1
-            self.get_logger().warning(f"dropped a malformed tag: {problem}", throttle_duration_sec=5.0)
-            return
-        t_ns = time_to_ns(msg.stamp)
-        self.store.add_one(t_ns, msg.observer, msg.observed)
-        if self.tracker.add_tag(t_ns):
-            self._schedule()
+        out = self.admission.add_tag(msg.stamp.sec, msg.stamp.nanosec, msg.observer, msg.observed)
+        if out.reason in MALFORMED_REASONS:
+            self.get_logger().warning(
+                f"dropped a malformed tag ({out.reason}): stamp {msg.stamp.sec} s {msg.stamp.nanosec} ns, "
+                f"observer {msg.observer}, observed {msg.observed}", throttle_duration_sec=5.0)
+        self._admit(out)
 
     def _on_status(self, msg: SwarmStatus) -> None:
         self.n_agents = int(msg.n_agents)
-        if self.tracker.add_status(time_to_ns(msg.stamp), int(msg.tags_published)):
+        self._admit(self.admission.add_status(time_to_ns(msg.stamp), int(msg.tags_published), self.n_agents))
+
+    def _admit(self, out: Admission) -> None:
+        """Store the tags the filter admitted; queue the barcodes a newly confirmed time makes due."""
+        for t_ns, i, j in out.tags:
+            self.store.add_one(t_ns, i, j)  # the two tags of an encounter: one event
+        if out.confirmed:
             self._schedule()
 
     def _on_phase(self, msg: ControllerPhase) -> None:
@@ -269,7 +301,9 @@ class BaseStationNode(Node):
         if job.t0 < self.store.horizon - WINDOW_SLACK:
             self.get_logger().warning(f"window [{job.t0:g}, {job.t_end:g}] s starts before the kept events "
                                       f"({self.store.horizon:g} s): computed on what is kept")
-        counts = (self.tags_received, self.tags_dropped)
+        counts = {"tags_received": self.tags_received, "tags_dropped": self.tags_dropped,
+                  "tags_admitted": self.tags_admitted, "tags_excess": self.admission.excess,
+                  "tags_rejected": self.tags_rejected}
         if self._worker is not None:
             self._jobs.put((job, events, params, counts))
         else:
@@ -288,11 +322,10 @@ class BaseStationNode(Node):
             finally:
                 self._jobs.task_done()
 
-    def _compute(self, job: BarcodeJob, events, params: TopologyParams, counts: tuple[int, int]) -> None:
+    def _compute(self, job: BarcodeJob, events, params: TopologyParams, counts: dict) -> None:
         tic = time.perf_counter()
         est = estimate(events, params, t_end=job.t_end, seed=self.seed, t_min=job.t_min, motion=job.motion or None)
-        msg = estimate_to_barcode(est, phase=job.phase, motion=job.motion, phase_end=job.phase_end,
-                                  tags_received=counts[0], tags_dropped=counts[1])
+        msg = estimate_to_barcode(est, phase=job.phase, motion=job.motion, phase_end=job.phase_end, **counts)
         if not publish_unless_shut_down(self, self._barcode_pub, msg):
             return  # shutting down: the barcode (and its log line) would go to a closed context
         self.barcodes.append(msg)
@@ -311,6 +344,14 @@ class BaseStationNode(Node):
         return self._worker is None or self._jobs.unfinished_tasks == 0
 
     def _watchdog(self) -> None:
+        rejected = self.admission.rejected
+        new = {r: c - self._rejected_logged[r] for r, c in rejected.items() if c != self._rejected_logged[r]}
+        if new:
+            self._rejected_logged = dict(rejected)
+            self.get_logger().warning(
+                "refused tags since the last report: " + ", ".join(f"{r} {n}" for r, n in new.items())
+                + f" (admitted {self.admission.admitted}, held {self.admission.held}"
+                + (f", EXCESS {self.admission.excess} over tags_published" if self.admission.excess else "") + ")")
         missing = self.tracker.missing
         if missing and time.monotonic() - self._last_confirm_wall > 5.0:
             st = self.tracker.last_status

@@ -9,7 +9,7 @@
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -18,10 +18,11 @@ from swarm_topo_msgs.msg import Barcode, EncounterTag, PersistenceInterval
 
 from ..events import Events
 from ..topology.event_store import NS_PER_S, ns_to_seconds, seconds_to_ns
+from ..topology.tag_filter import REASONS, malformed_reason
 
 __all__ = [
     "time_to_ns", "ns_to_time", "seconds_to_time", "time_to_seconds", "tag_problem",
-    "make_tag", "tags_to_arrays", "tags_to_events", "estimate_to_barcode", "barcode_to_dict",
+    "make_tag", "tags_to_arrays", "tags_to_events", "estimate_to_barcode", "barcode_to_dict", "barcode_rejections",
 ]
 
 #: Largest agent id a tag may carry before the swarm size is known (ids beyond are malformed).
@@ -54,20 +55,18 @@ def time_to_seconds(stamp: Time) -> float:
 
 
 def tag_problem(tag: EncounterTag, n_agents: int | None = None) -> str | None:
-    """Why ``tag`` is malformed, or None if it is fine.
+    """Why ``tag`` is malformed (its reason of ``topology.tag_filter`` and the fields), or None if it is fine.
 
-    Malformed: observer == observed, an id >= ``n_agents`` (or >= ``MAX_AGENT_ID``
-    when the swarm size is unknown), or a stamp that is not a valid time
-    (negative seconds, nanoseconds >= 1e9).
+    Malformed: a stamp that is not a valid time (negative seconds,
+    nanoseconds >= 1e9), observer == observed, or an id >= ``n_agents`` (or
+    >= ``MAX_AGENT_ID`` when the swarm size is unknown).
     """
     limit = MAX_AGENT_ID if n_agents is None else int(n_agents)
-    if tag.observer == tag.observed:
-        return f"observer == observed ({tag.observer})"
-    if tag.observer >= limit or tag.observed >= limit:
-        return f"agent id out of range ({tag.observer}, {tag.observed}; limit {limit})"
-    if tag.stamp.sec < 0 or tag.stamp.nanosec >= NS_PER_S:
-        return f"invalid stamp ({tag.stamp.sec} s, {tag.stamp.nanosec} ns)"
-    return None
+    reason = malformed_reason(tag.stamp.sec, tag.stamp.nanosec, tag.observer, tag.observed, limit)
+    if reason is None:
+        return None
+    return (f"{reason} (stamp {tag.stamp.sec} s {tag.stamp.nanosec} ns, observer {tag.observer}, "
+            f"observed {tag.observed}; agents {limit})")
 
 
 def make_tag(t_ns: int, observer: int, observed: int) -> EncounterTag:
@@ -98,12 +97,16 @@ def tags_to_events(tags: Iterable[EncounterTag]) -> Events:
 
 
 def estimate_to_barcode(est, *, stamp_s: float | None = None, phase: str = "", motion: str = "",
-                        phase_end: bool = False, tags_received: int = 0, tags_dropped: int = 0) -> Barcode:
+                        phase_end: bool = False, tags_received: int = 0, tags_dropped: int = 0,
+                        tags_admitted: int = 0, tags_excess: int = 0,
+                        tags_rejected: Mapping[str, int] | None = None) -> Barcode:
     """A ``Barcode`` message from a ``TopologyEstimate`` (``topology.pipeline``).
 
     ``header.stamp`` is ``stamp_s`` (s) or, by default, the window end: the
     sim time the estimate is *for*, which keeps the message deterministic.
     Intervals are dims 0 then 1, each longest first; ``death = inf`` kept.
+    The tag counts are the base station's (``tags_rejected``: reason -> tags,
+    as ``rejected_reasons`` / ``rejected_counts``, in the order given).
     """
     t0, t1 = (float(est.window[0]), float(est.window[1]))
     msg = Barcode()
@@ -130,7 +133,19 @@ def estimate_to_barcode(est, *, stamp_s: float | None = None, phase: str = "", m
     msg.phase_end = bool(phase_end)
     msg.tags_received = int(tags_received)
     msg.tags_dropped = int(tags_dropped)
+    msg.tags_admitted = int(tags_admitted)
+    msg.tags_excess = int(tags_excess)
+    rejected = dict(tags_rejected or {})
+    msg.rejected_reasons = [str(r) for r in rejected]
+    msg.rejected_counts = [int(c) for c in rejected.values()]
     return msg
+
+
+def barcode_rejections(msg: Barcode) -> dict[str, int]:
+    """reason -> tags refused, from a Barcode (every known reason, zeros included, then any other)."""
+    out = dict.fromkeys(REASONS, 0)
+    out.update({str(r): int(c) for r, c in zip(msg.rejected_reasons, msg.rejected_counts)})
+    return out
 
 
 def _num(x: float):
@@ -167,4 +182,7 @@ def barcode_to_dict(msg: Barcode) -> dict:
         "phase_end": bool(msg.phase_end),
         "tags_received": int(msg.tags_received),
         "tags_dropped": int(msg.tags_dropped),
+        "tags_admitted": int(msg.tags_admitted),
+        "tags_excess": int(msg.tags_excess),
+        "tags_rejected": barcode_rejections(msg),
     }

@@ -174,11 +174,15 @@ class LosslessTracker:
     Attributes:
         confirmed_ns: the newest status stamp (ns) confirmed complete, or None.
         received: valid tags given to :meth:`add_tag`.
+        excess: the most tags ever counted beyond a confirmed status's
+            ``tags_published`` (0 when every counted tag was published:
+            reconciliation of the totals).
     """
 
     def __init__(self) -> None:
         self.confirmed_ns: int | None = None
         self.received = 0
+        self.excess = 0
         self._base = 0  # tags with stamp <= confirmed_ns
         self._counts: dict[int, int] = {}  # stamp ns -> tags, for stamps > confirmed_ns
         self._pending: deque[tuple[int, int]] = deque()  # (stamp ns, tags_published), increasing stamps
@@ -220,6 +224,7 @@ class LosslessTracker:
                 break
             for k in upto:
                 del self._counts[k]
+            self.excess = max(self.excess, have - need)
             self._base = have
             self.confirmed_ns = stamp
             self._pending.popleft()
