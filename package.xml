@@ -16,6 +16,8 @@
   <depend>builtin_interfaces</depend>
   <depend>rcl_interfaces</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>visualization_msgs</depend>
   <depend>swarm_topo_msgs</depend>
   <depend>python3-numpy</depend>
   <depend>python3-scipy</depend>

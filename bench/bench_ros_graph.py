@@ -1,8 +1,11 @@
 """Benchmark of the ROS graph: biobot creation, emulator speed, base-station tag ingestion.
 
-Run:  .venv/bin/python bench/bench_ros_graph.py [--duration 400] [--agents 250] [--parts A,B,C,D,E]
+Run:  .venv/bin/python bench/bench_ros_graph.py [--duration 400] [--agents 250] [--parts A,B,C,D,E,F,G]
+          [--repeat 3] [--runs 1]
 
-A  creation of 250 biobot nodes (with / without parameter services)
+A  creation of 250 biobot nodes in the emulator: as the emulator makes them (six parameter services, no type
+   description service, no rosout), with rclpy's type description service too (the stock node, before
+   issue 12), without parameter services; best of --repeat (each in a fresh context)
 B  emulator alone in-process (d3, 250 biobots): sim s per wall s
 C  emulator + base station in ONE process / executor: sim s per wall s, lossless check
 D  emulator in-process + base station in its own process (min_tag_subscribers=1):
@@ -11,6 +14,9 @@ E  base-station ingestion: 250 publisher nodes in this process push M tags as fa
    status; the base station (own process) publishes the barcode for T = 10 s once it has all of them:
    tags / (wall time from the first tag to that barcode), with and without the reader profile.
 F  base-station ingestion in ONE process: 250 publisher nodes + base station in one executor.
+G  Table II through the launcher (``swarm-topo run --scenario switching``, separate processes, seed 0,
+   --runs runs): start-up stages, stepping wall time, barcode latency, wall time, real-time factor, tags
+   (the run's summary.json fields)
 
 Prints one JSON line per measurement.
 """
@@ -57,14 +63,24 @@ def emulator(ctx, args, **extra) -> EmulatorNode:
 
 
 def part_a(args) -> None:
-    for services in (True, False):
-        ctx = new_context()
-        emu = EmulatorNode(context=ctx, biobot_parameter_services=services, parameter_overrides=[
-            Parameter("arena", value=args.arena), Parameter("agents", value=args.agents)])
+    for services, type_description in ((True, False), (True, True), (False, False)):
+        runs, cpu = [], []
+        for _ in range(args.repeat):
+            ctx = new_context()
+            cpu0 = time.process_time()  # every thread of this process (Fast DDS's too): less load-sensitive than wall
+            emu = EmulatorNode(context=ctx, biobot_parameter_services=services,
+                               biobot_type_description_service=type_description, parameter_overrides=[
+                                   Parameter("arena", value=args.arena), Parameter("agents", value=args.agents)])
+            cpu.append(time.process_time() - cpu0)
+            runs.append(emu.biobot_creation_s)
+            endpoints = {"services": len(list(emu.biobots[0].services)),
+                         "publishers": len(list(emu.biobots[0].publishers))}
+            emu.destroy_node()
+            rclpy.try_shutdown(context=ctx)
         out(part="A", what="biobot node creation", agents=args.agents, parameter_services=services,
-            seconds=round(emu.biobot_creation_s, 2))
-        emu.destroy_node()
-        rclpy.try_shutdown(context=ctx)
+            type_description_service=type_description, endpoints_per_biobot=endpoints,
+            seconds_best=round(min(runs), 2), seconds_all=[round(x, 2) for x in runs],
+            cpu_s_best=round(min(cpu), 2), cpu_s_all=[round(x, 2) for x in cpu])
 
 
 def part_b(args) -> None:
@@ -239,18 +255,44 @@ def part_f(args) -> None:
     rclpy.try_shutdown(context=ctx)
 
 
+def part_g(args) -> None:
+    import tempfile
+    from pathlib import Path
+
+    from swarm_topo_ros.launch.runner import LaunchOptions, launch
+
+    for k in range(args.runs):
+        with tempfile.TemporaryDirectory(prefix="bench_ros_graph_g_") as tmp:
+            load = os.getloadavg()[0]
+            code = launch(LaunchOptions(out=Path(tmp) / "run", scenario="switching", seed=0, domain_id=DOMAIN,
+                                        progress_period=0.0, figures=False), log=lambda _s: None)
+            s = json.loads((Path(tmp) / "run" / "summary.json").read_text())
+        lat = s.get("barcode_latency_s") or {}
+        out(part="G", what="Table II through the launcher", run=k, exit_code=code, status=s["status"],
+            load_average_at_start=round(load, 2), startup_s=s.get("startup_s"), step_wall_s=s.get("step_wall_s"),
+            wall_s=round(s["wall_time_s"], 2), sim_s=s["sim_time_s"],
+            x_real_time=round(s["realtime_factor"] or 0, 1),
+            x_real_time_stepping=round(s["realtime_factor_stepping"] or 0, 1),
+            tags_published=s["tags_published"], tags_received=s["tags_received"],
+            barcode_latency_s={"median": lat.get("median"), "max": lat.get("max"), "n": lat.get("n")},
+            betti=[p["betti"] for p in s["phases"]])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--arena", default="d3")
     ap.add_argument("--agents", type=int, default=250)
     ap.add_argument("--duration", type=float, default=400.0, help="sim s (B, C, D)")
     ap.add_argument("--ingest-tags", type=int, default=100_000, help="tags pushed in E")
-    ap.add_argument("--parts", default="A,B,C,D,E,F")
+    ap.add_argument("--parts", default="A,B,C,D,E,F,G")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of A per configuration")
+    ap.add_argument("--runs", type=int, default=1, help="launcher runs in G")
     args = ap.parse_args()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     out(what="machine", cpus=os.cpu_count(), python=sys.version.split()[0], domain=DOMAIN)
     for part in args.parts.split(","):
-        {"A": part_a, "B": part_b, "C": part_c, "D": part_d, "E": part_e, "F": part_f}[part.strip()](args)
+        {"A": part_a, "B": part_b, "C": part_c, "D": part_d, "E": part_e, "F": part_f,
+         "G": part_g}[part.strip()](args)
 
 
 if __name__ == "__main__":

@@ -369,9 +369,43 @@ class RosParams:
     ground_truth_frame: str = "arena"
     #: Transient-local depth of the ground-truth topic: samples a late reader still gets.
     ground_truth_depth: int = 1200
+    #: Evaluation-only viewer stream (visualization_msgs/MarkerArray, sim time,
+    #: frame ``ground_truth_frame``): walls and holes, agents, encounter events.
+    ground_truth_markers_topic: str = "/ground_truth/markers"
+    #: Evaluation-only, latched: the arena's geometry as GeoJSON (std_msgs/String, mm).
+    ground_truth_arena_topic: str = "/ground_truth/arena"
 
 
 ROS = RosParams()
+
+
+@dataclass(frozen=True)
+class ViewerParams:
+    """How the emulator's opt-in viewer stream draws the world (``publish_ground_truth``;
+    nodes/ground_truth_markers.py).  Sizes in mm (sent in m), times in s, colours RGBA
+    in [0, 1].  Evaluation only: none of it reaches the mapper."""
+
+    #: Line width of the walls (outer boundary of each region) and holes, mm.
+    wall_width: float = 4.0
+    #: Diameter of an agent's point, mm (about one body length, ~12 mm, made visible).
+    agent_size: float = 15.0
+    #: Diameter of an encounter's sphere, mm: the encounter threshold T_e.
+    encounter_size: float = 25.0
+    #: Lifetime of an encounter's marker, s.  A viewer counts it on its own clock
+    #: from receipt: RViz with use_sim_time in sim time, Foxglove playing a bag
+    #: in the bag's log time (wall receive time).
+    encounter_lifetime: float = 3.0
+    wall_color: tuple[float, float, float, float] = (0.15, 0.15, 0.15, 1.0)
+    hole_color: tuple[float, float, float, float] = (0.55, 0.25, 0.1, 1.0)
+    #: Agent colours by motion state: random walk (central zone, moving),
+    #: wall following (peripheral zone, moving), stopped (either zone).
+    walk_color: tuple[float, float, float, float] = (0.12, 0.47, 0.71, 1.0)
+    wall_follow_color: tuple[float, float, float, float] = (1.0, 0.5, 0.05, 1.0)
+    stopped_color: tuple[float, float, float, float] = (0.5, 0.5, 0.5, 1.0)
+    encounter_color: tuple[float, float, float, float] = (0.84, 0.15, 0.16, 0.6)
+
+
+VIEWER = ViewerParams()
 
 
 def biobot_name(index: int) -> str:

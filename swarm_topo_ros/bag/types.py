@@ -29,7 +29,8 @@ import sys
 from pathlib import Path
 
 __all__ = [
-    "TAG_TYPE", "STATUS_TYPE", "PHASE_TYPE", "BARCODE_TYPE", "CLOCK_TYPE", "OWN_PACKAGE",
+    "TAG_TYPE", "STATUS_TYPE", "PHASE_TYPE", "BARCODE_TYPE", "CLOCK_TYPE", "POSES_TYPE", "MARKERS_TYPE",
+    "STRING_TYPE", "OWN_PACKAGE",
     "TypeNotFoundError", "msg_share_dir", "message_definition", "type_hash", "typestore",
 ]
 
@@ -39,6 +40,11 @@ STATUS_TYPE = "swarm_topo_msgs/msg/SwarmStatus"
 PHASE_TYPE = "swarm_topo_msgs/msg/ControllerPhase"
 BARCODE_TYPE = "swarm_topo_msgs/msg/Barcode"
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
+#: The evaluation-only ground truth (recorded with the recorder's ``ground_truth``): positions,
+#: the viewer's markers, the arena's GeoJSON.
+POSES_TYPE = "geometry_msgs/msg/PoseArray"
+MARKERS_TYPE = "visualization_msgs/msg/MarkerArray"
+STRING_TYPE = "std_msgs/msg/String"
 
 DELIMITER = "=" * 80
 _PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",

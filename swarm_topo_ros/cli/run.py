@@ -63,6 +63,13 @@ def add_parser(sub) -> None:
     p.add_argument("--record", type=Path, default=None, metavar="BAGDIR",
                    help="also record every topic into a rosbag2 directory (MCAP) with the recorder node; "
                         "BAGDIR must not exist")
+    p.add_argument("--ground-truth", action="store_true",
+                   help="evaluation only, for viewers (RViz, Foxglove): the emulator also publishes "
+                        f"{ROS.ground_truth_markers_topic} (visualization_msgs/MarkerArray in sim time, metres, "
+                        f"frame '{ROS.ground_truth_frame}': walls, holes, agents coloured by motion state, "
+                        f"encounters) and the latched {ROS.ground_truth_arena_topic} (the arena as GeoJSON, mm); "
+                        f"with --record the bag also holds them and {ROS.ground_truth_topic}. The base station "
+                        "never reads them: the barcodes are the same with or without")
     p.add_argument("--timeout", type=v.positive_finite_float, default=None, metavar="S",
                    help="wall-clock limit of the whole run, s (default 120 + 2 x the sim duration)")
     p.add_argument("--quiet", action="store_true", help="no progress lines (one per wall second otherwise)")
@@ -120,6 +127,7 @@ def run(args) -> int:
                         controller=args.controller, adaptive=adaptive,
                         realtime_factor=args.realtime_factor, domain_id=args.domain_id,
                         barcode_period=args.barcode_period, dt=args.dt, record=args.record,
+                        ground_truth=args.ground_truth,
                         run_timeout=args.timeout, progress_period=0.0 if args.quiet else 1.0,
                         figures=not args.no_figures)
     code = launch(opt)
@@ -142,8 +150,11 @@ def run(args) -> int:
                   f"{m['truth']['passages']} narrow passage(s))")
         rf = summary.get("realtime_factor")
         if summary.get("realtime_factor_stepping"):
-            print(f"stepping: {summary['realtime_factor_stepping']:.1f}x real time "
-                  f"(start-up, i.e. DDS discovery of the biobots' parameter services, excluded)")
+            print(f"stepping: {summary['realtime_factor_stepping']:.1f}x real time (start-up excluded)")
+        if summary.get("startup_s") is not None:
+            from swarm_topo_ros.launch.timing import format_timing
+
+            print(format_timing(summary))
         print(f"\n{summary['sim_time_s']:g} s of sim time in {summary['wall_time_s']:.1f} s wall"
               + (f" ({rf:.1f}x real time)" if rf else "") + f"; tags published {summary['tags_published']}, "
               f"received {summary['tags_received']}; status {summary['status']} -> {summary_path}")

@@ -12,6 +12,11 @@
   phases from the barcodes, with ``adaptive.*`` parameters;
 - the recorder when ``record`` is set (``swarm_topo_ros/nodes/recorder.py``);
 
+with ``ground_truth`` (``--ground-truth``) the emulator also publishes the
+viewer stream (``publish_ground_truth``: ``/ground_truth/markers``, the
+latched ``/ground_truth/arena``) and the recorder records the three
+``/ground_truth/*`` topics; without it neither parameter is passed;
+
 with ``ROS_DOMAIN_ID``, ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and
 ``ROS_LOG_DIR=OUT/ros_log``; each child's stdout/stderr go to
 ``OUT/logs/NAME.out`` / ``NAME.err``.  An in-process
@@ -22,6 +27,12 @@ Then (or on Ctrl-C / SIGTERM, a child that died, or the wall timeout) every
 child gets SIGINT, then SIGTERM, then SIGKILL after timeouts (the recorder
 last, so it drains what the others sent).  ``OUT/summary.json`` and
 ``OUT/barcodes.png`` are written whenever a monitor was up.
+
+The emulator and the controller write their start-up times to
+``OUT/logs/emulator_timing.json`` / ``controller_timing.json`` (their
+``timing_file`` parameter); ``summary.json`` gets ``startup_s`` (per stage),
+``step_wall_s`` and ``barcode_latency_s`` from them and from the monitor
+(``launch/timing.py``), and the last printed line shows them.
 
 Exit code: 0 complete; 1 a child died, the run stalled or timed out; 2 bad
 options; 130 interrupted.
@@ -42,6 +53,8 @@ from swarm_topo_ros.defaults import EXPLORED, MOTION, ROS
 from swarm_topo_ros.launch.scenario import (CONTROLLERS, SCENARIOS, LaunchError, Scenario, adaptive_params,
                                             resolve_scenario)
 from swarm_topo_ros.launch.summary import build_summary, phase_table, phases_ran, plot_phase_barcodes
+from swarm_topo_ros.launch.timing import (barcode_latency_summary, format_timing, read_timing, startup_summary,
+                                          step_wall)
 
 __all__ = ["CONTROLLERS", "SCENARIOS", "LaunchError", "LaunchOptions", "Scenario", "adaptive_params",
            "build_summary", "launch", "phase_table", "plot_phase_barcodes", "resolve_scenario", "ros_args"]
@@ -71,6 +84,7 @@ class LaunchOptions:
     barcode_period: float = ROS.barcode_period
     dt: float = MOTION.dt
     record: Path | None = None  # bag directory (recorder node)
+    ground_truth: bool = False  # viewer stream (/ground_truth/markers, /ground_truth/arena), recorded with record
     startup_timeout: float = 120.0  # wall s for the controller to find the biobots
     run_timeout: float | None = None  # wall s for the whole run; None = 120 + 2 x duration
     end_grace: float = 60.0  # wall s after the emulator ended to get the last barcodes
@@ -154,11 +168,13 @@ def build_children(opt: LaunchOptions, sc: Scenario, out: Path) -> list[Child]:
            # missed every status of a short run
            "min_status_subscribers": 3 if opt.record else 2, "log_period": 50.0,
            # evaluation only: positions for the summary's explored-region truth (never read by the base station)
-           "ground_truth_period": float(EXPLORED.sample_period)}
+           "ground_truth_period": float(EXPLORED.sample_period),
+           "timing_file": str((logs / "emulator_timing.json").resolve())}
     base = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
     # emulator, base station and this launcher's monitor (+ recorder) must see every phase message
     ctl = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
-           "min_phase_subscribers": 4 if opt.record else 3}
+           "min_phase_subscribers": 4 if opt.record else 3,
+           "timing_file": str((logs / "controller_timing.json").resolve())}
     ctl_module = "swarm_topo_ros.nodes.controller"
     if sc.adaptive is None:
         ctl["schedule_file"] = str(out / "schedule.yaml")
@@ -166,11 +182,15 @@ def build_children(opt: LaunchOptions, sc: Scenario, out: Path) -> list[Child]:
         ctl_module = "swarm_topo_ros.nodes.adaptive_controller"
         ctl["barcode_period"] = float(opt.barcode_period)
         ctl.update({f"adaptive.{k}": list(v) if isinstance(v, tuple) else v for k, v in asdict(sc.adaptive).items()})
+    rec = {"bag": str(Path(opt.record).resolve())} if opt.record else {}
+    if opt.ground_truth:  # evaluation only; off, the command lines are those of a run without it
+        emu["publish_ground_truth"] = True
+        rec["ground_truth"] = True
     for d, key in ((emu, "emulator"), (base, "base_station"), (ctl, "controller")):
         d.update(opt.extra.get(key, {}))
     specs = []
     if opt.record:
-        specs.append(("recorder", "swarm_topo_ros.nodes.recorder", {"bag": str(Path(opt.record).resolve())}))
+        specs.append(("recorder", "swarm_topo_ros.nodes.recorder", rec))
     specs += [("base_station", "swarm_topo_ros.nodes.base_station", base),
               ("controller", ctl_module, ctl),
               ("emulator", "swarm_topo_ros.nodes.emulator", emu)]
@@ -232,6 +252,8 @@ def launch(opt: LaunchOptions, log=None) -> int:
     out = Path(opt.out)
     (out / "logs").mkdir(parents=True, exist_ok=True)
     (out / "ros_log").mkdir(exist_ok=True)
+    for name in ("emulator_timing.json", "controller_timing.json"):  # never an earlier run's
+        (out / "logs" / name).unlink(missing_ok=True)
     if sc.adaptive is None:
         sched.dump_yaml(sc.phases, out / "schedule.yaml")
     children = build_children(opt, sc, out)
@@ -323,9 +345,14 @@ def launch(opt: LaunchOptions, log=None) -> int:
                 log(f"note: {c.name} exited with code {c.code} at shutdown (see {c.err_path})")
         for s, h in old.items():
             signal.signal(s, h)
-    step_wall = (step_t1 - step_t0) if (step_t0 is not None and step_t1 is not None) else None
-    summary = build_summary(opt, sc, mon, wall_time=wall, step_wall=step_wall, status=status, problems=problems,
-                            domain_id=domain_id, max_lead=MAX_LEAD_PERIODS * opt.barcode_period)
+    step_wall_launcher = (step_t1 - step_t0) if (step_t0 is not None and step_t1 is not None) else None
+    emu_timing = read_timing(out / "logs" / "emulator_timing.json")
+    timing = {"startup_s": startup_summary(wall0, emu_timing, read_timing(out / "logs" / "controller_timing.json")),
+              "step_wall_s": step_wall(emu_timing),
+              "barcode_latency_s": barcode_latency_summary(mon.barcode_latencies() if mon is not None else [])}
+    summary = build_summary(opt, sc, mon, wall_time=wall, step_wall=step_wall_launcher, status=status,
+                            problems=problems, domain_id=domain_id, max_lead=MAX_LEAD_PERIODS * opt.barcode_period,
+                            timing=timing)
     from swarm_topo_ros.cli.common import write_json
 
     write_json(out / "summary.json", summary)
@@ -348,7 +375,8 @@ def launch(opt: LaunchOptions, log=None) -> int:
     log(f"{status}: {summary['sim_time_s']:g} s of sim time in {wall:.1f} s wall "
         f"({summary['realtime_factor'] or 0:.1f}x real time overall"
         + (f", {summary['realtime_factor_stepping']:.1f}x while stepping" if summary["realtime_factor_stepping"]
-           else "") + f"); tags published {summary['tags_published']}, received {summary['tags_received']}")
+           else "") + f"); tags published {summary['tags_published']}, received {summary['tags_received']}; "
+        + format_timing(summary))
     return code
 
 

@@ -44,7 +44,7 @@ def check_options(opt) -> None:
     agents >= 2 (an encounter needs two), seed 0..2**63-1 (numpy seed, ROS
     int64), duration / dt / barcode period / timeouts finite and > 0 (nan and
     inf too: a launched run needs an end), realtime factor finite and >= 0,
-    domain id 0..232, duration at least one dt.
+    domain id 0..232, duration at least one dt, ground truth a bool.
     """
     def bad(option: str, want: str, got) -> LaunchError:
         return LaunchError(f"{option} must be {want}, got {got!r}")
@@ -67,6 +67,8 @@ def check_options(opt) -> None:
         value = getattr(opt, name)
         if not (_is_number(value) and math.isfinite(value) and value >= 0):
             raise bad(f"LaunchOptions.{name}", "a finite number of seconds >= 0", value)
+    if not isinstance(getattr(opt, "ground_truth", False), bool):
+        raise bad("--ground-truth", "true or false", opt.ground_truth)
     if opt.duration is not None and opt.duration < opt.dt - 1e-12:
         raise LaunchError(f"--duration {opt.duration:g} s is shorter than one time step (--dt {opt.dt:g} s)")
 

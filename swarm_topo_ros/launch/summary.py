@@ -47,8 +47,35 @@ def _intervals(bc: dict | None) -> list:
     return [[int(dim[1:]), b, d] for dim, bars in sorted(bc["barcode"].items()) for b, d in bars]
 
 
+def tag_accounting(mon) -> tuple[dict, list[str]]:
+    """The base station's tag counts for ``summary.json`` and the problems they show.
+
+    Returns ``({"tags_admitted", "tags_excess", "tags_rejected" (reason ->
+    tags), "tags_received_exceeds_published"}, problems)``.  More tags received
+    than the emulator published means some did not come from its biobots
+    (another writer on the domain, or repeats); admitted tags beyond the
+    published ones (``tags_excess``) mean forged two-sided tags got into the map.
+    """
+    if mon is None:
+        return {"tags_admitted": None, "tags_excess": None, "tags_rejected": None,
+                "tags_received_exceeds_published": None}, []
+    rejected = dict(mon.tags_rejected)
+    exceeds = mon.tags_received > mon.tags_published
+    problems = []
+    if exceeds:
+        refused = ", ".join(f"{r} {n}" for r, n in rejected.items() if n) or "none"
+        problems.append(f"tags_received {mon.tags_received} > tags_published {mon.tags_published}: "
+                        f"{mon.tags_received - mon.tags_published} tags did not come from the emulator's biobots "
+                        f"(another writer on /encounter_tags?); refused by reason: {refused}")
+    if mon.tags_excess:
+        problems.append(f"{mon.tags_excess} admitted tags beyond tags_published: forged two-sided tags got into "
+                        "the map (use SROS2 enclaves, docs/ros_graph.md)")
+    return {"tags_admitted": mon.tags_admitted, "tags_excess": mon.tags_excess, "tags_rejected": rejected,
+            "tags_received_exceeds_published": exceeds}, problems
+
+
 def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, status: str, problems: list[str],
-                  domain_id: int, max_lead: float) -> dict:
+                  domain_id: int, max_lead: float, timing: dict | None = None) -> dict:
     """``summary.json``: options, per-phase results (Betti numbers of the phase-end barcodes), map, rates.
 
     ``opt`` is the ``LaunchOptions``, ``sc`` the resolved ``Scenario``, ``mon``
@@ -112,9 +139,12 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
         "map": {**topo_map.to_dict(), "truth": truth_map, "correct": map_matches(topo_map, truth_map)},
         "tags_published": None if mon is None else mon.tags_published,
         "tags_received": None if mon is None else mon.tags_received,
+        **tags,
         "n_barcodes": None if mon is None else mon.n_barcodes,
         "wall_time_s": wall_time,
         "stepping_wall_time_s": step_wall,
+        # startup_s, step_wall_s, barcode_latency_s (launch/timing.py)
+        **(timing or {}),
         "sim_time_s": sim_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else None,
         "realtime_factor_stepping": sim_time / step_wall if step_wall else None,
@@ -148,6 +178,10 @@ def plot_phase_barcodes(summary: dict, path: Path) -> Path | None:
             title = f"{ph['name']} {ph['motion']} [{ph['t_start']:g}, {ph['t_end']:g}] s: b{dim} = {got}"
             if ph["paper"] is not None:
                 title += f" (paper {ph['paper'][dim]})"
+            if dim == 0 and ph.get("verdict"):
+                title += f"\n{ph['verdict']} {ph['confidence']:.2f}"
+                if ph.get("correct") is not None:
+                    title += ", explored truth " + ("matches" if ph["correct"] else "DIFFERS")
             if plot_barcode is not None:
                 plot_barcode(ax, bars, x_max, thr, title)
             else:
@@ -158,7 +192,8 @@ def plot_phase_barcodes(summary: dict, path: Path) -> Path | None:
                 ax.set_xlabel("filtration value (s)")
             ax.title.set_fontsize(8)
     fig.suptitle(f"{summary['scenario']} on {summary['arena']}, {summary['agents']} agents: phase-end barcodes "
-                 "(red = persistent)")
+                 "(red: at least the largest component's feature floor; features are cut per component, "
+                 "docs/significance.md)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

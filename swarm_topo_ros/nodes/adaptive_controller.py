@@ -34,7 +34,7 @@ The hold/extend protocol (the emulator runs with ``controller_hold``):
    another phase is an error too.
 
 Parameters (read-only; plus ``SwitchingNode``'s: biobots, agents,
-startup_timeout, switch_timeout, request_timeout, exit_when_finished):
+startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_when_finished, timing_file):
     mode (str): "adaptive" (for introspection).
     adaptive.<field> (one per field of ``AdaptiveParams``, default from it; the
         tuple ``sequence`` is a string array), e.g. ``adaptive.min_phase`` (s).

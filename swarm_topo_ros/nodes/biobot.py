@@ -17,6 +17,19 @@ The node does not subscribe to ``/clock``: its stamps are the sim times the
 emulator hands it (250 clock subscriptions in one process would cost 250
 deliveries of every clock tick for nothing).
 
+Endpoints: the six parameter services (``ros2 param list/get/set/describe``
+call list/describe/get/set, and a client such as rclpy's
+``AsyncParameterClient.wait_for_services`` waits for all six), the tag
+publisher and rclpy's ``/parameter_events`` publisher (rclpy 7.1 has no
+option to leave it out), no ``/rosout`` (``enable_rosout=False``) and no
+``~/get_type_description`` service (``start_type_description_service``
+false, a read-only parameter of every Jazzy node).  Each DDS endpoint of the
+emulator's participant costs more to create the more there are (Fast DDS
+pairs a new endpoint with every local one), and every other process of the
+graph has to discover it: the type description service was 2 of 16
+endpoints per biobot, about 15 % of the creation time of 250 biobots
+(``bench/bench_ros_graph.py`` part A: 3.27 -> 2.74 s, best of 4).
+
 Biobot nodes live in the emulator's process and share its executor
 (``emulator.py``); this module's :func:`main` runs a swarm of one for a demo.
 """
@@ -27,6 +40,7 @@ from typing import Callable, Sequence
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.type_description_service import START_TYPE_DESCRIPTION_SERVICE_PARAM
 from swarm_topo_msgs.msg import EncounterTag
 
 from swarm_topo_ros.defaults import ROS, biobot_name
@@ -46,6 +60,8 @@ class BiobotNode(Node):
         index: agent id, 0 <= index < swarm.n; the node is named ``biobot_NNN``.
         context: rclpy context (default: the global one).
         start_parameter_services: keep True so the controller can set ``tau_exit``.
+        type_description_service: start rclpy's ``~/get_type_description`` service (default False;
+            True only to measure what it costs).
         tag_qos_depth: history depth of the tag publisher.
         apply_tau_exit: ``f(index, value)`` called with an accepted tau_exit (s) instead of
             ``swarm.set_tau_exit(index, value)`` (the emulator defers the exit-time draw to its next step).
@@ -57,13 +73,16 @@ class BiobotNode(Node):
 
     def __init__(self, swarm: Swarm, index: int, *, context=None, start_parameter_services: bool = True,
                  tag_qos_depth: int = ROS.tag_qos_depth,
-                 apply_tau_exit: Callable[[int, float], None] | None = None) -> None:
+                 apply_tau_exit: Callable[[int, float], None] | None = None,
+                 type_description_service: bool = False) -> None:
         if not 0 <= int(index) < swarm.n:
             raise ValueError(f"biobot index {index} outside the swarm of {swarm.n}")
         # use_global_arguments=False: the process's command-line parameters (the emulator's
         # tau_exit, use_sim_time, ...) must not leak into 250 biobots.
         super().__init__(biobot_name(int(index)), context=context, enable_rosout=False,
-                         start_parameter_services=start_parameter_services, use_global_arguments=False)
+                         start_parameter_services=start_parameter_services, use_global_arguments=False,
+                         parameter_overrides=[Parameter(START_TYPE_DESCRIPTION_SERVICE_PARAM,
+                                                        value=bool(type_description_service))])
         self.index = int(index)
         self.swarm = swarm
         self._apply_tau_exit = apply_tau_exit

@@ -6,13 +6,13 @@ runs a schedule of phases (default ``defaults.TABLE_II_PHASES``: NM [0, 40]
 (parsing, validation, which phase at time t) is pure code in
 :mod:`swarm_topo_ros.control.schedule`; this node only talks ROS:
 
-1. start-up: it waits (up to ``startup_timeout`` wall s) for the parameter
-   services of every biobot (names from ``biobots``, or ``biobot_000`` ..
+1. start-up: it waits (up to ``startup_timeout`` wall s) for the
+   ``set_parameters`` service of every biobot (names from ``biobots``, or ``biobot_000`` ..
    from ``agents``), naming the ones that did not appear;
 2. phase 0 at once, then phase k+1 when ``/clock`` reaches phase k's
    ``t_end`` (the emulator, with ``controller_hold``, waits there): it sets
-   ``tau_exit`` on EVERY biobot through
-   :class:`rclpy.parameter_client.AsyncParameterClient`, all requests in
+   ``tau_exit`` on EVERY biobot through its ``set_parameters`` service (one
+   plain ``SetParameters`` client per biobot), all requests in
    flight at once; a request not answered within ``request_timeout`` wall s
    is sent again (setting a value is idempotent: with Fast DDS the first
    response of a just-discovered client can be lost) until ``switch_timeout``
@@ -33,7 +33,7 @@ timeouts, failed biobots named) is :class:`~swarm_topo_ros.nodes.switching.Switc
 ``adaptive_controller.AdaptiveControllerNode`` is the other controller.
 
 Parameters (read-only after start; plus those of ``SwitchingNode``: biobots, agents,
-startup_timeout, switch_timeout, request_timeout, exit_when_finished):
+startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_when_finished, timing_file):
     mode (str): "schedule" (this node; for introspection).
     schedule_file (str): YAML/JSON list of {name, motion, t_start, t_end}; "" = not used.
     phase_names, phase_motions (string arrays), phase_starts, phase_ends (double arrays, s):

@@ -47,12 +47,23 @@ Parameters (all read-only after start):
     ground_truth_period (double, s of sim time): publish every agent's position on
         /ground_truth/poses (geometry_msgs/PoseArray, m; evaluation only, the base
         station never reads it) every this many s; 0 = never (default).
+    publish_ground_truth (bool): also publish the viewer stream at those samples (default false):
+        /ground_truth/markers (visualization_msgs/MarkerArray: walls, holes, agents coloured by
+        motion state, encounters) and, once and latched, /ground_truth/arena (std_msgs/String,
+        GeoJSON in mm); see :mod:`swarm_topo_ros.nodes.ground_truth_markers`.  With
+        ``ground_truth_period`` 0 the samples (poses too) are taken every
+        ``EXPLORED.sample_period`` s.  Evaluation only: nothing else of the run changes.
+    timing_file (str): write the start-up and stepping times (``time.monotonic()`` s, see
+        :attr:`EmulatorNode.timing`) as JSON to this file after the first step and again at the
+        end; "" = none (default).  The launcher puts them in ``summary.json``.
 """
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -64,10 +75,11 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 
-from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, ROS, TAU_EXIT_NM
+from swarm_topo_ros.defaults import ENCOUNTER, EXPLORED, INIT, MOTION, ROS, TAU_EXIT_NM
 from swarm_topo_ros.nodes.biobot import BiobotNode
 from swarm_topo_ros.nodes.convert import ns_to_time
 from swarm_topo_ros.nodes.ground_truth import GroundTruthPublisher
+from swarm_topo_ros.nodes.ground_truth_markers import GroundTruthMarkers
 from swarm_topo_ros.nodes.params import freeze_use_sim_time
 from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, phase_qos, status_qos
 from swarm_topo_ros.sim.arena import load_arena
@@ -101,12 +113,24 @@ class EmulatorNode(Node):
         tags_published: cumulative tags published by all biobots.
         steps: steps taken.
         done: True once ``duration`` is reached.
+        biobot_creation_s: wall s it took to create the biobot nodes.
+        timing: ``time.monotonic()`` s of the start-up stages and of the stepping: ``init``
+            (constructor entered), ``created`` (biobots created), ``matched`` (the tag and status
+            subscribers of ``min_tag_subscribers`` / ``min_status_subscribers`` matched),
+            ``settled`` (``match_settle`` later), ``first_phase`` (first ``/controller/phase``
+            received), ``first_step_start`` / ``first_step_end`` (the first step),
+            ``last_step_end``; None until it happened.
     """
 
     #: Wall-clock period of the hold poll (restarts stepping once a hold is released), s.
     POLL_S = 0.005
 
-    def __init__(self, *, context=None, parameter_overrides=None, biobot_parameter_services: bool = True) -> None:
+    def __init__(self, *, context=None, parameter_overrides=None, biobot_parameter_services: bool = True,
+                 biobot_type_description_service: bool = False) -> None:
+        self.timing: dict[str, float | None] = dict.fromkeys(
+            ("init", "created", "matched", "settled", "first_phase", "first_step_start", "first_step_end",
+             "last_step_end"))
+        self.timing["init"] = time.monotonic()
         super().__init__("emulator", context=context, parameter_overrides=parameter_overrides)
         p = self.declare_parameter
         arena = p("arena", "d2", _ro("d1, d2, d3 or a GeoJSON/WKT file (mm)")).value
@@ -131,6 +155,15 @@ class EmulatorNode(Node):
         self.log_period = float(p("log_period", 10.0, _ro("progress log period, s of sim time")).value)
         gt_period = float(p("ground_truth_period", 0.0, _ro(
             "publish every agent's position (evaluation only) every this many s of sim time; 0 = never")).value)
+        viewer = p("publish_ground_truth", False, _ro(
+            "also publish /ground_truth/markers and the latched /ground_truth/arena (evaluation only)")).value
+        if not (isinstance(viewer, bool) and 0 <= gt_period < math.inf):
+            raise ValueError(f"bad emulator parameters: publish_ground_truth={viewer!r} (true or false), "
+                             f"ground_truth_period={gt_period} (finite, >= 0 s; 0 = never)")
+        if viewer and gt_period == 0:
+            gt_period = EXPLORED.sample_period
+        self.timing_file = str(p("timing_file", "", _ro(
+            "write the start-up and stepping times as JSON to this file ('' = none)")).value)
         if not (n >= 1 and dt > 0 and self.realtime_factor >= 0 and self.duration >= 0
                 and self.max_lead >= 0 and self.log_period > 0):
             raise ValueError(f"bad emulator parameters: agents={n} (>= 1), dt={dt} (> 0), realtime_factor="
@@ -143,9 +176,11 @@ class EmulatorNode(Node):
         tic = time.perf_counter()
         self._pending_tau: dict[int, float] = {}  # agent -> new tau_exit whose exit draw is due (s)
         self.biobots = [BiobotNode(self.swarm, i, context=context, start_parameter_services=biobot_parameter_services,
-                                   apply_tau_exit=self._queue_tau_exit)
+                                   apply_tau_exit=self._queue_tau_exit,
+                                   type_description_service=biobot_type_description_service)
                         for i in range(int(n))]
         self.biobot_creation_s = time.perf_counter() - tic
+        self.timing["created"] = time.monotonic()
         self.tags_published = 0
         self.steps = 0
         self.done = self.duration <= EPS
@@ -163,8 +198,11 @@ class EmulatorNode(Node):
         self._clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, clock_qos())
         self._status_pub = self.create_publisher(SwarmStatus, STATUS_TOPIC, status_qos())
         self._ground_truth = GroundTruthPublisher(self, gt_period) if gt_period > 0 else None
+        self._viewer = GroundTruthMarkers(self, self.swarm.arena) if viewer else None
         if self._ground_truth:
-            self._ground_truth.maybe_publish(self.swarm.t, self.swarm.pos)
+            sampled = self._ground_truth.maybe_publish(self.swarm.t, self.swarm.pos)
+            if self._viewer is not None:
+                self._viewer.update(self.swarm.t, self.swarm, None, sampled)
         self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
         freeze_use_sim_time(self)
@@ -176,6 +214,8 @@ class EmulatorNode(Node):
 
     # --------------------------------------------------------------- inputs
     def _on_phase(self, msg: ControllerPhase) -> None:
+        if self.timing["first_phase"] is None:
+            self.timing["first_phase"] = time.monotonic()
         self._phase_hold = math.inf if msg.finished else float(msg.t_end)
         if msg.finished and self.controller_hold and math.isfinite(msg.t_end):
             # the run is over at the controller's last t_end (an adaptive controller ends before duration)
@@ -238,9 +278,11 @@ class EmulatorNode(Node):
                 return f"waiting for {self.min_status_subscribers} status subscribers (have {n_status})"
             if self._matched_at is None:
                 self._matched_at = time.perf_counter()
+                self.timing["matched"] = time.monotonic()
             if time.perf_counter() - self._matched_at < self.match_settle:
                 return f"tag subscribers matched; settling {self.match_settle} s"
             self._subscribers_ok = True
+            self.timing["settled"] = time.monotonic()
         t_next = round(self.swarm.t + self.swarm.params.dt, 9)
         if self.controller_hold and self._phase_hold is None:
             return "waiting for the first /controller/phase"
@@ -258,6 +300,9 @@ class EmulatorNode(Node):
 
     def step_once(self) -> int:
         """Advance the world one step, publish its tags, the clock and the status; returns the step's tags."""
+        first = self.steps == 0
+        if first:
+            self.timing["first_step_start"] = time.monotonic()
         if self._pending_tau:
             self._apply_pending_tau()
         self.swarm.step()
@@ -276,9 +321,17 @@ class EmulatorNode(Node):
         self.tags_published += n
         self.publish_status()
         if self._ground_truth:
-            self._ground_truth.maybe_publish(t, self.swarm.pos)
+            sampled = self._ground_truth.maybe_publish(t, self.swarm.pos)
+            if self._viewer is not None:
+                self._viewer.update(t, self.swarm, pairs, sampled)
         if self.duration - t <= EPS:
             self.done = True
+        self.timing["last_step_end"] = time.monotonic()
+        if first:
+            self.timing["first_step_end"] = self.timing["last_step_end"]
+            self.write_timing()
+        elif self.done:
+            self.write_timing()
         if t + EPS >= self._next_log:
             self._log_progress()
             while self._next_log <= t + EPS:
@@ -290,6 +343,18 @@ class EmulatorNode(Node):
         rate = self.swarm.t / wall if wall > 0 else math.inf
         self.get_logger().info(f"sim t = {self.swarm.t:.1f} s, {self.tags_published} tags, "
                                f"{rate:.1f} sim s per wall s")
+
+    def write_timing(self) -> None:
+        """Write :attr:`timing` (and the step count, sim time) to ``timing_file`` if one is set."""
+        if not self.timing_file:
+            return
+        try:
+            Path(self.timing_file).write_text(json.dumps({
+                "clock": "CLOCK_MONOTONIC", "node": self.get_name(), "agents": self.swarm.n,
+                "biobot_creation_s": self.biobot_creation_s, "steps": self.steps, "sim_time_s": self.swarm.t,
+                **self.timing}))
+        except OSError as exc:  # a report must not stop the run
+            self.get_logger().warning(f"cannot write timing_file {self.timing_file}: {exc}")
 
     def all_nodes(self) -> list[Node]:
         """This node and its biobots (add them all to one executor)."""
@@ -370,6 +435,8 @@ class EmulatorNode(Node):
             if deadline is not None and time.perf_counter() > deadline:
                 break
             executor.spin_once(timeout_sec=0.1)
+        if self.steps and not self.done:
+            self.write_timing()  # stopped early: the stepping so far
         if self.error is not None:
             raise RuntimeError(f"emulator step failed at t = {self.swarm.t} s") from self.error
         if self.done:

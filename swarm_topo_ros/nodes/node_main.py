@@ -56,14 +56,16 @@ def node_main(name: str, make: Callable[[], object], spin: Callable[[object, obj
     """Run a node (and the nodes it owns) on an ``EventsExecutor`` until ``spin`` returns.
 
     ``make()`` builds the node; a ``ValueError`` from it (a bad parameter,
-    arena, schedule or seed bag) is logged without a traceback and gives exit
-    code 2.  A node with ``all_nodes()`` (the emulator and its biobots) has all
-    of them added to the executor.  ``spin(node, executor, stop)`` returns the
+    arena, schedule or seed bag) or an rclpy ``ParameterException`` (a value
+    of the wrong type) is logged without a traceback and gives exit code 2.
+    A node with ``all_nodes()`` (the emulator and its biobots) has all of
+    them added to the executor.  ``spin(node, executor, stop)`` returns the
     exit code and must return soon after ``stop()`` becomes true (the first
     SIGINT/SIGTERM: exit code 0).  The node is destroyed, then rclpy shut
     down, in every case.
     """
     import rclpy
+    from rclpy.exceptions import ParameterException
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -75,7 +77,7 @@ def node_main(name: str, make: Callable[[], object], spin: Callable[[object, obj
     try:
         try:
             node = make()
-        except ValueError as exc:
+        except (ValueError, ParameterException) as exc:  # ParameterException: e.g. -p flag:=maybe for a bool
             rclpy.logging.get_logger(name).error(str(exc))
             return 2
         executor = EventsExecutor()

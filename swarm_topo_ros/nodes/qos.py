@@ -57,9 +57,17 @@ def phase_qos(depth: int = 1) -> QoSProfile:
 
 
 def ground_truth_qos() -> QoSProfile:
-    """``/ground_truth/poses``: reliable, transient local, depth ``ROS.ground_truth_depth``
-    (at 1 sample per sim s, a reader that joins late still gets the whole of a 20 min run)."""
+    """``/ground_truth/poses`` and ``/ground_truth/markers``: reliable, transient local, depth
+    ``ROS.ground_truth_depth`` (at 1 sample per sim s, a reader that joins late still gets the whole
+    of a 20 min run; a volatile viewer, RViz's default, matches too and gets what follows)."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=ROS.ground_truth_depth,
+                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def ground_truth_arena_qos() -> QoSProfile:
+    """``/ground_truth/arena``: reliable, transient local, depth 1 (latched: published once, every
+    reader that joins later gets it)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 

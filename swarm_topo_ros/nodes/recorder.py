@@ -7,6 +7,11 @@ bytes go to the bag untouched, never deserialized) to
 - ``/swarm/status``, ``/clock`` - reliable (the emulator's QoS);
 - ``/barcodes``, ``/controller/phase`` - reliable, transient local (so a
   recorder started late still gets the latest ones);
+- with ``ground_truth`` true only (the launcher's ``--ground-truth``), the
+  evaluation-only ``/ground_truth/poses`` (geometry_msgs/PoseArray),
+  ``/ground_truth/markers`` (visualization_msgs/MarkerArray) and
+  ``/ground_truth/arena`` (std_msgs/String, GeoJSON) - reliable, transient
+  local, as the emulator offers them;
 
 and appends every message to the bag as it is taken from DDS
 (:class:`swarm_topo_ros.bag.BagWriter`).  A topic enters the bag with its
@@ -32,6 +37,7 @@ Parameters (read-only):
     flush_period (double, wall s): write the pending chunk this often (default 0.5).
     drain_s (double, wall s): on shutdown, quiet time that ends the drain (default 0.3).
     tag_qos_depth (int): history depth of the tag subscription (default ROS.tag_qos_depth).
+    ground_truth (bool): also record the three ground-truth topics (default false).
 """
 from __future__ import annotations
 
@@ -41,27 +47,39 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
+from geometry_msgs.msg import PoseArray
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
+from visualization_msgs.msg import MarkerArray
 
-from swarm_topo_ros.bag.types import BARCODE_TYPE, CLOCK_TYPE, PHASE_TYPE, STATUS_TYPE, TAG_TYPE
+from swarm_topo_ros.bag.types import (BARCODE_TYPE, CLOCK_TYPE, MARKERS_TYPE, PHASE_TYPE, POSES_TYPE, STATUS_TYPE,
+                                      STRING_TYPE, TAG_TYPE)
 from swarm_topo_ros.bag.writer import BagWriter
 from swarm_topo_ros.defaults import ROS
-from swarm_topo_ros.nodes.qos import (CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, phase_qos, status_qos,
-                                      tag_qos, tag_subscription_qos)
+from swarm_topo_ros.nodes.qos import (CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, ground_truth_arena_qos,
+                                      ground_truth_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos)
 
 __all__ = ["RecorderNode", "recorded_topics", "qos_to_rosbags", "main"]
 
 
-def recorded_topics(tag_depth: int = ROS.tag_qos_depth):
-    """(topic, message class, rosbag type name, subscription QoS) of every recorded topic."""
-    return [
+def recorded_topics(tag_depth: int = ROS.tag_qos_depth, ground_truth: bool = False):
+    """(topic, message class, rosbag type name, subscription QoS) of every recorded topic
+    (the ground-truth topics only with ``ground_truth``)."""
+    topics = [
         (ROS.tag_topic, EncounterTag, TAG_TYPE, tag_qos(tag_depth)),
         (STATUS_TOPIC, SwarmStatus, STATUS_TYPE, status_qos()),
         (CLOCK_TOPIC, Clock, CLOCK_TYPE, clock_qos()),
         (ROS.barcode_topic, Barcode, BARCODE_TYPE, barcode_qos()),
         (ROS.phase_topic, ControllerPhase, PHASE_TYPE, phase_qos()),
     ]
+    if ground_truth:
+        topics += [
+            (ROS.ground_truth_topic, PoseArray, POSES_TYPE, ground_truth_qos()),
+            (ROS.ground_truth_markers_topic, MarkerArray, MARKERS_TYPE, ground_truth_qos()),
+            (ROS.ground_truth_arena_topic, String, STRING_TYPE, ground_truth_arena_qos()),
+        ]
+    return topics
 
 
 def _ro(description: str) -> ParameterDescriptor:
@@ -108,11 +126,13 @@ class RecorderNode(Node):
         self.flush_period = float(p("flush_period", 0.5, _ro("wall s between chunk flushes")).value)
         self.drain_s = float(p("drain_s", 0.3, _ro("on shutdown, quiet wall s that end the drain")).value)
         depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("history depth of the tag subscription")).value)
+        ground_truth = p("ground_truth", False, _ro("also record the /ground_truth/* topics")).value
         if not bag:
             raise ValueError("recorder: parameter 'bag' (the bag directory to create) is required")
-        if not (self.flush_period > 0 and self.drain_s >= 0 and depth >= 1):
+        if not (self.flush_period > 0 and self.drain_s >= 0 and depth >= 1 and isinstance(ground_truth, bool)):
             raise ValueError(f"bad recorder parameters: flush_period={self.flush_period} (> 0), "
-                             f"drain_s={self.drain_s} (>= 0), tag_qos_depth={depth} (>= 1)")
+                             f"drain_s={self.drain_s} (>= 0), tag_qos_depth={depth} (>= 1), "
+                             f"ground_truth={ground_truth!r} (true or false)")
         self.writer = BagWriter(bag, custom_data={
             "swarm_topo.recorder": "swarm_topo_ros recorder node",
             "swarm_topo.log_time": "receive time, system clock, ns since the epoch",
@@ -121,7 +141,7 @@ class RecorderNode(Node):
         self.last_receive = time.monotonic()
         self._types: dict[str, tuple[str, object]] = {}
         self._closed = False
-        for topic, cls, typ, qos in recorded_topics(depth):
+        for topic, cls, typ, qos in recorded_topics(depth, ground_truth):
             self._types[topic] = (typ, qos)
             self.received[topic] = 0
             # tags: KEEP_ALL like the base station (qos.tag_subscription_qos): a KEEP_LAST reader that
@@ -211,6 +231,16 @@ def main(args=None) -> int:
     from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
 
+    import os
+
+    from swarm_topo_ros.defaults import ROS
+    from swarm_topo_ros.nodes.qos import ensure_reader_resource_limits
+
+    # like the base station: without it a reader holds at most Fast DDS's default 5000 unread
+    # samples, and a recorder that fell behind under load lost tags of a Table II bag
+    # (65,335 of 82,984 in a loaded test run)
+    if not os.environ.get("SWARM_TOPO_NO_READER_PROFILE"):
+        ensure_reader_resource_limits(ROS.tag_qos_depth)
     argv = sys.argv if args is None else args
     rest = remove_ros_args(argv)[1:]
     overrides = [Parameter("bag", Parameter.Type.STRING, rest[0])] if rest else None

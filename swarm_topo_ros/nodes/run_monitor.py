@@ -9,10 +9,19 @@ keeps the latest status, every phase message, the latest periodic barcode and
 the ``phase_end`` barcode of each phase (by phase name), and renders a one-line
 progress report and the run's per-phase table.  No science here: Betti
 numbers are the base station's.
+
+Barcode latency (:meth:`RunMonitorNode.barcode_latencies`): per barcode, the
+wall time from the arrival here of the first ``SwarmStatus`` whose stamp is
+>= the barcode's ``window_end`` (the emulator publishes it right after the
+tags of the step that reached the window's end: the window's last tag is out)
+to the arrival here of the barcode.  Both are taken by this node's executor,
+so its own queueing delay counts on both sides.
 """
 from __future__ import annotations
 
+import bisect
 import math
+import time
 
 import numpy as np
 from geometry_msgs.msg import PoseArray
@@ -20,7 +29,7 @@ from rclpy.node import Node
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 
 from swarm_topo_ros.defaults import ROS
-from swarm_topo_ros.nodes.convert import barcode_to_dict, time_to_seconds
+from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions
 from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, ground_truth_qos, phase_qos, status_qos
 
@@ -38,6 +47,10 @@ class RunMonitorNode(Node):
         phase_end: phase name -> its phase_end Barcode.
         last_barcode: the newest Barcode (any kind); n_barcodes: how many were received.
         tags_received: the base station's cumulative tag count of the newest barcode.
+        tags_admitted, tags_excess, tags_rejected (reason -> tags): the base station's
+            admission counts, the largest any barcode carried (they only grow).
+        status_arrivals: (stamp s, ``time.monotonic()`` s) of the first status of each new stamp.
+        barcode_arrivals: (window_end s, phase_end, ``time.monotonic()`` s) of every barcode.
     """
 
     def __init__(self, *, context=None) -> None:
@@ -52,6 +65,11 @@ class RunMonitorNode(Node):
         self.last_barcode: Barcode | None = None
         self.n_barcodes = 0
         self.tags_received = 0
+        self.tags_admitted = 0
+        self.tags_excess = 0
+        self.tags_rejected: dict[str, int] = {}
+        self.status_arrivals: list[tuple[float, float]] = []
+        self.barcode_arrivals: list[tuple[float, bool, float]] = []
         self.create_subscription(SwarmStatus, STATUS_TOPIC, self._on_status, status_qos())
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
         # a deeper reader history than the contract's depth 1: an adaptive controller publishes
@@ -73,6 +91,8 @@ class RunMonitorNode(Node):
 
     def _on_status(self, msg: SwarmStatus) -> None:
         t = time_to_seconds(msg.stamp)
+        if not self.status_arrivals or t > self.status_arrivals[-1][0]:
+            self.status_arrivals.append((t, time.monotonic()))
         if self.sim_time is None or t >= self.sim_time:
             self.sim_time = t
             self.tags_published = int(msg.tags_published)
@@ -80,10 +100,15 @@ class RunMonitorNode(Node):
             self.hold_until = float(msg.hold_until)
 
     def _on_barcode(self, msg: Barcode) -> None:
+        self.barcode_arrivals.append((float(msg.window_end), bool(msg.phase_end), time.monotonic()))
         self.n_barcodes += 1
         if self.last_barcode is None or msg.window_end >= self.last_barcode.window_end:
             self.last_barcode = msg
         self.tags_received = max(self.tags_received, int(msg.tags_received))
+        self.tags_admitted = max(self.tags_admitted, int(msg.tags_admitted))
+        self.tags_excess = max(self.tags_excess, int(msg.tags_excess))
+        for reason, n in barcode_rejections(msg).items():
+            self.tags_rejected[reason] = max(self.tags_rejected.get(reason, 0), n)
         if msg.phase_end:
             self.phase_end[msg.phase] = msg
 
@@ -92,6 +117,20 @@ class RunMonitorNode(Node):
             self.finished = msg
         else:
             self.phases[int(msg.index)] = msg
+
+    def barcode_latencies(self, eps: float = 1e-6) -> list[tuple[float, bool, float]]:
+        """(window_end s, phase_end, latency wall s) of every barcode whose window end a status reached.
+
+        Latency = the barcode's arrival minus the arrival of the first status with stamp >=
+        ``window_end`` (see the module docstring); statuses are in stamp order (one writer).
+        """
+        stamps = [t for t, _ in self.status_arrivals]
+        out = []
+        for t_end, phase_end, arrived in self.barcode_arrivals:
+            k = bisect.bisect_left(stamps, t_end - eps)
+            if k < len(stamps):
+                out.append((t_end, phase_end, arrived - self.status_arrivals[k][1]))
+        return out
 
     # --------------------------------------------------------------- views
     @property

@@ -5,13 +5,18 @@ knows no schedule and no policy; its subclasses decide *what* to switch *when*
 (``controller.ControllerNode``: a fixed schedule; ``adaptive_controller.
 AdaptiveControllerNode``: from the base station's barcodes).  It does:
 
-1. start-up: wait (up to ``startup_timeout`` wall s) for the parameter
-   services of every biobot (names from ``biobots``, or ``biobot_000`` ..
-   from ``agents``), naming the ones that did not appear, and for
-   ``min_phase_subscribers`` matched readers of ``/controller/phase``; then
-   :meth:`on_ready`;
+1. start-up: wait (up to ``startup_timeout`` wall s) for the
+   ``set_parameters`` service of every biobot (names from ``biobots``, or
+   ``biobot_000`` .. from ``agents``), naming the ones that did not appear,
+   and for ``min_phase_subscribers`` matched readers of
+   ``/controller/phase``; then :meth:`on_ready`.  One plain service client
+   (``rcl_interfaces/srv/SetParameters`` on ``<biobot>/set_parameters``) per
+   biobot, the only service the controller calls (an ``AsyncParameterClient``
+   made six per biobot: 1500 clients for 250 biobots, whose discovery took
+   about 11 s of each run); every client is polled with ``service_is_ready``
+   in one wall-clock tick (``TICK_S``), so all are waited for at once;
 2. :meth:`switch` (index, phase): set ``tau_exit`` on EVERY biobot through
-   :class:`rclpy.parameter_client.AsyncParameterClient`, all requests in
+   its ``set_parameters`` service, all requests in
    flight at once; a request not answered within ``request_timeout`` wall s is
    sent again (setting a value is idempotent: with Fast DDS the first response
    of a just-discovered client can be lost) until ``switch_timeout`` wall s
@@ -37,18 +42,24 @@ Parameters (read-only after start):
     switch_timeout (double, wall s): give up on a biobot after this long per switch (default 10).
     request_timeout (double, wall s): re-send an unanswered request after this long (default 1).
     exit_when_finished (bool): ``main`` returns once the final message is out (default false).
+    timing_file (str): write the start-up times (``time.monotonic()`` s: node created, every
+        biobot's service ready, phase readers matched, phase 0 published) as JSON to this file
+        when phase 0 is out; "" = none (default).  The launcher puts them in ``summary.json``.
 """
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import qos_profile_services_default
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 from swarm_topo_msgs.msg import ControllerPhase
@@ -112,6 +123,7 @@ class SwitchingNode(Node):
     """
 
     def __init__(self, *, context=None, parameter_overrides=None) -> None:
+        t_init = time.monotonic()
         super().__init__("controller", context=context, parameter_overrides=parameter_overrides)
         if "use_sim_time" not in self._parameter_overrides:
             self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
@@ -124,6 +136,7 @@ class SwitchingNode(Node):
         self.exit_when_finished = bool(p("exit_when_finished", False, ro("main() returns when finished")).value)
         self.min_phase_subscribers = int(p("min_phase_subscribers", 0,
                                            ro("readers of /controller/phase to wait for before phase 0")).value)
+        self.timing_file = str(p("timing_file", "", ro("write the start-up times as JSON here ('' = none)")).value)
         if not (self.startup_timeout >= 0 and self.switch_timeout > 0 and self.request_timeout > 0):
             raise ValueError(f"bad controller parameters: startup_timeout={self.startup_timeout} (>= 0), "
                              f"switch_timeout={self.switch_timeout} (> 0), request_timeout="
@@ -143,7 +156,14 @@ class SwitchingNode(Node):
         self.finished = False
         self.t_sim = 0.0
         self.error: Exception | None = None
-        self._param_clients = {name: AsyncParameterClient(self, name) for name in self.biobots}
+        # one client per biobot: set_parameters is the only parameter service this node calls
+        self._param_clients = {name: self.create_client(SetParameters, f"{name}/set_parameters",
+                                                        qos_profile=qos_profile_services_default)
+                               for name in self.biobots}
+        #: start-up times, ``time.monotonic()`` s (``timing_file``)
+        self.timing: dict[str, float | None] = {"init": t_init, "clients_created": time.monotonic(),
+                                                "services_ready": None, "readers_ready": None,
+                                                "phase0_published": None}
         self._checking = False
         self._ready: set[str] = set()
         self._started = False
@@ -193,11 +213,16 @@ class SwitchingNode(Node):
     def _poll_startup(self, now: float) -> None:
         if self._startup_deadline is None:
             self._startup_deadline = now + self.startup_timeout
-        for name, client in self._param_clients.items():
-            if name not in self._ready and client.services_are_ready():
-                self._ready.add(name)
+        if len(self._ready) < len(self.biobots):
+            for name, client in self._param_clients.items():
+                if name not in self._ready and client.service_is_ready():
+                    self._ready.add(name)
+            if len(self._ready) == len(self.biobots):
+                self.timing["services_ready"] = time.monotonic()
         missing = [n for n in self.biobots if n not in self._ready]
         readers = self._pub.get_subscription_count()
+        if readers >= self.min_phase_subscribers and self.timing["readers_ready"] is None:
+            self.timing["readers_ready"] = time.monotonic()
         if (missing or readers < self.min_phase_subscribers) and now < self._startup_deadline:
             return
         if readers < self.min_phase_subscribers:
@@ -206,11 +231,12 @@ class SwitchingNode(Node):
                 f"{self.startup_timeout:g} s; starting anyway (a late reader misses the phases before it)")
         if missing:
             self.get_logger().error(
-                f"{len(missing)} of {len(self.biobots)} biobots have no parameter services after "
+                f"{len(missing)} of {len(self.biobots)} biobots have no set_parameters service after "
                 f"{self.startup_timeout:g} s: {', '.join(missing)}; starting anyway (they count as failed "
                 "unless they answer)")
         else:
-            self.get_logger().info(f"all {len(self.biobots)} biobots are up")
+            self.get_logger().info(f"all {len(self.biobots)} biobots are up "
+                                   f"({now - self.timing['clients_created']:.2f} s after the clients were created)")
         self._started = True
         self.on_ready()
 
@@ -235,7 +261,9 @@ class SwitchingNode(Node):
         return self._switch is not None
 
     def _send(self, name: str, tau_exit: float):
-        fut = self._param_clients[name].set_parameters([Parameter("tau_exit", Parameter.Type.DOUBLE, float(tau_exit))])
+        request = SetParameters.Request(
+            parameters=[Parameter("tau_exit", Parameter.Type.DOUBLE, float(tau_exit)).to_parameter_msg()])
+        fut = self._param_clients[name].call_async(request)
         fut.add_done_callback(lambda _f: self._on_done())
         return fut
 
@@ -332,7 +360,19 @@ class SwitchingNode(Node):
             n_switched=sw.n_switched, n_failed=sw.n_failed, finished=finished)
         self._pub.publish(msg)
         self.published.append(msg)
+        if self.timing["phase0_published"] is None:
+            self.timing["phase0_published"] = time.monotonic()
+            self._write_timing()
         return msg
+
+    def _write_timing(self) -> None:
+        if not self.timing_file:
+            return
+        try:
+            Path(self.timing_file).write_text(json.dumps({"clock": "CLOCK_MONOTONIC", "node": self.get_name(),
+                                                          "biobots": len(self.biobots), **self.timing}))
+        except OSError as exc:  # a report must not stop the run
+            self.get_logger().warning(f"cannot write timing_file {self.timing_file}: {exc}")
 
     # ---------------------------------------------------------------- clock
     def _on_clock(self, msg: Clock) -> None:

@@ -59,6 +59,17 @@ def test_two_phase_run_writes_a_consistent_summary(tmp_path):
     # 40 agents clustered at the centre of d1 for 10 s of WF: the swarm has not reached the wall yet
     assert s["phases"][0]["explored"]["explored_fraction"] < 1.0
     assert s["wall_time_s"] > 0 and s["realtime_factor"] > 0
+    # start-up stages from the emulator's and controller's timing files, stepping, barcode latency
+    st = s["startup_s"]
+    assert all(isinstance(st[k], float) and st[k] >= 0 for k in (
+        "processes_s", "node_creation_s", "discovery_s", "first_step_s", "total_s", "phase0_received_s",
+        "subscribers_matched_s")), st
+    # the controller's own clock reading: it may see the last service a few ms before the emulator notes "created"
+    assert isinstance(st["controller_ready_s"], float) and st["controller_ready_s"] > -0.5, st
+    assert st["total_s"] >= st["processes_s"] + st["node_creation_s"] + st["discovery_s"] - 0.01
+    assert 0 < s["step_wall_s"] <= s["wall_time_s"]
+    lat = s["barcode_latency_s"]
+    assert lat["n"] >= 2 and 0 <= lat["median"] <= lat["max"] and lat["phase_end"]["max"] is not None
     assert (out / "barcodes.png").stat().st_size > 1000
     assert (out / "schedule.yaml").exists() and (out / "logs" / "emulator.err").exists()
     assert any(line.startswith("[") and "tags published" in line for line in lines)  # progress was shown

@@ -128,3 +128,31 @@ def test_emulator_takes_a_switchs_draws_in_agent_order_whatever_the_request_orde
     np.testing.assert_array_equal(swarm.exit_left, ref.exit_left)
     emu.destroy_node()
     caller.destroy_node()
+
+
+PARAMETER_SERVICES = {"describe_parameters", "get_parameter_types", "get_parameters", "list_parameters",
+                      "set_parameters", "set_parameters_atomically"}
+
+
+def test_a_biobot_has_what_ros2_param_and_node_list_use_and_no_more(executor, three_biobots, ros_context):
+    """The six parameter services (``ros2 param`` waits for all six), no type description service, no rosout."""
+    swarm, bots, client = three_biobots
+    caller = client.node
+    assert {f"biobot_{i:03d}" for i in range(3)} <= set(caller.get_node_names())  # ros2 node list
+    services = dict(caller.get_service_names_and_types_by_node("biobot_001", "/"))
+    assert {name.rsplit("/", 1)[1] for name in services} == PARAMETER_SERVICES
+    assert services["/biobot_001/set_parameters"] == ["rcl_interfaces/srv/SetParameters"]
+    publishers = {name for name, _ in caller.get_publisher_names_and_types_by_node("biobot_001", "/")}
+    assert publishers == {"/encounter_tags", "/parameter_events"}  # no /rosout
+    # ros2 param list / get / describe: the stock services answer
+    fut = client.list_parameters()
+    assert spin_until(executor, fut.done, timeout=10.0)
+    assert "tau_exit" in fut.result().result.names
+    fut = client.get_parameters(["tau_exit"])
+    assert spin_until(executor, fut.done, timeout=10.0)
+    assert fut.result().values[0].double_value == swarm.tau_exit[1]
+    fut = client.describe_parameters(["tau_exit"])
+    assert spin_until(executor, fut.done, timeout=10.0)
+    (desc,) = fut.result().descriptors
+    assert desc.name == "tau_exit" and "wall" in desc.description
+    assert bots[1].get_parameter("start_type_description_service").value is False
