@@ -29,10 +29,14 @@ test: setup
 	$(BIN)/python -m pytest
 
 # The paper's switching experiment (Table II) through the ROS 2 node graph,
-# on its own DDS domain (override: make demo DEMO_DOMAIN=7).
+# on its own DDS domain (override: make demo DEMO_DOMAIN=7), recorded with the
+# agents' ground-truth positions, then animated (one frame per barcode) into out/demo/run.gif.
 DEMO_DOMAIN ?= 42
+DEMO_OUT    := out/demo
 demo: setup
-	$(BIN)/swarm-topo run --scenario switching --domain-id $(DEMO_DOMAIN) --out out/demo
+	rm -rf $(DEMO_OUT)/bag
+	$(BIN)/swarm-topo run --scenario switching --domain-id $(DEMO_DOMAIN) --ground-truth --record $(DEMO_OUT)/bag --out $(DEMO_OUT)
+	$(BIN)/swarm-topo animate $(DEMO_OUT) --out $(DEMO_OUT)/run.gif
 
 bench: setup
 	$(BIN)/python bench/bench_simulator.py

@@ -21,6 +21,7 @@ SUBCOMMANDS = [
     "analyze",
     "replay",
     "run",
+    "animate",
     "arena",
 ]
 
