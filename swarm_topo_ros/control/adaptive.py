@@ -80,6 +80,10 @@ class AdaptiveParams:
     #: is confident (topology/significance.py), so a run ends with a map it can
     #: stand behind: an undetermined estimate keeps the phase going.
     require_confident: bool = True
+    #: The run ends (before ``max_duration``) only on a map that rests on
+    #: confident phases alone (``TopologicalMap.confident``): a consistent map
+    #: built on a phase that ended undetermined at ``max_phase`` explores on.
+    require_confident_map: bool = True
     #: Longest phase, s (Table II's longest phase is 150 s).
     max_phase: float = 150.0
     #: Longest run, s.
@@ -160,13 +164,14 @@ class AdaptivePolicy:
             return False
         return not describe_map(self.history + [PhaseBetti("WF", tuple(betti), 0.0)]).consistent
 
-    def end_phase(self, t: float, betti: tuple[int, int]) -> bool:
-        """Close the current phase at ``t`` (s) with its final Betti numbers; True if the run is over."""
-        self.history.append(PhaseBetti(self.motion(), tuple(betti), t))
+    def end_phase(self, t: float, betti: tuple[int, int], confident: bool | None = None) -> bool:
+        """Close the current phase at ``t`` (s) with its final Betti numbers and verdict; True if the run is over."""
+        self.history.append(PhaseBetti(self.motion(), tuple(betti), t, confident))
         self._obs = []
         m = describe_map(self.history)
         had_rw = any(p.motion == "RW" for p in self.history)
-        confirmed = self.motion() == "WF" and had_rw and bool(m.consistent)
+        confirmed = (self.motion() == "WF" and had_rw and bool(m.consistent)
+                     and (m.confident is not False or not self.params.require_confident_map))
         self.finished = confirmed or t >= self.params.max_duration
         if not self.finished:
             self.phase_index += 1

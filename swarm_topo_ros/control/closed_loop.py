@@ -110,14 +110,14 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             est, n_ev, _ = phase_estimate(events, phase_start, t, topology, seed, motion)
         name = sched[phase_i].name if policy is None else f"{phase_i + 1}"
         res.phases.append(PhaseRecord(name, motion, phase_start, t, tuple(est.betti), n_ev, est.verdict))
-        history.append(PhaseBetti(motion, tuple(est.betti), t))
+        history.append(PhaseBetti(motion, tuple(est.betti), t, est.verdict == CONFIDENT))
         ok = map_matches(describe_map(history), truth_map)
         if ok and res.t_map_correct is None:
             res.t_map_correct = t
         elif not ok:
             res.t_map_correct = None
         if policy is not None:
-            done = policy.end_phase(t, est.betti)
+            done = policy.end_phase(t, est.betti, est.verdict == CONFIDENT)
         else:
             done = phase_i == len(sched) - 1
         if done or t >= end - 1e-9:

@@ -11,6 +11,13 @@ This generalises the reasoning of the paper's Sec. V.B and conclusion:
   has h + 1 boundary components (each a circle), which cross-checks the
   interior estimate.
 
+Phases are weighed by their verdicts (``docs/significance.md``): among the
+later interior phases, and among the wall phases, an undetermined estimate
+is used only when no confident one of its kind exists.  A later confident
+random walk's (1, 1) therefore replaces an earlier undetermined (2, 5); the
+first interior phase is kept whatever its verdict (it is the only view of the
+start region).  The map is ``confident`` when every phase it rests on is.
+
 Only estimated Betti numbers go in; the arena's truth is never used here
 (:func:`map_matches` compares a description with ``Arena.truth_map``).
 """
@@ -21,11 +28,21 @@ from dataclasses import dataclass, field
 
 @dataclass(frozen=True)
 class PhaseBetti:
-    """The estimate that ended one phase: its motion (NM/WF/RW) and (beta_0, beta_1)."""
+    """The estimate that ended one phase: its motion (NM/WF/RW), (beta_0, beta_1), end time (s), verdict.
+
+    ``confident`` is the estimate's verdict (True: "confident", False:
+    "undetermined", None: not known, weighed as confident).
+    """
 
     motion: str
     betti: tuple[int, int]
     t_end: float = 0.0
+    confident: bool | None = None
+
+    @property
+    def trusted(self) -> bool:
+        """Whether the verdict does not say undetermined."""
+        return self.confident is not False
 
 
 @dataclass
@@ -37,25 +54,34 @@ class TopologicalMap:
     boundary_components: int | None = None
     consistent: bool | None = None
     text: str = ""
+    confident: bool | None = None
 
     def to_dict(self) -> dict:
         return {"regions": self.regions, "passages": self.passages,
                 "boundary_components": self.boundary_components, "consistent": self.consistent,
-                "text": self.text}
+                "confident": self.confident, "text": self.text}
 
 
 def _holes(n: int) -> str:
     return "simply connected" if n == 0 else ("1 hole" if n == 1 else f"{n} holes")
 
 
+def _weighed(phases: list[PhaseBetti]) -> list[PhaseBetti]:
+    """The confident phases if there is one, else all (see the module docstring)."""
+    trusted = [p for p in phases if p.trusted]
+    return trusted or phases
+
+
 def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:
     """The map implied by the phases' Betti numbers, in the order they ran."""
     interior = [p for p in phases if p.motion in ("NM", "RW")]
-    walls = [p for p in phases if p.motion == "WF"]
+    walls = _weighed([p for p in phases if p.motion == "WF"])
     if not interior:
         return TopologicalMap(text="no interior phase yet: nothing is known of the regions")
     first = interior[0].betti[1]
-    later = max((p.betti[1] for p in interior[1:]), default=first)
+    later_phases = _weighed(interior[1:])
+    later = max((p.betti[1] for p in later_phases), default=first)
+    used = [interior[0], *later_phases, *walls[-1:]]
     regions = [{"holes": first}]
     passages = 0
     if later > first:
@@ -72,8 +98,11 @@ def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:
     if boundary is not None:
         text += (f"; the walls form {boundary} closed boundar{'y' if boundary == 1 else 'ies'}"
                  + (" (consistent)" if consistent else " (inconsistent with the interior estimate)"))
+    confident = all(p.trusted for p in used)
+    if not confident:
+        text += "; not confident (rests on an undetermined phase)"
     return TopologicalMap(regions=regions, passages=passages, boundary_components=boundary,
-                          consistent=consistent, text=text)
+                          consistent=consistent, text=text, confident=confident)
 
 
 def map_matches(m: TopologicalMap, truth: dict) -> bool:

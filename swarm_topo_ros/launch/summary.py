@@ -83,8 +83,8 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     """
     from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
     from swarm_topo_ros.sim.arena import load_arena
-
     from swarm_topo_ros.sim.explored import explored_truth
+    from swarm_topo_ros.topology.significance import CONFIDENT
 
     arena = load_arena(sc.arena)
     times, frames = mon.ground_truth() if mon is not None else (None, None)
@@ -120,11 +120,14 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
         })
     sim_time = (mon.sim_time if mon is not None else None) or 0.0
     # the topological map from the phases' Betti numbers only (paper Sec. V.B), judged against the geometry
-    estimated = [PhaseBetti(p["motion"], tuple(p["betti"]), p["t_end"]) for p in phases if p["betti"] is not None]
+    estimated = [PhaseBetti(p["motion"], tuple(p["betti"]), p["t_end"],
+                            None if p["verdict"] is None else p["verdict"] == CONFIDENT)
+                 for p in phases if p["betti"] is not None]
     topo_map = describe_map(estimated)
     truth_map = arena.truth_map()
+    tags, tag_problems = tag_accounting(mon)
     return {
-        "status": status, "problems": problems,
+        "status": status, "problems": [*problems, *tag_problems],
         "scenario": sc.name, "arena": sc.arena, "agents": sc.agents, "seed": opt.seed,
         "duration_s": sc.duration, "notes": list(sc.notes),
         "controller": sc.controller,

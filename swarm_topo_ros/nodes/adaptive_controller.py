@@ -201,7 +201,7 @@ class AdaptiveControllerNode(SwitchingNode):
         ph = sw.phase = dataclasses.replace(sw.phase, t_end=T)
         self.records.append(PhaseRecord(ph.name, ph.motion, ph.t_start, T, betti, int(msg.n_events_window),
                                         msg.verdict or CONFIDENT))
-        done = self.policy.end_phase(T, betti)
+        done = self.policy.end_phase(T, betti, (msg.verdict or CONFIDENT) == CONFIDENT)
         self.get_logger().info(f"phase {ph.name} ({ph.motion}) ends at sim t = {T:g} s with betti {betti}"
                                + ("; the run is over" if done else ""))
         if done:

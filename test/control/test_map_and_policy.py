@@ -24,6 +24,24 @@ def test_single_region_maps():
     assert describe_map([PhaseBetti("WF", (1, 1))]).regions == []
 
 
+def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
+    # seed 27 of the adaptive bench: an RW phase ended undetermined with (2, 5), a later one confident with (1, 1)
+    phases = [PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("WF", (1, 1), 200.0, True),
+              PhaseBetti("RW", (2, 5), 300.0, False), PhaseBetti("WF", (2, 2), 400.0, True),
+              PhaseBetti("RW", (1, 1), 500.0, True), PhaseBetti("WF", (3, 3), 600.0, False)]
+    m = describe_map(phases)
+    assert [r["holes"] for r in m.regions] == [0, 1] and m.passages == 1
+    assert m.boundary_components == 2 and m.consistent and m.confident  # the undetermined WF (3, 3) is not used
+    assert map_matches(m, builtin_arena("d3").truth_map())
+    # with no confident phase of a kind, the undetermined ones are all there is, and the map says so
+    unsure = describe_map([PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("RW", (1, 2), 200.0, False)])
+    assert [r["holes"] for r in unsure.regions] == [0, 2] and unsure.confident is False
+    assert "not confident" in unsure.text
+    # verdicts unknown (None) weigh as confident: the old behaviour
+    old = describe_map([PhaseBetti("NM", (1, 0)), PhaseBetti("RW", (2, 5)), PhaseBetti("RW", (1, 1))])
+    assert [r["holes"] for r in old.regions] == [0, 5] and old.confident
+
+
 def test_truth_maps_from_geometry():
     assert builtin_arena("d1").truth_map() == {"regions": [{"holes": 0}], "passages": 0}
     assert builtin_arena("d3").truth_map() == {"regions": [{"holes": 0}, {"holes": 1}], "passages": 1}
@@ -133,3 +151,17 @@ def test_wall_following_after_random_walk_waits_until_it_confirms_the_interior()
     r = AdaptivePolicy(AdaptiveParams(min_phase_wf=60, max_phase=150))
     r.end_phase(40.0, (1, 0))  # the first WF phase has nothing to confirm
     assert _feed(r, 40.0, 8, (1, 1), 10.0) == 100.0
+
+
+def test_a_run_ends_only_on_a_map_of_confident_phases():
+    def run(confident_rw: bool, **kw) -> AdaptivePolicy:
+        p = AdaptivePolicy(AdaptiveParams(**kw))
+        for k, (b, ok) in enumerate([((1, 0), True), ((1, 1), True), ((1, 1), confident_rw)]):
+            assert not p.end_phase(100.0 * (k + 1), b, ok)
+        return p
+    p = run(True)
+    assert p.end_phase(400.0, (2, 2), True) and p.map().confident
+    q = run(False)  # the RW phase ended undetermined: a consistent map, but not one to stand behind
+    assert not q.end_phase(400.0, (2, 2), True) and q.map().consistent and q.map().confident is False
+    assert q.motion() == "RW"  # explores on
+    assert run(False, require_confident_map=False).end_phase(400.0, (2, 2), True)
