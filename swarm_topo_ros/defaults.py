@@ -361,6 +361,16 @@ class RosParams:
     #: (measured: none of 3 x 30,510).  100,000 tags (a few MB) bound what a flood
     #: sent before the run can take.
     tags_before_status_max: int = 100_000
+    #: Largest swarm ``swarm-topo run`` launches through the node graph unless
+    #: told otherwise (``--max-biobots``).  Measured on 2 cores (bench/README.md,
+    #: "1000 biobots"): 500 biobots complete a run lossless; at 1000, creating
+    #: the biobot nodes took 181-300 s (rmw announces every node of a process
+    #: to every participant each time one is added: quadratic) and tags of the
+    #: first step never reached the base station (its reader matched some of
+    #: the 1000 writers after they had published; the tag topic is volatile),
+    #: so the lossless protocol waited for ever.  Larger swarms run offline
+    #: (``swarm-topo simulate`` / ``estimate`` / ``study``: the same core).
+    max_graph_biobots: int = 500
     #: Evaluation-only ground truth: every agent's position (geometry_msgs/PoseArray,
     #: metres, frame ``ground_truth_frame``), published by the emulator every
     #: ``ground_truth_period`` s of sim time when asked.  The base station never

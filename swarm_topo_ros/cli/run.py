@@ -33,7 +33,10 @@ def add_parser(sub) -> None:
                    help="arena instead of the scenario's: d1, d2, d3 or a GeoJSON/WKT file in mm "
                         "(then no paper comparison)")
     p.add_argument("--agents", type=v.agent_count, default=None, metavar="N",
-                   help="number of biobots, >= 2 (default: the scenario's)")
+                   help="number of biobots, >= 2 (default: the scenario's); at most --max-biobots")
+    p.add_argument("--max-biobots", type=v.agent_count, default=ROS.max_graph_biobots, metavar="N",
+                   help=f"refuse swarms larger than N before starting anything (default {ROS.max_graph_biobots}: "
+                        "what the node graph carried lossless on 2 cores; 1000 stalled, docs/ros_graph.md)")
     p.add_argument("--duration", type=v.positive_finite_float, default=None, metavar="S",
                    help="sim time, s (default: the scenario's; switching: the Table II phases are scaled "
                         "to S and rounded to the time step)")
@@ -123,6 +126,7 @@ def run(args) -> int:
         return 2
 
     opt = LaunchOptions(out=args.out, scenario=args.scenario, arena=args.arena, agents=args.agents,
+                        max_biobots=args.max_biobots,
                         duration=args.duration, seed=args.seed, schedule=args.schedule,
                         controller=args.controller, adaptive=adaptive,
                         realtime_factor=args.realtime_factor, domain_id=args.domain_id,

@@ -51,6 +51,15 @@ def check_options(opt) -> None:
 
     if opt.agents is not None and not (_is_int(opt.agents) and opt.agents >= 2):
         raise bad("--agents", "an integer >= 2 (an encounter needs two biobots)", opt.agents)
+    limit = getattr(opt, "max_biobots", ROS.max_graph_biobots)
+    if not (_is_int(limit) and limit >= 2):
+        raise bad("--max-biobots", "an integer >= 2", limit)
+    if opt.agents is not None and opt.agents > limit:
+        raise LaunchError(
+            f"--agents {opt.agents} is more than the node graph is known to carry here (--max-biobots {limit}): "
+            "at 1000 biobots on 2 cores, creating the biobot nodes took 181-300 s and tags of the first step never "
+            "reached the base station, so the run stalled (docs/ros_graph.md, 'Swarm size'). Run the same swarm "
+            "offline (swarm-topo simulate / estimate / study), or pass --max-biobots to try anyway")
     if not (_is_int(opt.seed) and 0 <= opt.seed <= MAX_SEED):
         raise bad("--seed", f"an integer in 0..{MAX_SEED}", opt.seed)
     positive = {"--dt": opt.dt, "--barcode-period": opt.barcode_period, "--duration": opt.duration,

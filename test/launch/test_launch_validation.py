@@ -49,6 +49,7 @@ CLI_BAD = [
     (["--dt", "0"], "--dt"),
     (["--barcode-period", "nan"], "--barcode-period"),
     (["--timeout", "0"], "--timeout"),
+    (["--max-biobots", "1"], "--max-biobots"),
 ]
 
 
@@ -84,6 +85,9 @@ LAUNCHER_BAD = [
     ({"barcode_period": math.inf}, "--barcode-period"),
     ({"run_timeout": math.nan}, "--timeout"),
     ({"controller": "adaptive", "adaptive": {"max_duration": math.inf}}, "max_duration"),
+    ({"agents": 501}, "--max-biobots 500"),  # more than the node graph carried here: refused with the reason
+    ({"agents": 40, "max_biobots": 30}, "--max-biobots 30"),
+    ({"max_biobots": 1}, "--max-biobots"),
 ]
 
 
@@ -125,3 +129,13 @@ def test_launch_script_refuses_nan_duration(tmp_path):
     assert r.returncode == 2
     assert "argument --duration: must be a finite number > 0, got nan" in r.stderr
     assert "Traceback" not in r.stderr and not (tmp_path / "run").exists()
+
+
+def test_a_swarm_beyond_max_biobots_is_refused_with_the_reason_and_the_way_out(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", "--agents", "1000", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--agents 1000" in err and "--max-biobots 500" in err and "stalled" in err and "offline" in err
+    assert "Traceback" not in err and not out.exists()
+    # the limit is a default, not a wall: raised, the same swarm resolves
+    assert resolve_scenario(LaunchOptions(out=out, agents=1000, max_biobots=1000)).agents == 1000
