@@ -108,12 +108,14 @@ def fmt(k: int, n: int) -> str:
     return f"{k}/{n} = {k / n:.2f} [{lo:.2f}, {hi:.2f}]"
 
 
-def table(recs: list[dict], rule: str, params) -> str:
+def table(recs: list[dict], rule: str, params, by_time: bool = False) -> str:
+    """One row per group; ``by_time``: generated groups split by the estimate's sim time too."""
     groups = defaultdict(list)
     for r in recs:
-        groups[group_of(r)].append(r)
+        suffix = f", t={r['t']:.0f}" if by_time and r["kind"] == "generated" else ""
+        groups[group_of(r) + suffix].append(r)
         if r["kind"] == "generated":
-            groups["generated, all"].append(r)
+            groups["generated, all" + suffix].append(r)
     groups["all"] = recs
     lines = ["| group | P(confident) | P(correct given confident) | P(correct) | wrong that say undetermined |",
              "|---|---|---|---|---|"]
@@ -134,6 +136,7 @@ def main() -> None:
     ap.add_argument("--kind", default=None, help="only records of this kind (generated, case, table2)")
     ap.add_argument("--grid", action="store_true", help="grid of floor x gap x band, both rules")
     ap.add_argument("--target", type=float, default=0.98, help="P(correct | confident) wanted (grid)")
+    ap.add_argument("--by-time", action="store_true", help="split the generated groups by the estimate's time")
     a = ap.parse_args()
     recs = [json.loads(line) for f in a.files for line in f.open()]
     if a.kind:
@@ -159,7 +162,7 @@ def main() -> None:
         return
     p = dataclasses.replace(TOPOLOGY, min_persistence_fraction=a.floor, feature_gap=a.gap, ambiguity_band=a.band)
     print(f"rule {a.rule}, floor {a.floor}, gap {a.gap}, band {a.band}: {len(recs)} estimates")
-    print(table(recs, a.rule, p))
+    print(table(recs, a.rule, p, by_time=a.by_time))
 
 
 if __name__ == "__main__":

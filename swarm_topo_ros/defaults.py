@@ -364,8 +364,8 @@ class RosParams:
     #: Largest swarm ``swarm-topo run`` launches through the node graph unless
     #: told otherwise (``--max-biobots``).  Measured on 2 cores (bench/README.md,
     #: "1000 biobots"): 500 biobots complete a run lossless; at 1000, creating
-    #: the biobot nodes took 181-300 s (rmw announces every node of a process
-    #: to every participant each time one is added: quadratic) and tags of the
+    #: the biobot nodes took 181-300 s (Fast DDS pairs each new endpoint with
+    #: every local endpoint of the other kind: quadratic) and tags of the
     #: first step never reached the base station (its reader matched some of
     #: the 1000 writers after they had published; the tag topic is volatile),
     #: so the lossless protocol waited for ever.  Larger swarms run offline
