@@ -1,7 +1,7 @@
 """The base station node: encounter tags in, persistence barcodes out.
 
 ``BaseStationNode`` ("base_station", ``use_sim_time`` true unless overridden)
-subscribes to ``/encounter_tags`` (reliable, keep_last ``ROS.tag_qos_depth``),
+subscribes to ``/encounter_tags`` (reliable, KEEP_ALL, volatile: ``qos.tag_subscription_qos``),
 ``/swarm/status`` and ``/controller/phase`` and publishes ``/barcodes``
 (reliable, transient local, depth 50).  It holds no science:
 

@@ -36,7 +36,8 @@ Parameters (read-only):
     bag (str): the bag directory to create (required; must not exist).
     flush_period (double, wall s): write the pending chunk this often (default 0.5).
     drain_s (double, wall s): on shutdown, quiet time that ends the drain (default 0.3).
-    tag_qos_depth (int): history depth of the tag subscription (default ROS.tag_qos_depth).
+    tag_qos_depth (int): the writers' keep_last depth written into the bag's offered QoS (default
+        ROS.tag_qos_depth); the recorder's own tag reader is KEEP_ALL.
     ground_truth (bool): also record the three ground-truth topics (default false).
 """
 from __future__ import annotations
@@ -125,7 +126,7 @@ class RecorderNode(Node):
         bag = str(p("bag", "", _ro("bag directory to create (must not exist)")).value)
         self.flush_period = float(p("flush_period", 0.5, _ro("wall s between chunk flushes")).value)
         self.drain_s = float(p("drain_s", 0.3, _ro("on shutdown, quiet wall s that end the drain")).value)
-        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("history depth of the tag subscription")).value)
+        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("keep_last depth of the tag writers, as recorded in the bag's offered QoS")).value)
         ground_truth = p("ground_truth", False, _ro("also record the /ground_truth/* topics")).value
         if not bag:
             raise ValueError("recorder: parameter 'bag' (the bag directory to create) is required")

@@ -392,7 +392,8 @@ def controller_main(cls, args=None) -> int:
 
     def spin(node, executor, stop) -> int:
         # spin_once loop: EventsExecutor.spin() and spin_until_future_complete without a
-        # timeout are unreliable here (docs: /work/shared/ros-on-pip.md).
+        # timeout hung at 100% CPU and ignored SIGTERM with the pip-installed rclpy 7.1 when the future
+        # was completed from a subscription callback; a spin_once loop with a timeout works.
         while not stop() and rclpy.ok(context=node.context) and node.error is None:
             executor.spin_once(timeout_sec=0.2)
             if node.exit_when_finished and node.finished:
