@@ -12,11 +12,14 @@ This generalises the reasoning of the paper's Sec. V.B and conclusion:
   interior estimate.
 
 Phases are weighed by their verdicts (``docs/significance.md``): among the
-later interior phases, and among the wall phases, an undetermined estimate
-is used only when no confident one of its kind exists.  A later confident
-random walk's (1, 1) therefore replaces an earlier undetermined (2, 5); the
-first interior phase is kept whatever its verdict (it is the only view of the
-start region).  The map is ``confident`` when every phase it rests on is.
+later interior phases, an undetermined estimate is used only when no
+confident one exists, so a later confident random walk's (1, 1) replaces an
+earlier undetermined (2, 5).  The first interior phase is kept whatever its
+verdict (it is the only view of the start region), and so is the last wall
+phase: an earlier wall phase saw less of the arena (before the random walk
+the swarm had walked only the start region's walls), so it cannot stand in
+for a later undetermined one.  The map is ``confident`` when every phase it
+rests on is.
 
 Only estimated Betti numbers go in; the arena's truth is never used here
 (:func:`map_matches` compares a description with ``Arena.truth_map``).
@@ -75,7 +78,7 @@ def _weighed(phases: list[PhaseBetti]) -> list[PhaseBetti]:
 def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:
     """The map implied by the phases' Betti numbers, in the order they ran."""
     interior = [p for p in phases if p.motion in ("NM", "RW")]
-    walls = _weighed([p for p in phases if p.motion == "WF"])
+    walls = [p for p in phases if p.motion == "WF"]  # the last one counts, whatever its verdict
     if not interior:
         return TopologicalMap(text="no interior phase yet: nothing is known of the regions")
     first = interior[0].betti[1]

@@ -28,11 +28,17 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
     # seed 27 of the adaptive bench: an RW phase ended undetermined with (2, 5), a later one confident with (1, 1)
     phases = [PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("WF", (1, 1), 200.0, True),
               PhaseBetti("RW", (2, 5), 300.0, False), PhaseBetti("WF", (2, 2), 400.0, True),
-              PhaseBetti("RW", (1, 1), 500.0, True), PhaseBetti("WF", (3, 3), 600.0, False)]
+              PhaseBetti("RW", (1, 1), 500.0, True), PhaseBetti("WF", (2, 2), 600.0, True)]
     m = describe_map(phases)
     assert [r["holes"] for r in m.regions] == [0, 1] and m.passages == 1
-    assert m.boundary_components == 2 and m.consistent and m.confident  # the undetermined WF (3, 3) is not used
+    assert m.boundary_components == 2 and m.consistent and m.confident
     assert map_matches(m, builtin_arena("d3").truth_map())
+    # the last wall phase counts even when undetermined: an earlier one saw less of the arena.  Seed 61 of the
+    # adaptive bench: NM (1, 0), WF (1, 1), RW (1, 0), WF (2, 2)? gave "one region, 1 boundary (consistent)"
+    # and ended the run when the first WF phase stood in for the last
+    seed61 = describe_map([PhaseBetti("NM", (1, 0), 140.0, True), PhaseBetti("WF", (1, 1), 280.0, True),
+                           PhaseBetti("RW", (1, 0), 380.0, True), PhaseBetti("WF", (2, 2), 530.0, False)])
+    assert seed61.boundary_components == 2 and seed61.consistent is False and seed61.confident is False
     # with no confident phase of a kind, the undetermined ones are all there is, and the map says so
     unsure = describe_map([PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("RW", (1, 2), 200.0, False)])
     assert [r["holes"] for r in unsure.regions] == [0, 2] and unsure.confident is False
