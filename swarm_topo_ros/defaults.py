@@ -362,15 +362,17 @@ class RosParams:
     #: sent before the run can take.
     tags_before_status_max: int = 100_000
     #: Largest swarm ``swarm-topo run`` launches through the node graph unless
-    #: told otherwise (``--max-biobots``).  Measured on 2 cores (bench/README.md,
-    #: "1000 biobots"): 500 biobots complete a run lossless; at 1000, creating
-    #: the biobot nodes took 181-300 s (Fast DDS pairs each new endpoint with
-    #: every local endpoint of the other kind: quadratic) and tags of the
-    #: first step never reached the base station (its reader matched some of
-    #: the 1000 writers after they had published; the tag topic is volatile),
-    #: so the lossless protocol waited for ever.  Larger swarms run offline
-    #: (``swarm-topo simulate`` / ``estimate`` / ``study``: the same core).
-    max_graph_biobots: int = 500
+    #: told otherwise (``--max-biobots``).  Measured on 2 cores
+    #: (docs/ros_graph.md, "Swarm size"): 250 biobots (Table II) complete
+    #: lossless in every run.  500 stalled at sim t = 15 s (``max_lead``) in 3 of
+    #: 3 runs on 2026-12-16 with other jobs on the machine, 10-234 tags of the
+    #: first 1.2 s still missing after 2-4 minutes (on an idle machine, main
+    #: ea53dc3, one run completed after an 80 s stall).  1000 never completed:
+    #: creating the biobot nodes took 181-300 s (Fast DDS pairs each new
+    #: endpoint with every local endpoint of the other kind: quadratic), then
+    #: the same stall.  Larger swarms run offline (``swarm-topo simulate`` /
+    #: ``estimate`` / ``study``: the same core).
+    max_graph_biobots: int = 250
     #: Evaluation-only ground truth: every agent's position (geometry_msgs/PoseArray,
     #: metres, frame ``ground_truth_frame``), published by the emulator every
     #: ``ground_truth_period`` s of sim time when asked.  The base station never

@@ -36,7 +36,7 @@ def add_parser(sub) -> None:
                    help="number of biobots, >= 2 (default: the scenario's); at most --max-biobots")
     p.add_argument("--max-biobots", type=v.agent_count, default=ROS.max_graph_biobots, metavar="N",
                    help=f"refuse swarms larger than N before starting anything (default {ROS.max_graph_biobots}: "
-                        "what the node graph carried lossless on 2 cores; 1000 stalled, docs/ros_graph.md)")
+                        "what the node graph carried lossless on 2 cores; 500 and 1000 stalled, docs/ros_graph.md)")
     p.add_argument("--duration", type=v.positive_finite_float, default=None, metavar="S",
                    help="sim time, s (default: the scenario's; switching: the Table II phases are scaled "
                         "to S and rounded to the time step)")

@@ -57,8 +57,8 @@ def check_options(opt) -> None:
     if opt.agents is not None and opt.agents > limit:
         raise LaunchError(
             f"--agents {opt.agents} is more than the node graph is known to carry here (--max-biobots {limit}): "
-            "at 1000 biobots on 2 cores, creating the biobot nodes took 181-300 s and tags of the first step never "
-            "reached the base station, so the run stalled (docs/ros_graph.md, 'Swarm size'). Run the same swarm "
+            "on 2 cores, 500 biobots stalled at sim t = 15 s for minutes waiting for tags of the first second, and "
+            "1000 took 181-300 s to create and then stalled (docs/ros_graph.md, 'Swarm size'). Run the same swarm "
             "offline (swarm-topo simulate / estimate / study), or pass --max-biobots to try anyway")
     if not (_is_int(opt.seed) and 0 <= opt.seed <= MAX_SEED):
         raise bad("--seed", f"an integer in 0..{MAX_SEED}", opt.seed)

@@ -358,9 +358,9 @@ class BaseStationNode(Node):
             self.get_logger().warning(
                 f"{missing} tags missing up to sim t = {self.tracker.pending_since:g} s "
                 f"(latest status {ns_to_seconds(st[0]) if st else float('nan'):g} s); no barcode until they "
-                "arrive. Tags a biobot published before this node's reader matched its writer are lost (the "
-                "tag topic is volatile); the launcher makes the emulator wait for its readers, but with "
-                "hundreds of biobots the reader can match them late (docs/ros_graph.md, 'Swarm size').")
+                "arrive. Reliable repair re-sends tags this reader did not take, which with hundreds of "
+                "biobots can take minutes; tags sent before this reader matched their writer never come (the "
+                "tag topic is volatile) (docs/ros_graph.md, 'Swarm size').")
 
     def destroy_node(self) -> None:
         """Stop the worker (queued barcodes are abandoned; the one being computed finishes) and destroy."""

@@ -85,7 +85,7 @@ LAUNCHER_BAD = [
     ({"barcode_period": math.inf}, "--barcode-period"),
     ({"run_timeout": math.nan}, "--timeout"),
     ({"controller": "adaptive", "adaptive": {"max_duration": math.inf}}, "max_duration"),
-    ({"agents": 501}, "--max-biobots 500"),  # more than the node graph carried here: refused with the reason
+    ({"agents": 251}, "--max-biobots 250"),  # more than the node graph carried here: refused with the reason
     ({"agents": 40, "max_biobots": 30}, "--max-biobots 30"),
     ({"max_biobots": 1}, "--max-biobots"),
 ]
@@ -135,7 +135,7 @@ def test_a_swarm_beyond_max_biobots_is_refused_with_the_reason_and_the_way_out(t
     out = tmp_path / "run"
     assert main(["run", "--agents", "1000", "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "--agents 1000" in err and "--max-biobots 500" in err and "stalled" in err and "offline" in err
+    assert "--agents 1000" in err and "--max-biobots 250" in err and "stalled" in err and "offline" in err
     assert "Traceback" not in err and not out.exists()
     # the limit is a default, not a wall: raised, the same swarm resolves
     assert resolve_scenario(LaunchOptions(out=out, agents=1000, max_biobots=1000)).agents == 1000
