@@ -152,6 +152,10 @@ def run(args) -> int:
             print(f"\nmap: {m['text']} ({'correct' if m['correct'] else 'not the arena'}: the arena has "
                   f"{len(m['truth']['regions'])} region(s) with holes {[r['holes'] for r in m['truth']['regions']]}, "
                   f"{m['truth']['passages']} narrow passage(s))")
+            ex = m.get("explored_truth")
+            if ex is not None and ex != m["truth"]:
+                print(f"     the swarm entered {len(ex['regions'])} of them: against that, the map is "
+                      + ("correct" if m.get("correct_explored") else "wrong"))
         rf = summary.get("realtime_factor")
         if summary.get("realtime_factor_stepping"):
             print(f"stepping: {summary['realtime_factor_stepping']:.1f}x real time (start-up excluded)")

@@ -16,10 +16,11 @@ import numpy as np
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
 from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
-from swarm_topo_ros.defaults import (ENCOUNTER, INIT, MOTION, ROS, TABLE_II_PHASES, TOPOLOGY, Phase,
+from swarm_topo_ros.defaults import (ENCOUNTER, EXPLORED, INIT, MOTION, ROS, TABLE_II_PHASES, TOPOLOGY, Phase,
                                      TopologyParams)
 from swarm_topo_ros.sim.arena import Arena
 from swarm_topo_ros.sim.encounters import EncounterDetector
+from swarm_topo_ros.sim.explored import visited_regions
 from swarm_topo_ros.sim.motion import Swarm
 from swarm_topo_ros.topology.event_store import EventStore, seconds_to_ns
 from swarm_topo_ros.topology.pipeline import estimate, events_needed_from
@@ -46,7 +47,13 @@ class PhaseRecord:
 class LoopResult:
     phases: list[PhaseRecord] = field(default_factory=list)
     map: dict = field(default_factory=dict)
+    #: the final map against the whole arena's map (``Arena.truth_map``)
     map_correct: bool = False
+    #: the map the swarm could have made: the arena's map restricted to the regions an agent entered
+    #: (evaluation only, from positions sampled every ``EXPLORED.sample_period`` s)
+    explored_map: dict = field(default_factory=dict)
+    #: the final map against ``explored_map``
+    map_correct_explored: bool = False
     #: sim time (s) at which the map, as known then, first became correct and stayed so (None: never)
     t_map_correct: float | None = None
     sim_time: float = 0.0
@@ -87,9 +94,13 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     phase_i, phase_start = 0, 0.0
     end = adaptive.max_duration if policy else sched[-1].t_end
     step = 0
+    sample = max(1, int(round(EXPLORED.sample_period / MOTION.dt)))
+    visited = visited_regions(arena, swarm.pos)
     while True:
         swarm.step()
         step += 1
+        if step % sample == 0:
+            visited = visited_regions(arena, swarm.pos, visited)
         new = det.update(swarm.t, swarm.pos)
         if new.size:
             events.add(np.full(len(new), seconds_to_ns(swarm.t)), new[:, 0], new[:, 1])
@@ -128,6 +139,8 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     m = describe_map(history)
     res.map = m.to_dict()
     res.map_correct = map_matches(m, truth_map)
+    res.explored_map = arena.truth_map(visited=visited)
+    res.map_correct_explored = map_matches(m, res.explored_map)
     res.sim_time = swarm.t
     res.wall_time = time.perf_counter() - tic
     return res

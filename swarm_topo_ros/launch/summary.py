@@ -83,7 +83,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     """
     from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
     from swarm_topo_ros.sim.arena import load_arena
-    from swarm_topo_ros.sim.explored import explored_truth
+    from swarm_topo_ros.sim.explored import explored_truth, visited_regions
     from swarm_topo_ros.topology.significance import CONFIDENT
 
     arena = load_arena(sc.arena)
@@ -125,6 +125,9 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
                  for p in phases if p["betti"] is not None]
     topo_map = describe_map(estimated)
     truth_map = arena.truth_map()
+    # the map the swarm could have made: the arena's map over the regions an agent entered (ground truth samples)
+    explored_map = (arena.truth_map(visited=visited_regions(arena, frames))
+                    if frames is not None and len(frames) else None)
     tags, tag_problems = tag_accounting(mon)
     return {
         "status": status, "problems": [*problems, *tag_problems],
@@ -139,7 +142,9 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
                        "schedule_file": None if opt.schedule is None else str(opt.schedule),
                        "extra": opt.extra},
         "phases": phases,
-        "map": {**topo_map.to_dict(), "truth": truth_map, "correct": map_matches(topo_map, truth_map)},
+        "map": {**topo_map.to_dict(), "truth": truth_map, "correct": map_matches(topo_map, truth_map),
+                "explored_truth": explored_map,
+                "correct_explored": None if explored_map is None else map_matches(topo_map, explored_map)},
         "tags_published": None if mon is None else mon.tags_published,
         "tags_received": None if mon is None else mon.tags_received,
         **tags,

@@ -105,15 +105,15 @@ class Arena:
         """What the swarm can map under a motion model: the boundary for WF, else the region."""
         return self.truth_boundary() if motion == "WF" else self.truth_interior()
 
-    def truth_map(self, passage_width: float | None = None,
-                  start: tuple[float, float] | None = None) -> dict:
-        """Regions joined by narrow passages, from the geometry (ground truth for the map).
+    def map_regions(self, passage_width: float | None = None,
+                    start: tuple[float, float] | None = None) -> tuple[list[Polygon], list[Polygon]]:
+        """(regions, narrow pieces) of the map: what :meth:`truth_map` counts, as polygons (mm).
 
         A morphological opening by a disc of diameter ``passage_width`` (mm;
         default ``ARENA_SIZES.narrow_passage``) removes every passage narrower
-        than that; each remaining piece is a region, listed with its number of
-        holes, the region holding ``start`` (default :meth:`default_start`)
-        first.  Returns ``{"regions": [{"holes": h}, ...], "passages": k}``.
+        than that; each remaining piece is a region, the one nearest ``start``
+        (default :meth:`default_start`) first.  The removed pieces are returned
+        second (a passage is one that touches two or more regions).
         """
         w = ARENA_SIZES.narrow_passage if passage_width is None else passage_width
         opened = self.geometry.buffer(-w / 2).buffer(w / 2)
@@ -123,6 +123,23 @@ class Arena:
         pieces.sort(key=lambda p: p.distance(pt))
         removed = self.geometry.difference(opened.buffer(1e-6)) if pieces else self.geometry
         bits = list(removed.geoms) if hasattr(removed, "geoms") else ([removed] if not removed.is_empty else [])
+        return pieces, bits
+
+    def truth_map(self, passage_width: float | None = None,
+                  start: tuple[float, float] | None = None, visited: list[bool] | None = None) -> dict:
+        """Regions joined by narrow passages, from the geometry (ground truth for the map).
+
+        Regions and passages as in :meth:`map_regions`.  ``visited`` (one bool
+        per region, in that order) keeps only the regions the swarm entered
+        and the passages between two of them: the map the swarm could have
+        made (:func:`swarm_topo_ros.sim.explored.visited_regions`).  Returns
+        ``{"regions": [{"holes": h}, ...], "passages": k}``.
+        """
+        pieces, bits = self.map_regions(passage_width, start)
+        if visited is not None:
+            if len(visited) != len(pieces):
+                raise ValueError(f"visited has {len(visited)} entries for {len(pieces)} regions")
+            pieces = [p for p, v in zip(pieces, visited) if v]
         # a passage is a removed piece that touches two or more regions
         passages = sum(1 for b in bits if sum(b.buffer(1.0).intersects(p) for p in pieces) >= 2)
         return {"regions": [{"holes": len(p.interiors)} for p in pieces], "passages": passages}

@@ -31,7 +31,8 @@ from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from swarm_topo_ros.defaults import EXPLORED, ExploredParams
 from swarm_topo_ros.sim.arena import Arena
 
-__all__ = ["ExploredTruth", "explored_truth", "explored_region", "ring_coverage", "frames_in_window"]
+__all__ = ["ExploredTruth", "explored_truth", "explored_region", "ring_coverage", "frames_in_window",
+           "visited_regions"]
 
 
 @dataclass(frozen=True)
@@ -202,3 +203,19 @@ def explored_truth(arena: Arena, times: np.ndarray, frames: np.ndarray, motion: 
     cov = ring_coverage(arena, sub, params)
     return ExploredTruth((b0, b1), "interior", (t0, t1), float(region.area / arena.geometry.area),
                          [float(w.mean()) for w in cov], resolved_holes=b1_res)
+
+
+def visited_regions(arena: Arena, frames: np.ndarray, visited: list[bool] | None = None) -> list[bool]:
+    """Which of the arena's map regions (:meth:`Arena.map_regions`, start first) an agent has been in.
+
+    ``frames``: (T, N, 2) or (N, 2) positions, mm.  ``visited``: the answer
+    so far, updated (a region once entered stays visited).  Feeds
+    ``Arena.truth_map(visited=...)``: the map the swarm could have made.
+    """
+    pieces, _ = arena.map_regions()
+    out = [False] * len(pieces) if visited is None else list(visited)
+    xy = np.asarray(frames, dtype=np.float64).reshape(-1, 2)
+    for k, piece in enumerate(pieces):
+        if not out[k] and xy.size:
+            out[k] = bool(shapely.contains_xy(piece, xy[:, 0], xy[:, 1]).any())
+    return out
