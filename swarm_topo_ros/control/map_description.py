@@ -19,7 +19,7 @@ verdict (it is the only view of the start region), and so is the last wall
 phase: an earlier wall phase saw less of the arena (before the random walk
 the swarm had walked only the start region's walls), so it cannot stand in
 for a later undetermined one.  The map is ``confident`` when every phase it
-rests on is.
+rests on is, and the walls do not contradict the interior.
 
 Only estimated Betti numbers go in; the arena's truth is never used here
 (:func:`map_matches` compares a description with ``Arena.truth_map``).
@@ -101,8 +101,8 @@ def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:
     if boundary is not None:
         text += (f"; the walls form {boundary} closed boundar{'y' if boundary == 1 else 'ies'}"
                  + (" (consistent)" if consistent else " (inconsistent with the interior estimate)"))
-    confident = all(p.trusted for p in used)
-    if not confident:
+    confident = all(p.trusted for p in used) and consistent is not False
+    if not all(p.trusted for p in used):
         text += "; not confident (rests on an undetermined phase)"
     return TopologicalMap(regions=regions, passages=passages, boundary_components=boundary,
                           consistent=consistent, text=text, confident=confident)

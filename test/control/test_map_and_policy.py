@@ -39,6 +39,10 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
     seed61 = describe_map([PhaseBetti("NM", (1, 0), 140.0, True), PhaseBetti("WF", (1, 1), 280.0, True),
                            PhaseBetti("RW", (1, 0), 380.0, True), PhaseBetti("WF", (2, 2), 530.0, False)])
     assert seed61.boundary_components == 2 and seed61.consistent is False and seed61.confident is False
+    # confident phases whose walls contradict the interior (seed 80): not a map to stand behind either
+    seed80 = describe_map([PhaseBetti("NM", (1, 0), 60.0, True), PhaseBetti("RW", (1, 1), 560.0, True),
+                           PhaseBetti("WF", (1, 1), 710.0, True)])
+    assert seed80.consistent is False and seed80.confident is False and "not confident" not in seed80.text
     # with no confident phase of a kind, the undetermined ones are all there is, and the map says so
     unsure = describe_map([PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("RW", (1, 2), 200.0, False)])
     assert [r["holes"] for r in unsure.regions] == [0, 2] and unsure.confident is False
