@@ -95,12 +95,13 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     end = adaptive.max_duration if policy else sched[-1].t_end
     step = 0
     sample = max(1, int(round(EXPLORED.sample_period / MOTION.dt)))
-    visited = visited_regions(arena, swarm.pos)
+    regions, _ = arena.map_regions()  # once: the opening is costly
+    visited = visited_regions(regions, swarm.pos)
     while True:
         swarm.step()
         step += 1
         if step % sample == 0:
-            visited = visited_regions(arena, swarm.pos, visited)
+            visited = visited_regions(regions, swarm.pos, visited)
         new = det.update(swarm.t, swarm.pos)
         if new.size:
             events.add(np.full(len(new), seconds_to_ns(swarm.t)), new[:, 0], new[:, 1])

@@ -126,7 +126,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     topo_map = describe_map(estimated)
     truth_map = arena.truth_map()
     # the map the swarm could have made: the arena's map over the regions an agent entered (ground truth samples)
-    explored_map = (arena.truth_map(visited=visited_regions(arena, frames))
+    explored_map = (arena.truth_map(visited=visited_regions(arena.map_regions()[0], frames))
                     if frames is not None and len(frames) else None)
     tags, tag_problems = tag_accounting(mon)
     return {

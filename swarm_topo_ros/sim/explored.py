@@ -205,17 +205,18 @@ def explored_truth(arena: Arena, times: np.ndarray, frames: np.ndarray, motion: 
                          [float(w.mean()) for w in cov], resolved_holes=b1_res)
 
 
-def visited_regions(arena: Arena, frames: np.ndarray, visited: list[bool] | None = None) -> list[bool]:
-    """Which of the arena's map regions (:meth:`Arena.map_regions`, start first) an agent has been in.
+def visited_regions(regions: list[Polygon], frames: np.ndarray, visited: list[bool] | None = None) -> list[bool]:
+    """Which map regions (``Arena.map_regions()[0]``, start first) an agent has been in.
 
-    ``frames``: (T, N, 2) or (N, 2) positions, mm.  ``visited``: the answer
-    so far, updated (a region once entered stays visited).  Feeds
-    ``Arena.truth_map(visited=...)``: the map the swarm could have made.
+    ``regions`` are computed once by the caller (the opening behind them is
+    the costly part); ``frames``: (T, N, 2) or (N, 2) positions, mm;
+    ``visited``: the answer so far, updated (a region once entered stays
+    visited).  Feeds ``Arena.truth_map(visited=...)``: the map the swarm could
+    have made.
     """
-    pieces, _ = arena.map_regions()
-    out = [False] * len(pieces) if visited is None else list(visited)
+    out = [False] * len(regions) if visited is None else list(visited)
     xy = np.asarray(frames, dtype=np.float64).reshape(-1, 2)
-    for k, piece in enumerate(pieces):
+    for k, region in enumerate(regions):
         if not out[k] and xy.size:
-            out[k] = bool(shapely.contains_xy(piece, xy[:, 0], xy[:, 1]).any())
+            out[k] = bool(shapely.contains_xy(region, xy[:, 0], xy[:, 1]).any())
     return out
