@@ -40,7 +40,7 @@ from swarm_topo_msgs.msg import Barcode, EncounterTag, SwarmStatus
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.emulator import EmulatorNode
-from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, status_qos, tag_qos
+from swarm_topo_ros.nodes.qos import barcode_qos, status_qos, tag_qos
 
 DOMAIN = 60 + os.getpid() % 30
 LOG_DIR = os.environ.get("BENCH_LOG_DIR", "/tmp/bench_ros_graph_logs")
@@ -174,7 +174,7 @@ def part_e(args) -> None:
         nodes = [Node(f"pub_{i:03d}", context=ctx, enable_rosout=False, start_parameter_services=False)
                  for i in range(args.agents)]
         pubs = [n.create_publisher(EncounterTag, ROS.tag_topic, tag_qos()) for n in nodes]
-        status = nodes[0].create_publisher(SwarmStatus, STATUS_TOPIC, status_qos())
+        status = nodes[0].create_publisher(SwarmStatus, ROS.status_topic, status_qos())
         got: list[tuple[float, Barcode]] = []
         nodes[0].create_subscription(Barcode, ROS.barcode_topic, lambda b: got.append((time.perf_counter(), b)),
                                      barcode_qos())

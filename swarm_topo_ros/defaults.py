@@ -335,6 +335,10 @@ class RosParams:
     barcode_topic: str = "/barcodes"
     #: Topic of the controller's current phase (transient local).
     phase_topic: str = "/controller/phase"
+    #: Topic of the emulator's lossless-accounting heartbeat (swarm_topo_msgs/SwarmStatus).
+    status_topic: str = "/swarm/status"
+    #: Topic of the simulated clock (rosgraph_msgs/Clock; ROS's own name, nodes with use_sim_time read it).
+    clock_topic: str = "/clock"
     #: Sim-time period of the base station's barcodes, s.
     barcode_period: float = 10.0
     #: Depth of the reliable tag QoS history.

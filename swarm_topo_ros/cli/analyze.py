@@ -3,14 +3,15 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import time
 from pathlib import Path
 
 from swarm_topo_ros.cli import validate as v
-from swarm_topo_ros.cli.common import bad_input, write_json
-from swarm_topo_ros.control.schedule import periodic_window_start, phase_start_at
-from swarm_topo_ros.cli.estimate import add_topology_args, topology_params
+from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params
+from swarm_topo_ros.defaults import ROS, TOPOLOGY
+from swarm_topo_ros.jsonio import write_json
+from swarm_topo_ros.protocol.barcode_schedule import BarcodeScheduler, job_params
+from swarm_topo_ros.timebase import TIME_TOL, stamp_to_seconds
 
 
 def add_parser(sub) -> None:
@@ -56,33 +57,20 @@ def compact(est) -> dict:
 def phase_windows(phases, window: float | None, t_last: float) -> list[dict]:
     """Controller phases of the bag (messages in receive order) -> one window per phase.
 
-    The end of a phase, as the base station takes it: its ``t_end`` if
-    finite, else the next phase's ``t_start``, else the stamp of the
-    ``finished`` message; a phase never closed in the bag ends at ``t_last``
-    (``closed`` false: the base station published no phase-end barcode for it).
+    Each phase ends as the base station takes it (:class:`~swarm_topo_ros.protocol.phase_log.PhaseLog`);
+    a phase never closed in the bag ends at ``min(t_end, t_last)`` (``closed`` false: the base station
+    published no phase-end barcode for it).  Each window is the phase-end barcode's
+    (:meth:`~swarm_topo_ros.protocol.barcode_schedule.BarcodeScheduler.phase_end_job`).
     """
-    out: list[dict] = []
-    cur = None
+    scheduler = BarcodeScheduler(ROS.barcode_period, dataclasses.replace(TOPOLOGY, window=window))
     for m in phases:
-        stamp = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
-        if cur is not None and not cur["closed"] and (m.index != cur["index"] or m.finished):
-            if math.isfinite(cur["t_end"]):
-                end = cur["t_end"]
-            elif not m.finished:
-                end = float(m.t_start)
-            else:
-                end = round(stamp, 9)
-            cur.update(closed=True, end=end)
-        if not m.finished and (cur is None or m.index != cur["index"]):
-            cur = {"index": int(m.index), "name": m.name, "motion": m.motion, "t_start": float(m.t_start),
-                   "t_end": float(m.t_end), "closed": False, "end": None}
-            out.append(cur)
-        elif not m.finished and cur is not None:
-            cur.update(t_start=float(m.t_start), t_end=float(m.t_end))
-    for ph in out:
-        if ph["end"] is None:
-            ph["end"] = min(ph["t_end"], t_last)
-        ph["t0"] = ph["t_start"] if window is None else max(ph["t_start"], ph["end"] - window)
+        scheduler.on_phase(int(m.index), m.name, m.motion, float(m.t_start), float(m.t_end), bool(m.finished),
+                           stamp_to_seconds(m.header.stamp.sec, m.header.stamp.nanosec))
+    out = []
+    for ph in scheduler.phases.phases:
+        job = scheduler.phase_end_job(ph if ph.closed else dataclasses.replace(ph, end=min(ph.t_end, t_last)))
+        out.append({"index": ph.index, "name": ph.name, "motion": ph.motion, "t_start": ph.t_start,
+                    "t_end": ph.t_end, "closed": ph.closed, "end": job.t_end, "t0": job.t0, "job": job})
     return out
 
 
@@ -108,7 +96,7 @@ def run(args) -> int:
     if args.t_end is not None:
         t_end = float(args.t_end)
     elif last_status is not None:
-        t_end = round(last_status.stamp.sec + last_status.stamp.nanosec * 1e-9, 9)
+        t_end = stamp_to_seconds(last_status.stamp.sec, last_status.stamp.nanosec)
     else:
         t_end = float(events.t.max()) if len(events) else 0.0
     args.out.mkdir(parents=True, exist_ok=True)
@@ -126,9 +114,10 @@ def run(args) -> int:
     per_phase = []
     windows = phase_windows(phases, params.window, t_end)
     for ph in windows:
-        p = dataclasses.replace(params, window=ph["end"] - ph["t0"])
+        job = ph["job"]
         tic = time.perf_counter()
-        e = estimate(events, p, t_end=ph["end"], seed=args.seed, t_min=ph["t_start"], motion=ph["motion"] or None)
+        e = estimate(events, job_params(job, params), t_end=job.t_end, seed=args.seed, t_min=job.t_min,
+                     motion=job.motion or None)
         entry = {"index": ph["index"], "name": ph["name"], "motion": ph["motion"], "t_start": ph["t_start"],
                  "t_end": ph["end"], "closed": ph["closed"], **compact(e), "estimate_s": time.perf_counter() - tic}
         if not args.no_figures:
@@ -142,17 +131,17 @@ def run(args) -> int:
 
     periodic = []
     if args.period:
+        # the base station's periodic barcodes, with every phase of the bag known
+        scheduler = BarcodeScheduler(args.period, params)
+        for m in phases:
+            scheduler.on_phase(int(m.index), m.name, m.motion, float(m.t_start), float(m.t_end), bool(m.finished),
+                               stamp_to_seconds(m.header.stamp.sec, m.header.stamp.nanosec))
         k = 1
-        while k * args.period <= t_end + 1e-9:
-            T = round(k * args.period, 9)
-            starts = [ph["t_start"] for ph in windows]
-            t0 = periodic_window_start(T, params.window, starts, 1e-9)
-            p = dataclasses.replace(params, window=T - t0)
-            motion = next((ph["motion"] for ph in reversed(windows) if ph["t_start"] == phase_start_at(T, starts, 1e-9)),
-                          None)
-            periodic.append({"t_end": T, **compact(estimate(events, p, t_end=T, seed=args.seed,
-                                                            t_min=phase_start_at(T, starts, 1e-9),
-                                                            motion=motion or None))})
+        while k * args.period <= t_end + TIME_TOL:
+            job = scheduler.periodic_job(round(k * args.period, 9))
+            periodic.append({"t_end": job.t_end, **compact(estimate(events, job_params(job, params), t_end=job.t_end,
+                                                                    seed=args.seed, t_min=job.t_min,
+                                                                    motion=job.motion or None))})
             k += 1
 
     summary = {
@@ -160,7 +149,7 @@ def run(args) -> int:
         "n_tags": n_tags, "n_events": len(events),
         "sim_time": [float(events.t.min()) if len(events) else None, float(events.t.max()) if len(events) else None],
         "last_status": None if last_status is None else {
-            "stamp": round(last_status.stamp.sec + last_status.stamp.nanosec * 1e-9, 9),
+            "stamp": stamp_to_seconds(last_status.stamp.sec, last_status.stamp.nanosec),
             "tags_published": int(last_status.tags_published), "n_agents": int(last_status.n_agents)},
         "lossless": None if last_status is None else n_tags >= int(last_status.tags_published),
         "t_end": t_end, "seed": args.seed, "parameters": dataclasses.asdict(params),

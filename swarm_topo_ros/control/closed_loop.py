@@ -1,10 +1,14 @@
 """The switching experiment in one process, without DDS: swarm -> events -> barcodes -> controller.
 
-The same decisions as the ROS node graph (the base station's barcodes every
-``barcode_period`` s over the current phase's window, the controller's
-switches at barcode times), computed in-process so that many seeds can be
-compared quickly (``bench/adaptive_vs_schedule.py``).  Both a fixed schedule
-and the :class:`~swarm_topo_ros.control.adaptive.AdaptivePolicy` run here.
+The same decisions as the ROS node graph, taken by the same protocol
+objects (``swarm_topo_ros.protocol``): the barcode windows of the base
+station (:class:`~swarm_topo_ros.protocol.barcode_schedule.BarcodeScheduler`),
+the schedule controller's phase changes
+(:class:`~swarm_topo_ros.protocol.schedule_follower.ScheduleFollower`) and the
+adaptive controller's decisions
+(:class:`~swarm_topo_ros.protocol.adaptive_loop.AdaptiveLoop`), computed
+in-process so that many seeds can be compared quickly
+(``bench/adaptive_vs_schedule.py``).  Sim time in s.
 """
 from __future__ import annotations
 
@@ -14,33 +18,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
+from swarm_topo_ros.control.adaptive import AdaptiveParams
 from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
 from swarm_topo_ros.defaults import (ENCOUNTER, EXPLORED, INIT, MOTION, ROS, TABLE_II_PHASES, TOPOLOGY, Phase,
                                      TopologyParams)
+from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
+from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, BarcodeScheduler, estimate_job, job_events_from
+from swarm_topo_ros.protocol.phase_record import PhaseRecord
+from swarm_topo_ros.protocol.schedule_follower import WAIT, ScheduleFollower
 from swarm_topo_ros.sim.arena import Arena
 from swarm_topo_ros.sim.encounters import EncounterDetector
 from swarm_topo_ros.sim.explored import visited_regions
 from swarm_topo_ros.sim.motion import Swarm
-from swarm_topo_ros.topology.event_store import EventStore, seconds_to_ns
-from swarm_topo_ros.topology.pipeline import estimate, events_needed_from
+from swarm_topo_ros.timebase import TIME_TOL, seconds_to_ns
+from swarm_topo_ros.topology.event_store import EventStore
 from swarm_topo_ros.topology.significance import CONFIDENT
 
-
-@dataclass
-class PhaseRecord:
-    """One phase as it ran: name, motion, [t_start, t_end] s, final Betti numbers, events in it, verdict."""
-
-    name: str
-    motion: str
-    t_start: float
-    t_end: float
-    betti: tuple[int, int]
-    n_events: int
-    verdict: str = CONFIDENT
-
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self) | {"betti": list(self.betti)}
+__all__ = ["LoopResult", "PhaseRecord", "run_loop"]
 
 
 @dataclass
@@ -60,18 +54,16 @@ class LoopResult:
     wall_time: float = 0.0
 
 
-def phase_estimate(events: EventStore, t_start: float, t: float, params: TopologyParams, seed: int,
-                   motion: str | None = None):
-    """The barcode at ``t`` within the phase's window [max(t_start, t - window), t] (confirmed inside the phase).
-
-    Returns (estimate, events in the window it used, that window's length in s): what
-    the barcode message carries (``n_events_window``, ``window_end - window_start``).
-    """
-    t0 = t_start if params.window is None else max(t_start, t - params.window)
-    ev = events.events(events_needed_from(t0, t, t_start, params), t)
-    p = dataclasses.replace(params, window=t - t0)
-    est = estimate(ev, p, t_end=t, seed=seed, t_min=t_start, motion=motion)
+def _barcode(events: EventStore, job: BarcodeJob, topology: TopologyParams, seed: int):
+    """The base station's barcode for ``job``: (estimate, events in its window, window length in s)."""
+    est = estimate_job(events.events(job_events_from(job, topology), job.t_end), job, topology, seed)
     return est, int(est.n_events_window), float(est.window[1] - est.window[0])
+
+
+def _publish(barcodes: BarcodeScheduler, index: int, ph: Phase, t: float, finished: bool = False) -> BarcodeJob | None:
+    """What the controller's phase message at sim time ``t`` (s) tells the base station; returns the
+    phase-end barcode of the phase it closes, if any."""
+    return barcodes.on_phase(index, ph.name, ph.motion, ph.t_start, ph.t_end, finished, t)
 
 
 def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
@@ -80,10 +72,13 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
              seed: int = 0) -> LoopResult:
     """Run the switching experiment with ``controller`` = ``schedule`` or ``adaptive``."""
     tic = time.perf_counter()
-    policy = AdaptivePolicy(adaptive) if controller == "adaptive" else None
-    sched = list(schedule)
-    first_tau = policy.tau_exit if policy else sched[0].tau_exit
-    swarm = Swarm(arena, n_agents, dataclasses.replace(MOTION, tau_exit=first_tau), INIT, seed=seed)
+    loop = AdaptiveLoop(adaptive, barcode_period) if controller == "adaptive" else None
+    sched = tuple(schedule)
+    follower = None if loop else ScheduleFollower(sched, TIME_TOL)
+    barcodes = BarcodeScheduler(barcode_period, topology)
+    index, phase = (loop.index, loop.phase) if loop else (0, sched[0])
+    _publish(barcodes, index, phase, 0.0)
+    swarm = Swarm(arena, n_agents, dataclasses.replace(MOTION, tau_exit=phase.tau_exit), INIT, seed=seed)
     det = EncounterDetector(n_agents, ENCOUNTER)
     det.update(swarm.t, swarm.pos)
     events = EventStore()  # the base station's windowed store
@@ -91,8 +86,6 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     truth_map = arena.truth_map()
     history: list[PhaseBetti] = []
     stride = int(round(barcode_period / MOTION.dt))
-    phase_i, phase_start = 0, 0.0
-    end = adaptive.max_duration if policy else sched[-1].t_end
     step = 0
     sample = max(1, int(round(EXPLORED.sample_period / MOTION.dt)))
     regions, _ = arena.map_regions()  # once: the opening is costly
@@ -106,37 +99,46 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
         if new.size:
             events.add(np.full(len(new), seconds_to_ns(swarm.t)), new[:, 0], new[:, 1])
         t = swarm.t
-        if step % stride and not (policy is None and abs(t - sched[phase_i].t_end) < 1e-9):
-            continue
-        ends = False
-        if policy is None:
-            ends = t >= sched[phase_i].t_end - 1e-9
-            est = None
+        if loop is not None:
+            if step % stride:
+                continue
+            est, n_ev, win = _barcode(events, barcodes.periodic_job(t), topology, seed)
+            decision = loop.decide(t, tuple(est.betti), n_ev, win, est.verdict)
+            if decision.kind == EXTEND:
+                _publish(barcodes, decision.index, decision.phase, t)
+                continue
+            assert decision.ended is not None  # a phase ends on SWITCH and FINISH
+            record, done = decision.ended, decision.kind == FINISH
+            if done:
+                _publish(barcodes, index, decision.phase, t, finished=True)
         else:
-            est, n_ev, win = phase_estimate(events, phase_start, t, topology, seed, policy.motion())
-            ends = policy.observe(Observation(t, est.betti, n_ev, win, est.verdict == CONFIDENT))
-        if not ends:
-            continue
-        motion = policy.motion() if policy else sched[phase_i].motion
-        if est is None:
-            est, n_ev, _ = phase_estimate(events, phase_start, t, topology, seed, motion)
-        name = sched[phase_i].name if policy is None else f"{phase_i + 1}"
-        res.phases.append(PhaseRecord(name, motion, phase_start, t, tuple(est.betti), n_ev, est.verdict))
-        history.append(PhaseBetti(motion, tuple(est.betti), t, est.verdict == CONFIDENT))
+            assert follower is not None
+            follow = follower.step(t, index)
+            if follow.kind == WAIT:
+                continue
+            done = follow.index is None
+            nxt_index = index if follow.index is None else follow.index
+            nxt = sched[nxt_index]
+            # the next phase's message (or the finished one) closes this phase: its phase-end barcode
+            job = _publish(barcodes, nxt_index, nxt, t, finished=done)
+            assert job is not None
+            est, n_ev, _ = _barcode(events, job, topology, seed)
+            record = PhaseRecord(phase.name, phase.motion, phase.t_start, t, tuple(est.betti), n_ev, est.verdict)
+        res.phases.append(record)
+        history.append(PhaseBetti(record.motion, record.betti, t, record.verdict == CONFIDENT))
         ok = map_matches(describe_map(history), truth_map)
         if ok and res.t_map_correct is None:
             res.t_map_correct = t
         elif not ok:
             res.t_map_correct = None
-        if policy is not None:
-            done = policy.end_phase(t, est.betti, est.verdict == CONFIDENT)
-        else:
-            done = phase_i == len(sched) - 1
-        if done or t >= end - 1e-9:
+        if done:
             break
-        phase_i += 1
-        phase_start = t
-        swarm.set_tau_exit(slice(None), policy.tau_exit if policy else sched[phase_i].tau_exit)
+        if loop is not None:
+            index, phase = decision.index, decision.phase
+            _publish(barcodes, index, phase, t)
+        else:
+            index, phase = nxt_index, nxt
+        swarm.set_tau_exit(slice(None), phase.tau_exit)
     m = describe_map(history)
     res.map = m.to_dict()
     res.map_correct = map_matches(m, truth_map)

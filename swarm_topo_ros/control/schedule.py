@@ -27,9 +27,8 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, Phase
+from swarm_topo_ros.timebase import TIME_TOL
 
-#: Two phase boundaries closer than this are the same instant, s.
-TIME_TOL = 1e-9
 _KEYS = ("name", "motion", "t_start", "t_end")
 
 
@@ -202,26 +201,3 @@ def on_grid(phases: Sequence[Phase], dt: float, tol: float = 1e-6) -> list[str]:
             if abs(k * dt - ph.t_end) > tol:
                 bad.append(f"phase {ph.name!r} ends at {ph.t_end:g} s, not a multiple of dt = {dt:g} s")
     return bad
-
-
-def phase_start_at(t_end: float, phase_starts: Sequence[float], tol: float = TIME_TOL) -> float:
-    """Start (s) of the phase a barcode at ``t_end`` belongs to (0 before any phase).
-
-    ``phase_starts`` are the start times of the phases seen so far, in order;
-    the barcode at a phase boundary belongs to the phase that ends there.
-    No window (nor the confirming window before it) reaches back past it.
-    """
-    start = 0.0
-    for k, s in enumerate(phase_starts):
-        if s < t_end - tol or (k == 0 and s <= t_end + tol):
-            start = s
-    return start
-
-
-def periodic_window_start(t_end: float, window: float | None, phase_starts: Sequence[float],
-                          tol: float = TIME_TOL) -> float:
-    """Start (s) of the longest window of a periodic barcode at ``t_end``: it never reaches back
-    into an earlier phase (whose motion model differs, :func:`phase_start_at`) nor before t = 0.
-    """
-    start = phase_start_at(t_end, phase_starts, tol)
-    return start if window is None else max(start, t_end - window)

@@ -48,14 +48,15 @@ import dataclasses
 import math
 import time
 
-from rcl_interfaces.msg import ParameterDescriptor
 from swarm_topo_msgs.msg import Barcode
 
-from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
-from swarm_topo_ros.control.closed_loop import PhaseRecord
-from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS, Phase
+from swarm_topo_ros.control.adaptive import AdaptiveParams
+from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS
 from swarm_topo_ros.nodes.qos import barcode_qos
-from swarm_topo_ros.nodes.switching import SwitchingNode, SwitchResult, controller_main, ro
+from swarm_topo_ros.nodes.params import read_only
+from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
+from swarm_topo_ros.protocol.phase_record import PhaseRecord
+from swarm_topo_ros.nodes.switching import SwitchingNode, SwitchResult, controller_main
 from swarm_topo_ros.topology.significance import CONFIDENT
 
 PREFIX = "adaptive."
@@ -106,8 +107,7 @@ def declare_adaptive_params(node) -> AdaptiveParams:
         default = _field_default(f)
         ros_default = list(default) if isinstance(default, tuple) else default
         # dynamic typing: ``adaptive.min_phase:=20`` (an integer) is fine for a float field
-        desc = ParameterDescriptor(description=f"AdaptiveParams.{f.name} (default {default!r})", read_only=True,
-                                   dynamic_typing=True)
+        desc = read_only(f"AdaptiveParams.{f.name} (default {default!r})", dynamic_typing=True)
         value = node.declare_parameter(PREFIX + f.name, ros_default, desc).value
         values[f.name] = _coerce(f.name, default, value)
     return AdaptiveParams(**values)
@@ -118,31 +118,31 @@ class AdaptiveControllerNode(SwitchingNode):
 
     Attributes (besides ``SwitchingNode``'s):
         policy: the :class:`AdaptivePolicy` (its ``history`` holds the phases' final Betti numbers).
-        records: the phases as they ran (:class:`~swarm_topo_ros.control.closed_loop.PhaseRecord`).
+        records: the phases as they ran (:class:`~swarm_topo_ros.protocol.phase_record.PhaseRecord`).
+        loop: the :class:`~swarm_topo_ros.protocol.adaptive_loop.AdaptiveLoop` that decides.
         awaiting: sim time (s) of the decision waited for (None when none is).
     """
 
     def __init__(self, *, context=None, parameter_overrides=None) -> None:
         super().__init__(context=context, parameter_overrides=parameter_overrides)
         p = self.declare_parameter
-        p("mode", "adaptive", ro("controller kind: schedule or adaptive (this node)"))
+        p("mode", "adaptive", read_only("controller kind: schedule or adaptive (this node)"))
         self.params = declare_adaptive_params(self)
         self.barcode_period = float(p("barcode_period", ROS.barcode_period,
-                                      ro("the base station's barcode period, s of sim time")).value)
+                                      read_only("the base station's barcode period, s of sim time")).value)
         self.decision_timeout = float(p("decision_timeout", 120.0,
-                                        ro("wall s to wait for a decision's barcode")).value)
-        self.time_tolerance = float(p("time_tolerance", 1e-6, ro("barcode is for T if |window_end - T| <= this, s")).value)
+                                        read_only("wall s to wait for a decision's barcode")).value)
+        self.time_tolerance = float(p("time_tolerance", 1e-6, read_only("barcode is for T if |window_end - T| <= this, s")).value)
         if not (self.barcode_period > 0 and self.decision_timeout > 0 and self.time_tolerance >= 0):
             raise ValueError(f"bad adaptive controller parameters: barcode_period={self.barcode_period} (> 0), "
                              f"decision_timeout={self.decision_timeout} (> 0), time_tolerance={self.time_tolerance}")
         if not self.params.sequence:
             raise ValueError(f"parameter {PREFIX}sequence must not be empty")
-        self.policy = AdaptivePolicy(self.params)
         unknown = [m for m in self.params.sequence if m not in MOTION_TAU_EXIT]
         if unknown:
             raise ValueError(f"parameter {PREFIX}sequence: unknown motion(s) {unknown} "
                              f"(known: {', '.join(MOTION_TAU_EXIT)})")
-        self.records: list[PhaseRecord] = []
+        self.loop = AdaptiveLoop(self.params, self.barcode_period)
         self.awaiting: float | None = None
         self._deadline = math.inf
         self._barcodes: dict[float, Barcode] = {}
@@ -151,11 +151,18 @@ class AdaptiveControllerNode(SwitchingNode):
                                f"{self.barcode_period:g} s; waiting up to {self.startup_timeout:g} s for the biobots")
 
     # ------------------------------------------------------------- phases
-    def _next_time(self, t: float) -> float:
-        return round(t + self.barcode_period, 9)
+    @property
+    def policy(self):
+        """The :class:`~swarm_topo_ros.control.adaptive.AdaptivePolicy` (its ``history``: the ended phases)."""
+        return self.loop.policy
+
+    @property
+    def records(self) -> list[PhaseRecord]:
+        """The ended phases as they ran."""
+        return self.loop.records
 
     def on_ready(self) -> None:
-        self.switch(0, Phase("1", self.policy.motion(), 0.0, self._next_time(0.0)))
+        self.switch(0, self.loop.phase)
 
     def on_switched(self, sw: SwitchResult) -> None:
         self.publish_phase(sw)
@@ -190,27 +197,22 @@ class AdaptiveControllerNode(SwitchingNode):
         self.awaiting = None
         self._barcodes = {t: m for t, m in self._barcodes.items() if t > T + self.time_tolerance}
         betti = (int(msg.betti[0]), int(msg.betti[1])) if len(msg.betti) >= 2 else (int(msg.betti[0]), 0)
-        window = float(msg.window_end) - float(msg.window_start)
-        ends = self.policy.observe(Observation(T, betti, int(msg.n_events_window), window,
-                                               msg.verdict == CONFIDENT))
-        if not ends:
-            sw.phase = dataclasses.replace(sw.phase, t_end=self._next_time(T))
+        d = self.loop.decide(T, betti, int(msg.n_events_window), float(msg.window_end) - float(msg.window_start),
+                             msg.verdict or CONFIDENT)
+        if d.kind == EXTEND:
+            sw.phase = d.phase
             self.publish_phase(sw)
             self._await(sw.phase.t_end)
             return
-        ph = sw.phase = dataclasses.replace(sw.phase, t_end=T)
-        self.records.append(PhaseRecord(ph.name, ph.motion, ph.t_start, T, betti, int(msg.n_events_window),
-                                        msg.verdict or CONFIDENT))
-        done = self.policy.end_phase(T, betti, (msg.verdict or CONFIDENT) == CONFIDENT)
-        self.get_logger().info(f"phase {ph.name} ({ph.motion}) ends at sim t = {T:g} s with betti {betti}"
-                               + ("; the run is over" if done else ""))
-        if done:
+        self.get_logger().info(f"phase {sw.phase.name} ({sw.phase.motion}) ends at sim t = {T:g} s with betti "
+                               f"{betti}" + ("; the run is over" if d.kind == FINISH else ""))
+        if d.kind == FINISH:
+            sw.phase = d.phase
             self.finished = True
             self.publish_phase(sw, finished=True)
             self.get_logger().info(f"adaptive run finished at sim t = {T:g} s: map {self.policy.map().to_dict()}")
             return
-        k = sw.index + 1
-        self.switch(k, Phase(str(k + 1), self.policy.motion(), T, self._next_time(T)))
+        self.switch(d.index, d.phase)
 
     def on_tick(self, now: float) -> None:
         if self.awaiting is not None and not self.finished and now > self._deadline:

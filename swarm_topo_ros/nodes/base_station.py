@@ -51,51 +51,21 @@ import queue
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass, replace
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 
-from swarm_topo_ros.control.schedule import periodic_window_start, phase_start_at
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
+from swarm_topo_ros.protocol.barcode_schedule import (WINDOW_SLACK, BarcodeJob, BarcodeScheduler, estimate_job,
+                                                      job_events_from)
 from swarm_topo_ros.nodes.convert import estimate_to_barcode, time_to_ns, time_to_seconds
-from swarm_topo_ros.nodes.params import freeze_use_sim_time, publish_unless_shut_down
-from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos
-from swarm_topo_ros.topology.event_store import EventStore, ns_to_seconds, seconds_to_ns
-from swarm_topo_ros.topology.pipeline import estimate, events_needed_from
+from swarm_topo_ros.nodes.params import freeze_use_sim_time, publish_unless_shut_down, read_only
+from swarm_topo_ros.nodes.qos import barcode_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos
+from swarm_topo_ros.timebase import ns_to_seconds, seconds_to_ns
+from swarm_topo_ros.topology.event_store import EventStore
 from swarm_topo_ros.topology.tag_filter import MALFORMED_REASONS, Admission, TagFilter
-
-EPS = 1e-9
-#: Events this much older than a window's start are kept anyway (float slack), s.
-WINDOW_SLACK = 1e-6
-
-
-def _ro(description: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=description, read_only=True)
-
-
-@dataclass(frozen=True)
-class _PhaseInfo:
-    index: int
-    name: str
-    motion: str
-    t_start: float
-    t_end: float
-
-
-@dataclass(frozen=True)
-class BarcodeJob:
-    """One barcode to compute: longest window ``[t0, t_end]`` (s) inside the phase that starts at ``t_min``."""
-
-    t_end: float
-    t0: float
-    phase: str
-    motion: str
-    phase_end: bool
-    t_min: float = 0.0
 
 
 class BaseStationNode(Node):
@@ -120,32 +90,32 @@ class BaseStationNode(Node):
             self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         p = self.declare_parameter
         window = float(p("window", math.inf if TOPOLOGY.window is None else float(TOPOLOGY.window),
-                         _ro("time window of the events used, s (inf = every event)")).value)
+                         read_only("time window of the events used, s (inf = every event)")).value)
         self.topology = TopologyParams(
-            n_events=int(p("n_events", TOPOLOGY.n_events, _ro("events used as witnesses")).value),
-            n_landmarks=int(p("n_landmarks", TOPOLOGY.n_landmarks, _ro("maxmin landmarks")).value),
-            nu=int(p("nu", TOPOLOGY.nu, _ro("lazy witness parameter (0, 1, 2)")).value),
+            n_events=int(p("n_events", TOPOLOGY.n_events, read_only("events used as witnesses")).value),
+            n_landmarks=int(p("n_landmarks", TOPOLOGY.n_landmarks, read_only("maxmin landmarks")).value),
+            nu=int(p("nu", TOPOLOGY.nu, read_only("lazy witness parameter (0, 1, 2)")).value),
             window=None if math.isinf(window) else window,
             min_persistence_fraction=float(p("min_persistence_fraction", TOPOLOGY.min_persistence_fraction,
-                                             _ro("persistent bar: length >= this x filtration end")).value))
-        self.seed = int(p("seed", 0, _ro("seed of the witness subsample and the first landmark")).value)
+                                             read_only("persistent bar: length >= this x filtration end")).value))
+        self.seed = int(p("seed", 0, read_only("seed of the witness subsample and the first landmark")).value)
         self.barcode_period = float(p("barcode_period", ROS.barcode_period,
-                                      _ro("sim-time period of the barcodes, s")).value)
-        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("history depth of the tag subscription")).value)
-        self.keep_all = bool(p("tag_keep_all", True, _ro(
+                                      read_only("sim-time period of the barcodes, s")).value)
+        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, read_only("history depth of the tag subscription")).value)
+        self.keep_all = bool(p("tag_keep_all", True, read_only(
             "KEEP_ALL tag history (lossless when behind); false = the contract's KEEP_LAST tag_qos_depth")).value)
-        tag_lead = float(p("tag_lead", ROS.tag_lead_periods * self.barcode_period, _ro(
+        tag_lead = float(p("tag_lead", ROS.tag_lead_periods * self.barcode_period, read_only(
             "refuse tags stamped more than this ahead of the newest /swarm/status, s of sim time "
             "(default ROS.tag_lead_periods x barcode_period)")).value)
         self.compute_in_thread = bool(p("compute_in_thread", True,
-                                        _ro("run the estimate in a worker thread")).value)
-        seed_bag = str(p("seed_bag", "", _ro(
+                                        read_only("run the estimate in a worker thread")).value)
+        seed_bag = str(p("seed_bag", "", read_only(
             "rosbag2 directory recorded so far: preload its tags, statuses and phases (restart mid-run)")).value)
         self._is_duplicate = None
         subscribed_ns = time.time_ns()
         t = self.topology
-        if not (t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2) and window > 0
-                and self.barcode_period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
+        if not (t.n_events is not None and t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2)
+                and window > 0 and self.barcode_period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
                 and 0 <= tag_lead < math.inf):
             raise ValueError(f"bad base_station parameters: {t}, barcode_period={self.barcode_period}, "
                              f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0)")
@@ -156,16 +126,13 @@ class BaseStationNode(Node):
         self._rejected_logged = dict(self.admission.rejected)
         self.n_agents: int | None = None
         self.barcodes: deque[Barcode] = deque(maxlen=100)
-        self._next_T = self.barcode_period
-        self._phases: list[_PhaseInfo] = []
-        self._closed: set[int] = set()
-        self._phase_jobs: list[BarcodeJob] = []
+        self.schedule = BarcodeScheduler(self.barcode_period, self.topology)
         self._last_confirm_wall = time.monotonic()
         self._barcode_pub = self.create_publisher(Barcode, ROS.barcode_topic, barcode_qos())
-        self.create_subscription(EncounterTag, ROS.tag_topic, self._on_tag,
+        self.create_subscription(EncounterTag, ROS.tag_topic, self.ingest_tag,
                                  tag_subscription_qos() if self.keep_all else tag_qos(depth))
-        self.create_subscription(SwarmStatus, STATUS_TOPIC, self._on_status, status_qos())
-        self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
+        self.create_subscription(SwarmStatus, ROS.status_topic, self.ingest_status, status_qos())
+        self.create_subscription(ControllerPhase, ROS.phase_topic, self.ingest_phase, phase_qos())
         self.create_timer(5.0, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._jobs: queue.Queue = queue.Queue()
         self._worker = None
@@ -175,11 +142,11 @@ class BaseStationNode(Node):
         self.get_logger().info(f"window {window} s, barcode every {self.barcode_period} s, {t}")
         if seed_bag:
             from swarm_topo_ros.bag import BagError
-            from swarm_topo_ros.bag.seed import seed_base_station
+            from swarm_topo_ros.bag.preload import preload_base_station
 
             try:
                 # tags both in the bag and still arriving live are taken once
-                self._is_duplicate = seed_base_station(self, seed_bag, subscribed_ns=subscribed_ns)
+                self._is_duplicate = preload_base_station(self, seed_bag, subscribed_ns=subscribed_ns)
             except BagError as exc:  # a start-up error in one line (node_main: exit 2), not a traceback
                 self.destroy_node()
                 raise ValueError(f"parameter seed_bag: {exc}") from None
@@ -201,7 +168,8 @@ class BaseStationNode(Node):
         """Tags admitted into the map (both tags of each corroborated encounter)."""
         return self.admission.admitted
 
-    def _on_tag(self, msg: EncounterTag) -> None:
+    def ingest_tag(self, msg: EncounterTag) -> None:
+        """One encounter tag (from DDS, a bag or a replay): filtered, counted, stored when corroborated."""
         if self._is_duplicate is not None and self._is_duplicate(msg):
             return
         self.tags_received += 1
@@ -212,7 +180,8 @@ class BaseStationNode(Node):
                 f"observer {msg.observer}, observed {msg.observed}", throttle_duration_sec=5.0)
         self._admit(out)
 
-    def _on_status(self, msg: SwarmStatus) -> None:
+    def ingest_status(self, msg: SwarmStatus) -> None:
+        """One /swarm/status: the sim clock and the lossless count; may confirm windows and queue barcodes."""
         self.n_agents = int(msg.n_agents)
         self._admit(self.admission.add_status(time_to_ns(msg.stamp), int(msg.tags_published), self.n_agents))
 
@@ -223,34 +192,11 @@ class BaseStationNode(Node):
         if out.confirmed:
             self._schedule()
 
-    def _on_phase(self, msg: ControllerPhase) -> None:
-        cur = self._phases[-1] if self._phases else None
-        if cur is not None and cur.index not in self._closed and (msg.index != cur.index or msg.finished):
-            if math.isfinite(cur.t_end):
-                end = cur.t_end
-            elif not msg.finished:
-                end = float(msg.t_start)
-            else:
-                end = time_to_seconds(msg.header.stamp)
-            self._closed.add(cur.index)
-            w = self.topology.window
-            t0 = cur.t_start if w is None else max(cur.t_start, end - w)
-            self._phase_jobs.append(BarcodeJob(end, t0, cur.name, cur.motion, True, cur.t_start))
-            self._phase_jobs.sort(key=lambda j: j.t_end)
-        if not msg.finished and (cur is None or msg.index != cur.index):
-            self._phases.append(_PhaseInfo(int(msg.index), msg.name, msg.motion, float(msg.t_start),
-                                           float(msg.t_end)))
-        elif not msg.finished and cur is not None:  # an update of the current phase (e.g. new t_end)
-            self._phases[-1] = _PhaseInfo(int(msg.index), msg.name, msg.motion, float(msg.t_start),
-                                          float(msg.t_end))
+    def ingest_phase(self, msg: ControllerPhase) -> None:
+        """One /controller/phase: opens, updates or closes a phase (a closed phase gets a phase-end barcode)."""
+        self.schedule.on_phase(int(msg.index), msg.name, msg.motion, float(msg.t_start), float(msg.t_end),
+                               bool(msg.finished), time_to_seconds(msg.header.stamp))
         self._schedule()
-
-    def _phase_at(self, t: float) -> tuple[str, str]:
-        """(name, motion) of the controller phase that sim time ``t`` (a window end) belongs to."""
-        for ph in reversed(self._phases):
-            if ph.t_start < t - EPS or (ph is self._phases[0] and ph.t_start <= t + EPS):
-                return ph.name, ph.motion
-        return "", ""
 
     # ------------------------------------------------------------- schedule
     def _schedule(self) -> None:
@@ -259,45 +205,16 @@ class BaseStationNode(Node):
         if confirmed is None:
             return
         self._last_confirm_wall = time.monotonic()
-        jobs = []
-        w = self.topology.window
-        while self._next_T <= confirmed + EPS:
-            T = self._next_T
-            if self._phases and self._phases[-1].t_end < T - EPS and self._phases[-1].index not in self._closed:
-                break  # the phase T belongs to is not known yet: wait for its phase message (deterministic)
-            name, motion = self._phase_at(T)
-            starts = [ph.t_start for ph in self._phases]
-            t0 = periodic_window_start(T, w, starts, EPS)
-            jobs.append(BarcodeJob(T, t0, name, motion, False, phase_start_at(T, starts, EPS)))
-            self._next_T = round(self._next_T + self.barcode_period, 9)
-        while self._phase_jobs and self._phase_jobs[0].t_end <= confirmed + EPS:
-            jobs.append(self._phase_jobs.pop(0))
-        jobs.sort(key=lambda j: (j.t_end, j.phase_end))
+        jobs = self.schedule.due(confirmed)
         for job in jobs:
             self._submit(job)
         if jobs:
-            self._trim()
-
-    def _trim(self) -> None:
-        w = self.topology.window
-        if w is None:
-            return
-        reach = 2.0 if self.topology.confirm_previous_window else 1.0  # the confirming window before
-        lo = self._next_T - reach * w
-        for job in self._phase_jobs:
-            lo = min(lo, events_needed_from(job.t0, job.t_end, job.t_min, self.topology))
-        if self._phases and self._phases[-1].index not in self._closed:
-            ph = self._phases[-1]
-            if math.isfinite(ph.t_end):
-                lo = min(lo, max(ph.t_start, ph.t_end - reach * w))
-            else:
-                lo = min(lo, max(ph.t_start, (self.tracker.confirmed or 0.0) - (reach + 1) * w))
-        self.store.discard_before(lo - WINDOW_SLACK)
+            keep = self.schedule.keep_from(confirmed)
+            if keep is not None:
+                self.store.discard_before(keep)
 
     def _submit(self, job: BarcodeJob) -> None:
-        events = self.store.events(events_needed_from(job.t0, job.t_end, job.t_min, self.topology) - WINDOW_SLACK,
-                                   job.t_end)
-        params = self.topology if math.isinf(job.t0) else replace(self.topology, window=job.t_end - job.t0)
+        events = self.store.events(job_events_from(job, self.topology), job.t_end)
         if job.t0 < self.store.horizon - WINDOW_SLACK:
             self.get_logger().warning(f"window [{job.t0:g}, {job.t_end:g}] s starts before the kept events "
                                       f"({self.store.horizon:g} s): computed on what is kept")
@@ -305,9 +222,9 @@ class BaseStationNode(Node):
                   "tags_admitted": self.tags_admitted, "tags_excess": self.admission.excess,
                   "tags_rejected": self.tags_rejected}
         if self._worker is not None:
-            self._jobs.put((job, events, params, counts))
+            self._jobs.put((job, events, counts))
         else:
-            self._compute(job, events, params, counts)
+            self._compute(job, events, counts)
 
     # -------------------------------------------------------------- compute
     def _work(self) -> None:
@@ -322,9 +239,9 @@ class BaseStationNode(Node):
             finally:
                 self._jobs.task_done()
 
-    def _compute(self, job: BarcodeJob, events, params: TopologyParams, counts: dict) -> None:
+    def _compute(self, job: BarcodeJob, events, counts: dict) -> None:
         tic = time.perf_counter()
-        est = estimate(events, params, t_end=job.t_end, seed=self.seed, t_min=job.t_min, motion=job.motion or None)
+        est = estimate_job(events, job, self.topology, self.seed)
         msg = estimate_to_barcode(est, phase=job.phase, motion=job.motion, phase_end=job.phase_end, **counts)
         if not publish_unless_shut_down(self, self._barcode_pub, msg):
             return  # shutting down: the barcode (and its log line) would go to a closed context

@@ -3,8 +3,9 @@
 ``ControllerNode`` ("controller", ``use_sim_time`` true unless overridden)
 runs a schedule of phases (default ``defaults.TABLE_II_PHASES``: NM [0, 40]
 -> WF [40, 150] -> RW [150, 300] -> WF [300, 400] s).  The schedule logic
-(parsing, validation, which phase at time t) is pure code in
-:mod:`swarm_topo_ros.control.schedule`; this node only talks ROS:
+(parsing, validation) is pure code in :mod:`swarm_topo_ros.control.schedule`, and which phase runs
+at a sim time is :class:`~swarm_topo_ros.protocol.schedule_follower.ScheduleFollower`'s (the closed
+loop asks it too); this node only talks ROS:
 
 1. start-up: it waits (up to ``startup_timeout`` wall s) for the
    ``set_parameters`` service of every biobot (names from ``biobots``, or ``biobot_000`` ..
@@ -46,7 +47,9 @@ from rclpy.parameter import Parameter
 
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.defaults import TABLE_II_PHASES
-from swarm_topo_ros.nodes.switching import TICK_S, SwitchingNode, SwitchResult, controller_main, ro
+from swarm_topo_ros.nodes.params import read_only
+from swarm_topo_ros.protocol.schedule_follower import FINISH, SWITCH, ScheduleFollower
+from swarm_topo_ros.nodes.switching import TICK_S, SwitchingNode, SwitchResult, controller_main
 
 __all__ = ["ControllerNode", "SwitchResult", "TICK_S", "main"]
 
@@ -66,13 +69,13 @@ class ControllerNode(SwitchingNode):
     def __init__(self, *, context=None, parameter_overrides=None, phases=None) -> None:
         super().__init__(context=context, parameter_overrides=parameter_overrides)
         p = self.declare_parameter
-        p("mode", "schedule", ro("controller kind: schedule (this node) or adaptive"))
-        schedule_file = str(p("schedule_file", "", ro("YAML/JSON schedule file ('' = parameters)")).value)
-        names = p("phase_names", Parameter.Type.STRING_ARRAY, ro("phase names")).value
-        motions = p("phase_motions", Parameter.Type.STRING_ARRAY, ro("phase motions NM/WF/RW")).value
-        starts = p("phase_starts", Parameter.Type.DOUBLE_ARRAY, ro("phase starts, s")).value
-        ends = p("phase_ends", Parameter.Type.DOUBLE_ARRAY, ro("phase ends, s")).value
-        self.switch_tolerance = float(p("switch_tolerance", 1e-6, ro("phase ends at /clock >= t_end - this, s")).value)
+        p("mode", "schedule", read_only("controller kind: schedule (this node) or adaptive"))
+        schedule_file = str(p("schedule_file", "", read_only("YAML/JSON schedule file ('' = parameters)")).value)
+        names = p("phase_names", Parameter.Type.STRING_ARRAY, read_only("phase names")).value
+        motions = p("phase_motions", Parameter.Type.STRING_ARRAY, read_only("phase motions NM/WF/RW")).value
+        starts = p("phase_starts", Parameter.Type.DOUBLE_ARRAY, read_only("phase starts, s")).value
+        ends = p("phase_ends", Parameter.Type.DOUBLE_ARRAY, read_only("phase ends, s")).value
+        self.switch_tolerance = float(p("switch_tolerance", 1e-6, read_only("phase ends at /clock >= t_end - this, s")).value)
         if not self.switch_tolerance >= 0:
             raise ValueError(f"bad controller parameters: switch_tolerance={self.switch_tolerance} (>= 0)")
         if phases is not None:
@@ -83,6 +86,7 @@ class ControllerNode(SwitchingNode):
             self.phases = sched.from_arrays(names or [], motions or [], starts or [], ends or [])
         else:
             self.phases = TABLE_II_PHASES
+        self.follower = ScheduleFollower(self.phases, self.switch_tolerance)
         self.get_logger().info(
             f"{len(self.phases)} phases ("
             + ", ".join(f"{ph.name} {ph.motion} [{ph.t_start:g}, {ph.t_end:g}] s" for ph in self.phases)
@@ -103,22 +107,16 @@ class ControllerNode(SwitchingNode):
         """Start the phase the sim time has reached, or finish (only between switches)."""
         if self.current is None or self.switching or self.finished:
             return
-        if self.t_sim < self.phases[self.current].t_end - self.switch_tolerance:
-            return
-        if sched.finished_at(self.phases, self.t_sim, self.switch_tolerance):
+        step = self.follower.step(self.t_sim, self.current)
+        if step.kind == FINISH:
             self.finished = True
             self.publish_phase(self.results[-1], finished=True)
             self.get_logger().info(f"schedule finished at sim t = {self.t_sim:g} s")
-            return
-        nxt = sched.phase_index_at(self.phases, self.t_sim, self.switch_tolerance)
-        if nxt is None:  # before the schedule start: cannot happen after phase 0
-            return
-        if nxt > self.current + 1:
-            skipped = ", ".join(ph.name for ph in self.phases[self.current + 1:nxt])
-            self.get_logger().warning(f"sim time jumped to {self.t_sim:g} s: phases {skipped} skipped "
-                                      "(run the emulator with controller_hold)")
-        self.switch(nxt, self.phases[nxt])
-
+        elif step.kind == SWITCH and step.index is not None:
+            if step.skipped:
+                self.get_logger().warning(f"sim time jumped to {self.t_sim:g} s: phases {', '.join(step.skipped)} "
+                                          "skipped (run the emulator with controller_hold)")
+            self.switch(step.index, self.phases[step.index])
 
 def main(args=None) -> int:
     """``controller`` console script: run the schedule; spin until SIGINT/SIGTERM (or finished)."""

@@ -17,7 +17,7 @@ from std_msgs.msg import Header
 from swarm_topo_msgs.msg import Barcode, EncounterTag, PersistenceInterval
 
 from ..events import Events
-from ..topology.event_store import NS_PER_S, ns_to_seconds, seconds_to_ns
+from ..timebase import ns_to_seconds, ns_to_stamp, seconds_to_ns, stamp_to_ns
 from ..topology.tag_filter import REASONS, malformed_reason
 
 __all__ = [
@@ -31,7 +31,7 @@ MAX_AGENT_ID = 1_000_000
 
 def time_to_ns(stamp: Time) -> int:
     """A ROS time as integer nanoseconds."""
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+    return stamp_to_ns(stamp.sec, stamp.nanosec)
 
 
 def ns_to_time(ns: int) -> Time:
@@ -39,7 +39,8 @@ def ns_to_time(ns: int) -> Time:
     ns = int(ns)
     if ns < 0:
         raise ValueError(f"a sim time must be >= 0, got {ns} ns")
-    return Time(sec=ns // NS_PER_S, nanosec=ns % NS_PER_S)
+    sec, nanosec = ns_to_stamp(ns)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def seconds_to_time(t: float) -> Time:

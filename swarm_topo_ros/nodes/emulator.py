@@ -24,38 +24,7 @@ messages carry sim time.  Run it on ONE single-threaded executor
 (``rclpy.experimental.EventsExecutor`` in :func:`main`): the world is not
 locked, parameter callbacks and stepping must not run concurrently.
 
-Parameters (all read-only after start):
-    arena (str): d1, d2, d3 or a GeoJSON/WKT file in mm (default d2).
-    agents (int): number of biobots (default 150).
-    seed (int): seeds placement and motion (default 0).
-    duration (double, s): stop after this much sim time and exit 0 (default inf: run until stopped).
-    tau_exit (double, s): initial tau_exit of every agent (default 7.69, NM; inf = WF, 0 = RW).
-    init (str): initial placement, cluster or uniform (default cluster).
-    dt (double, s): time step (default MotionParams.dt = 0.1).
-    realtime_factor (double): 0 = as fast as possible; X = X sim s per wall s (default 0).
-    controller_hold (bool): wait for /controller/phase and never pass its t_end (default false);
-        a ``finished`` phase with a finite t_end ends the run there (as ``duration`` does).
-    max_lead (double, s): never more than this ahead of the newest barcode's window_end (default inf).
-    min_status_subscribers (int): likewise for /swarm/status (default 0).
-    min_tag_subscribers (int): wait until every biobot's tag publisher has this many matched
-        subscriptions before the first step (default 0).
-    match_settle (double, wall s): then wait this long more (default 1.0).  Measured: a writer
-        sees the match before the reader does; a tag sent in between is lost for a volatile
-        reader (one tag at t = 0.7 s of 250 writers -> base station process), and the lossless
-        protocol then stalls for good.
-    log_period (double, s of sim time): INFO progress log period (default 10).
-    ground_truth_period (double, s of sim time): publish every agent's position on
-        /ground_truth/poses (geometry_msgs/PoseArray, m; evaluation only, the base
-        station never reads it) every this many s; 0 = never (default).
-    publish_ground_truth (bool): also publish the viewer stream at those samples (default false):
-        /ground_truth/markers (visualization_msgs/MarkerArray: walls, holes, agents coloured by
-        motion state, encounters) and, once and latched, /ground_truth/arena (std_msgs/String,
-        GeoJSON in mm); see :mod:`swarm_topo_ros.nodes.ground_truth_markers`.  With
-        ``ground_truth_period`` 0 the samples (poses too) are taken every
-        ``EXPLORED.sample_period`` s.  Evaluation only: nothing else of the run changes.
-    timing_file (str): write the start-up and stepping times (``time.monotonic()`` s, see
-        :attr:`EmulatorNode.timing`) as JSON to this file after the first step and again at the
-        end; "" = none (default).  The launcher puts them in ``summary.json``.
+Parameters (all read-only after start): see :mod:`swarm_topo_ros.nodes.emulator_params`.
 """
 from __future__ import annotations
 
@@ -65,9 +34,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.duration import Duration
@@ -75,24 +42,22 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 
-from swarm_topo_ros.defaults import ENCOUNTER, EXPLORED, INIT, MOTION, ROS, TAU_EXIT_NM
+from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, ROS
 from swarm_topo_ros.nodes.biobot import BiobotNode
 from swarm_topo_ros.nodes.convert import ns_to_time
 from swarm_topo_ros.nodes.ground_truth import GroundTruthPublisher
 from swarm_topo_ros.nodes.ground_truth_markers import GroundTruthMarkers
+from swarm_topo_ros.nodes.emulator_params import declare_emulator_params
 from swarm_topo_ros.nodes.params import freeze_use_sim_time
-from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, phase_qos, status_qos
+from swarm_topo_ros.protocol.hold_gate import HoldGate, SubscriberGate
+from swarm_topo_ros.protocol.tau_queue import TauExitQueue
+from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos
 from swarm_topo_ros.sim.arena import load_arena
 from swarm_topo_ros.sim.encounters import EncounterDetector
 from swarm_topo_ros.sim.motion import Swarm, validate_tau_exit
-from swarm_topo_ros.topology.event_store import seconds_to_ns
-
-#: Slack on sim-time comparisons, s (sim times are rounded to 1e-9 s).
-EPS = 1e-9
+from swarm_topo_ros.timebase import TIME_TOL, seconds_to_ns
 
 
-def _ro(description: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=description, read_only=True)
 
 
 class EmulatorNode(Node):
@@ -132,73 +97,36 @@ class EmulatorNode(Node):
              "last_step_end"))
         self.timing["init"] = time.monotonic()
         super().__init__("emulator", context=context, parameter_overrides=parameter_overrides)
-        p = self.declare_parameter
-        arena = p("arena", "d2", _ro("d1, d2, d3 or a GeoJSON/WKT file (mm)")).value
-        n = p("agents", 150, _ro("number of biobots")).value
-        seed = p("seed", 0, _ro("random seed of placement and motion")).value
-        self.duration = float(p("duration", math.inf, _ro("sim time to run, s (inf = until stopped)")).value)
-        tau0 = p("tau_exit", TAU_EXIT_NM, _ro("initial tau_exit of every agent, s (inf = WF, 0 = RW)")).value
-        init = p("init", INIT.mode, _ro("initial placement: cluster or uniform")).value
-        dt = float(p("dt", MOTION.dt, _ro("time step, s")).value)
-        self.realtime_factor = float(p("realtime_factor", 0.0,
-                                       _ro("sim s per wall s; 0 = as fast as possible")).value)
-        self.controller_hold = bool(p("controller_hold", False,
-                                      _ro("wait for /controller/phase, never pass its t_end")).value)
-        self.max_lead = float(p("max_lead", math.inf,
-                                _ro("max sim s ahead of the newest barcode window_end")).value)
-        self.min_tag_subscribers = int(p("min_tag_subscribers", 0,
-                                         _ro("matched tag subscriptions needed before stepping")).value)
-        self.min_status_subscribers = int(p("min_status_subscribers", 0, _ro(
-            "wait until /swarm/status has this many matched subscriptions before the first step")).value)
-        self.match_settle = float(p("match_settle", 1.0, _ro(
-            "wall s to wait after min_tag_subscribers is met, so the subscribers match every writer too")).value)
-        self.log_period = float(p("log_period", 10.0, _ro("progress log period, s of sim time")).value)
-        gt_period = float(p("ground_truth_period", 0.0, _ro(
-            "publish every agent's position (evaluation only) every this many s of sim time; 0 = never")).value)
-        viewer = p("publish_ground_truth", False, _ro(
-            "also publish /ground_truth/markers and the latched /ground_truth/arena (evaluation only)")).value
-        if not (isinstance(viewer, bool) and 0 <= gt_period < math.inf):
-            raise ValueError(f"bad emulator parameters: publish_ground_truth={viewer!r} (true or false), "
-                             f"ground_truth_period={gt_period} (finite, >= 0 s; 0 = never)")
-        if viewer and gt_period == 0:
-            gt_period = EXPLORED.sample_period
-        self.timing_file = str(p("timing_file", "", _ro(
-            "write the start-up and stepping times as JSON to this file ('' = none)")).value)
-        if not (n >= 1 and dt > 0 and self.realtime_factor >= 0 and self.duration >= 0
-                and self.max_lead >= 0 and self.log_period > 0):
-            raise ValueError(f"bad emulator parameters: agents={n} (>= 1), dt={dt} (> 0), realtime_factor="
-                             f"{self.realtime_factor} (>= 0), duration={self.duration} (>= 0), "
-                             f"max_lead={self.max_lead} (>= 0), log_period={self.log_period} (> 0)")
-        self.swarm = Swarm(load_arena(arena), int(n), replace(MOTION, tau_exit=validate_tau_exit(tau0), dt=dt),
-                           replace(INIT, mode=init), seed=int(seed))
-        self.detector = EncounterDetector(int(n), ENCOUNTER)
+        cfg = self.params = declare_emulator_params(self)
+        self.realtime_factor, self.log_period, self.timing_file = cfg.realtime_factor, cfg.log_period, cfg.timing_file
+        n = cfg.agents
+        self.swarm = Swarm(load_arena(cfg.arena), n, replace(MOTION, tau_exit=validate_tau_exit(cfg.tau_exit),
+                                                             dt=cfg.dt), replace(INIT, mode=cfg.init), seed=cfg.seed)
+        self.detector = EncounterDetector(n, ENCOUNTER)
         self.detector.update(self.swarm.t, self.swarm.pos)  # contacts at t0 are not onsets
         tic = time.perf_counter()
-        self._pending_tau: dict[int, float] = {}  # agent -> new tau_exit whose exit draw is due (s)
+        self.tau_queue = TauExitQueue()  # tau_exit switches whose exit draws are due before the next step
         self.biobots = [BiobotNode(self.swarm, i, context=context, start_parameter_services=biobot_parameter_services,
                                    apply_tau_exit=self._queue_tau_exit,
                                    type_description_service=biobot_type_description_service)
-                        for i in range(int(n))]
+                        for i in range(n)]
         self.biobot_creation_s = time.perf_counter() - tic
         self.timing["created"] = time.monotonic()
         self.tags_published = 0
         self.steps = 0
-        self.done = self.duration <= EPS
-        self._phase_hold: float | None = None  # t_end of the current controller phase
-        self._newest_window_end = self.swarm.t
-        self._subscribers_ok = self.min_tag_subscribers <= 0 and self.min_status_subscribers <= 0
+        self.gate = HoldGate(cfg.duration, cfg.controller_hold, cfg.max_lead, t0=self.swarm.t)
+        self.subscribers = SubscriberGate(cfg.min_tag_subscribers, cfg.min_status_subscribers, cfg.match_settle)
         self._next_log = self.log_period
         self._executor = None
-        self._matched_at: float | None = None
         self._chain = False
         self._last_reason: str | None = None
         self._last_heartbeat = time.perf_counter()
         self._wall0 = time.perf_counter()
         self.error: Exception | None = None
-        self._clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, clock_qos())
-        self._status_pub = self.create_publisher(SwarmStatus, STATUS_TOPIC, status_qos())
-        self._ground_truth = GroundTruthPublisher(self, gt_period) if gt_period > 0 else None
-        self._viewer = GroundTruthMarkers(self, self.swarm.arena) if viewer else None
+        self._clock_pub = self.create_publisher(Clock, ROS.clock_topic, clock_qos())
+        self._status_pub = self.create_publisher(SwarmStatus, ROS.status_topic, status_qos())
+        self._ground_truth = GroundTruthPublisher(self, cfg.ground_truth_period) if cfg.ground_truth_period > 0 else None
+        self._viewer = GroundTruthMarkers(self, self.swarm.arena) if cfg.publish_ground_truth else None
         if self._ground_truth:
             sampled = self._ground_truth.maybe_publish(self.swarm.t, self.swarm.pos)
             if self._viewer is not None:
@@ -207,50 +135,26 @@ class EmulatorNode(Node):
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
         freeze_use_sim_time(self)
         self.get_logger().info(
-            f"{n} biobots on {self.swarm.arena.name} (seed {seed}, tau_exit {tau0} s, dt {dt} s) created in "
-            f"{self.biobot_creation_s:.2f} s; duration {self.duration} s, realtime_factor {self.realtime_factor}, "
-            f"controller_hold {self.controller_hold}, max_lead {self.max_lead} s, "
-            f"min_tag_subscribers {self.min_tag_subscribers}")
+            f"{n} biobots on {self.swarm.arena.name} (seed {cfg.seed}, tau_exit {cfg.tau_exit} s, dt {cfg.dt} s) "
+            f"created in {self.biobot_creation_s:.2f} s; duration {self.duration} s, realtime_factor "
+            f"{self.realtime_factor}, controller_hold {cfg.controller_hold}, max_lead {cfg.max_lead} s, "
+            f"min_tag_subscribers {cfg.min_tag_subscribers}")
 
-    # --------------------------------------------------------------- inputs
-    def _on_phase(self, msg: ControllerPhase) -> None:
-        if self.timing["first_phase"] is None:
-            self.timing["first_phase"] = time.monotonic()
-        self._phase_hold = math.inf if msg.finished else float(msg.t_end)
-        if msg.finished and self.controller_hold and math.isfinite(msg.t_end):
-            # the run is over at the controller's last t_end (an adaptive controller ends before duration)
-            self.duration = min(self.duration, float(msg.t_end))
-            self.done = self.done or self.swarm.t >= self.duration - EPS
-        self._kick()
+    # ------------------------------------------------------------ the holds
+    @property
+    def done(self) -> bool:
+        """True once ``duration`` is reached (or a step failed)."""
+        return self.gate.done
 
-    def _queue_tau_exit(self, index: int, value: float) -> None:
-        """A biobot's new tau_exit (s): visible at once, its exit-time draw taken before the next step.
+    @done.setter
+    def done(self, value: bool) -> None:
+        self.gate.done = bool(value)
 
-        The draws of a switch are taken in agent order in one call per value
-        (as ``Swarm.set_tau_exit(slice(None), v)`` does in the closed loop),
-        not in the order the parameter requests arrived, so a seed gives the
-        same run whatever DDS did; an unchanged value (a re-sent request, or
-        the first phase's tau_exit) draws nothing.
-        """
-        value = float(value)
-        if index not in self._pending_tau and self.swarm.tau_exit[index] == value:
-            return
-        self.swarm.tau_exit[index] = value
-        self._pending_tau[index] = value
+    @property
+    def duration(self) -> float:
+        """Sim time the run stops at, s (a ``finished`` phase under ``controller_hold`` may shorten it)."""
+        return self.gate.duration
 
-    def _apply_pending_tau(self) -> None:
-        pending, self._pending_tau = self._pending_tau, {}
-        agents = np.array(sorted(pending))
-        values = np.array([pending[i] for i in agents])
-        for value in dict.fromkeys(values.tolist()):  # values in the order of their first agent
-            self.swarm.set_tau_exit(agents[values == value], value)
-
-    def _on_barcode(self, msg: Barcode) -> None:
-        if math.isfinite(msg.window_end):
-            self._newest_window_end = max(self._newest_window_end, float(msg.window_end))
-            self._kick()
-
-    # ---------------------------------------------------------------- holds
     @property
     def t(self) -> float:
         """Sim time, s."""
@@ -258,37 +162,42 @@ class EmulatorNode(Node):
 
     def hold_until(self) -> float:
         """Sim time (s) the emulator will not pass until released (inf if no hold)."""
-        h = math.inf
-        if self.controller_hold:
-            h = self.swarm.t if self._phase_hold is None else self._phase_hold
-        return min(h, self._newest_window_end + self.max_lead)
+        return self.gate.hold_until(self.swarm.t)
 
     def blocked(self) -> str | None:
         """Why the next step cannot be taken now (None if it can)."""
-        if self.done:
+        if self.gate.done:
             return "duration reached"
-        if not self._subscribers_ok:
-            counts = [b.tag_publisher.get_subscription_count() for b in self.biobots]
-            if min(counts) < self.min_tag_subscribers:
-                self._matched_at = None
-                return f"waiting for {self.min_tag_subscribers} tag subscribers (have {min(counts)})"
-            n_status = self._status_pub.get_subscription_count()
-            if n_status < self.min_status_subscribers:
-                self._matched_at = None
-                return f"waiting for {self.min_status_subscribers} status subscribers (have {n_status})"
-            if self._matched_at is None:
-                self._matched_at = time.perf_counter()
-                self.timing["matched"] = time.monotonic()
-            if time.perf_counter() - self._matched_at < self.match_settle:
-                return f"tag subscribers matched; settling {self.match_settle} s"
-            self._subscribers_ok = True
-            self.timing["settled"] = time.monotonic()
-        t_next = round(self.swarm.t + self.swarm.params.dt, 9)
-        if self.controller_hold and self._phase_hold is None:
-            return "waiting for the first /controller/phase"
-        if t_next > self.hold_until() + EPS:
-            return f"held at {self.hold_until():g} s"
-        return None
+        if not self.subscribers.ok:
+            reason = self.subscribers.check(
+                time.monotonic(), lambda: min(b.tag_publisher.get_subscription_count() for b in self.biobots),
+                self._status_pub.get_subscription_count)
+            self.timing["matched"] = self.subscribers.matched_at
+            self.timing["settled"] = self.subscribers.settled_at
+            if reason is not None:
+                return reason
+        return self.gate.blocked(self.swarm.t, self.swarm.params.dt)
+
+    # --------------------------------------------------------------- inputs
+    def _on_phase(self, msg: ControllerPhase) -> None:
+        if self.timing["first_phase"] is None:
+            self.timing["first_phase"] = time.monotonic()
+        self.gate.on_phase(float(msg.t_end), bool(msg.finished), self.swarm.t)
+        self._kick()
+
+    def _queue_tau_exit(self, index: int, value: float) -> None:
+        """A biobot's new tau_exit (s): visible at once, its exit-time draw taken before the next step
+        (:class:`~swarm_topo_ros.protocol.tau_queue.TauExitQueue`)."""
+        if self.tau_queue.request(index, value, float(self.swarm.tau_exit[index])):
+            self.swarm.tau_exit[index] = float(value)
+
+    def _apply_pending_tau(self) -> None:
+        for agents, value in self.tau_queue.drain():
+            self.swarm.set_tau_exit(agents, value)
+
+    def _on_barcode(self, msg: Barcode) -> None:
+        if self.gate.on_barcode(float(msg.window_end)):
+            self._kick()
 
     # ----------------------------------------------------------------- step
     def publish_status(self) -> None:
@@ -303,7 +212,7 @@ class EmulatorNode(Node):
         first = self.steps == 0
         if first:
             self.timing["first_step_start"] = time.monotonic()
-        if self._pending_tau:
+        if self.tau_queue:
             self._apply_pending_tau()
         self.swarm.step()
         self.steps += 1
@@ -324,17 +233,16 @@ class EmulatorNode(Node):
             sampled = self._ground_truth.maybe_publish(t, self.swarm.pos)
             if self._viewer is not None:
                 self._viewer.update(t, self.swarm, pairs, sampled)
-        if self.duration - t <= EPS:
-            self.done = True
+        self.gate.after_step(t)
         self.timing["last_step_end"] = time.monotonic()
         if first:
             self.timing["first_step_end"] = self.timing["last_step_end"]
             self.write_timing()
         elif self.done:
             self.write_timing()
-        if t + EPS >= self._next_log:
+        if t + TIME_TOL >= self._next_log:
             self._log_progress()
-            while self._next_log <= t + EPS:
+            while self._next_log <= t + TIME_TOL:
                 self._next_log += self.log_period
         return n
 

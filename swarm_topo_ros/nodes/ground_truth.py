@@ -18,7 +18,7 @@ from std_msgs.msg import Header
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import ns_to_time, time_to_seconds
 from swarm_topo_ros.nodes.qos import ground_truth_qos
-from swarm_topo_ros.topology.event_store import seconds_to_ns
+from swarm_topo_ros.timebase import TIME_TOL, seconds_to_ns
 
 #: mm per m: the simulator works in mm, ROS messages in m.
 MM_PER_M = 1000.0
@@ -52,9 +52,9 @@ class GroundTruthPublisher:
 
     def maybe_publish(self, t: float, pos_mm: np.ndarray) -> bool:
         """Publish if sim time ``t`` (s) reached the next sample time; returns whether it did."""
-        if t + 1e-9 < self._next:
+        if t + TIME_TOL < self._next:
             return False
         self._pub.publish(positions_to_pose_array(t, pos_mm))
-        while self._next <= t + 1e-9:
+        while self._next <= t + TIME_TOL:
             self._next += self.period
         return True

@@ -1,4 +1,5 @@
-"""Guards shared by the nodes: ``use_sim_time`` fixed after start-up, no publishing into a closed context.
+"""Parameter helpers shared by the nodes: read-only descriptors, ``use_sim_time`` fixed after start-up,
+no publishing into a closed context.
 
 Every parameter of the emulator, the base station and the controllers is
 declared read-only; ``use_sim_time`` is declared by rclpy itself (writable),
@@ -9,9 +10,17 @@ controller's phase ends.
 """
 from __future__ import annotations
 
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 
 USE_SIM_TIME = "use_sim_time"
+
+
+def read_only(description: str, *, dynamic_typing: bool = False) -> ParameterDescriptor:
+    """The descriptor of a parameter fixed at start-up (``ros2 param set`` is refused with rclpy's reason).
+
+    ``dynamic_typing``: accept any type (the node coerces and validates it itself).
+    """
+    return ParameterDescriptor(description=description, read_only=True, dynamic_typing=dynamic_typing)
 
 
 def freeze_use_sim_time(node) -> None:

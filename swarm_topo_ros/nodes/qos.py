@@ -71,10 +71,6 @@ def ground_truth_arena_qos() -> QoSProfile:
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-#: Topic of the emulator's lossless-accounting heartbeat.
-STATUS_TOPIC = "/swarm/status"
-#: Topic of the simulated clock.
-CLOCK_TOPIC = "/clock"
 
 
 _READER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import time
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
@@ -58,7 +57,8 @@ from swarm_topo_ros.bag.types import (BARCODE_TYPE, CLOCK_TYPE, MARKERS_TYPE, PH
                                       STRING_TYPE, TAG_TYPE)
 from swarm_topo_ros.bag.writer import BagWriter
 from swarm_topo_ros.defaults import ROS
-from swarm_topo_ros.nodes.qos import (CLOCK_TOPIC, STATUS_TOPIC, barcode_qos, clock_qos, ground_truth_arena_qos,
+from swarm_topo_ros.nodes.params import read_only
+from swarm_topo_ros.nodes.qos import (barcode_qos, clock_qos, ground_truth_arena_qos,
                                       ground_truth_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos)
 
 __all__ = ["RecorderNode", "recorded_topics", "qos_to_rosbags", "main"]
@@ -69,8 +69,8 @@ def recorded_topics(tag_depth: int = ROS.tag_qos_depth, ground_truth: bool = Fal
     (the ground-truth topics only with ``ground_truth``)."""
     topics = [
         (ROS.tag_topic, EncounterTag, TAG_TYPE, tag_qos(tag_depth)),
-        (STATUS_TOPIC, SwarmStatus, STATUS_TYPE, status_qos()),
-        (CLOCK_TOPIC, Clock, CLOCK_TYPE, clock_qos()),
+        (ROS.status_topic, SwarmStatus, STATUS_TYPE, status_qos()),
+        (ROS.clock_topic, Clock, CLOCK_TYPE, clock_qos()),
         (ROS.barcode_topic, Barcode, BARCODE_TYPE, barcode_qos()),
         (ROS.phase_topic, ControllerPhase, PHASE_TYPE, phase_qos()),
     ]
@@ -82,9 +82,6 @@ def recorded_topics(tag_depth: int = ROS.tag_qos_depth, ground_truth: bool = Fal
         ]
     return topics
 
-
-def _ro(description: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=description, read_only=True)
 
 
 def _qtime(duration):
@@ -123,11 +120,11 @@ class RecorderNode(Node):
     def __init__(self, *, context=None, parameter_overrides=None) -> None:
         super().__init__("recorder", context=context, parameter_overrides=parameter_overrides)
         p = self.declare_parameter
-        bag = str(p("bag", "", _ro("bag directory to create (must not exist)")).value)
-        self.flush_period = float(p("flush_period", 0.5, _ro("wall s between chunk flushes")).value)
-        self.drain_s = float(p("drain_s", 0.3, _ro("on shutdown, quiet wall s that end the drain")).value)
-        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, _ro("keep_last depth of the tag writers, as recorded in the bag's offered QoS")).value)
-        ground_truth = p("ground_truth", False, _ro("also record the /ground_truth/* topics")).value
+        bag = str(p("bag", "", read_only("bag directory to create (must not exist)")).value)
+        self.flush_period = float(p("flush_period", 0.5, read_only("wall s between chunk flushes")).value)
+        self.drain_s = float(p("drain_s", 0.3, read_only("on shutdown, quiet wall s that end the drain")).value)
+        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, read_only("keep_last depth of the tag writers, as recorded in the bag's offered QoS")).value)
+        ground_truth = p("ground_truth", False, read_only("also record the /ground_truth/* topics")).value
         if not bag:
             raise ValueError("recorder: parameter 'bag' (the bag directory to create) is required")
         if not (self.flush_period > 0 and self.drain_s >= 0 and depth >= 1 and isinstance(ground_truth, bool)):

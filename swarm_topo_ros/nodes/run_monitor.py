@@ -31,7 +31,7 @@ from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions
-from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, ground_truth_qos, phase_qos, status_qos
+from swarm_topo_ros.nodes.qos import barcode_qos, ground_truth_qos, phase_qos, status_qos
 
 
 class RunMonitorNode(Node):
@@ -70,7 +70,7 @@ class RunMonitorNode(Node):
         self.tags_rejected: dict[str, int] = {}
         self.status_arrivals: list[tuple[float, float]] = []
         self.barcode_arrivals: list[tuple[float, bool, float]] = []
-        self.create_subscription(SwarmStatus, STATUS_TOPIC, self._on_status, status_qos())
+        self.create_subscription(SwarmStatus, ROS.status_topic, self._on_status, status_qos())
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
         # a deeper reader history than the contract's depth 1: an adaptive controller publishes
         # a phase's start and its extensions in quick succession, and every index must be seen

@@ -53,7 +53,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
@@ -66,16 +65,13 @@ from swarm_topo_msgs.msg import ControllerPhase
 
 from swarm_topo_ros.defaults import ROS, Phase, biobot_name
 from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_ns
-from swarm_topo_ros.nodes.params import freeze_use_sim_time
-from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, clock_qos, phase_qos
+from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
+from swarm_topo_ros.nodes.qos import clock_qos, phase_qos
+from swarm_topo_ros.timebase import ns_to_seconds
 
 #: Wall period of the start-up poll and of the switch timeout check, s.
 TICK_S = 0.02
 
-
-def ro(description: str) -> ParameterDescriptor:
-    """A read-only parameter descriptor."""
-    return ParameterDescriptor(description=description, read_only=True)
 
 
 @dataclass
@@ -128,15 +124,15 @@ class SwitchingNode(Node):
         if "use_sim_time" not in self._parameter_overrides:
             self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         p = self.declare_parameter
-        biobots = p("biobots", Parameter.Type.STRING_ARRAY, ro("biobot node names")).value
-        agents = int(p("agents", 0, ro("number of biobots biobot_000.. (if biobots is empty)")).value)
-        self.startup_timeout = float(p("startup_timeout", 60.0, ro("wall s to wait for the biobots")).value)
-        self.switch_timeout = float(p("switch_timeout", 10.0, ro("wall s per switch before a biobot fails")).value)
-        self.request_timeout = float(p("request_timeout", 1.0, ro("wall s before a request is re-sent")).value)
-        self.exit_when_finished = bool(p("exit_when_finished", False, ro("main() returns when finished")).value)
+        biobots = p("biobots", Parameter.Type.STRING_ARRAY, read_only("biobot node names")).value
+        agents = int(p("agents", 0, read_only("number of biobots biobot_000.. (if biobots is empty)")).value)
+        self.startup_timeout = float(p("startup_timeout", 60.0, read_only("wall s to wait for the biobots")).value)
+        self.switch_timeout = float(p("switch_timeout", 10.0, read_only("wall s per switch before a biobot fails")).value)
+        self.request_timeout = float(p("request_timeout", 1.0, read_only("wall s before a request is re-sent")).value)
+        self.exit_when_finished = bool(p("exit_when_finished", False, read_only("main() returns when finished")).value)
         self.min_phase_subscribers = int(p("min_phase_subscribers", 0,
-                                           ro("readers of /controller/phase to wait for before phase 0")).value)
-        self.timing_file = str(p("timing_file", "", ro("write the start-up times as JSON here ('' = none)")).value)
+                                           read_only("readers of /controller/phase to wait for before phase 0")).value)
+        self.timing_file = str(p("timing_file", "", read_only("write the start-up times as JSON here ('' = none)")).value)
         if not (self.startup_timeout >= 0 and self.switch_timeout > 0 and self.request_timeout > 0):
             raise ValueError(f"bad controller parameters: startup_timeout={self.startup_timeout} (>= 0), "
                              f"switch_timeout={self.switch_timeout} (> 0), request_timeout="
@@ -172,7 +168,7 @@ class SwitchingNode(Node):
         self._pending: dict[str, _Pending] = {}
         self._switch_t0 = 0.0
         self._pub = self.create_publisher(ControllerPhase, ROS.phase_topic, phase_qos())
-        self.create_subscription(Clock, CLOCK_TOPIC, self._on_clock, clock_qos())
+        self.create_subscription(Clock, ROS.clock_topic, self._on_clock, clock_qos())
         self._tick_timer = self.create_timer(TICK_S, self._tick, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         freeze_use_sim_time(self)
 
@@ -236,7 +232,8 @@ class SwitchingNode(Node):
                 "unless they answer)")
         else:
             self.get_logger().info(f"all {len(self.biobots)} biobots are up "
-                                   f"({now - self.timing['clients_created']:.2f} s after the clients were created)")
+                                   f"({now - (self.timing['clients_created'] or now):.2f} s after the clients were "
+                                   "created)")
         self._started = True
         self.on_ready()
 
@@ -335,6 +332,7 @@ class SwitchingNode(Node):
 
     def _finish_switch(self, now: float) -> None:
         sw = self._switch
+        assert sw is not None
         self._switch = None
         sw.wall_s = now - self._switch_t0
         sw.switched.sort()
@@ -377,7 +375,7 @@ class SwitchingNode(Node):
     # ---------------------------------------------------------------- clock
     def _on_clock(self, msg: Clock) -> None:
         try:
-            self.t_sim = time_to_ns(msg.clock) * 1e-9
+            self.t_sim = ns_to_seconds(time_to_ns(msg.clock))
             if self._started and self.error is None:
                 self.on_clock()
         except Exception as exc:

@@ -14,24 +14,14 @@ window needs, and later tags older than that are counted and ignored.
 from __future__ import annotations
 
 from collections import deque
+from typing import Literal
 
 import numpy as np
 
 from ..events import Events
+from ..timebase import NS_PER_S, ns_to_seconds, seconds_to_ns
 
-__all__ = ["EventStore", "LosslessTracker", "seconds_to_ns", "ns_to_seconds"]
-
-NS_PER_S = 1_000_000_000
-
-
-def seconds_to_ns(t: float) -> int:
-    """Sim time ``t`` (s) as integer nanoseconds (rounded to the nearest ns)."""
-    return int(round(float(t) * NS_PER_S))
-
-
-def ns_to_seconds(ns) -> np.ndarray | float:
-    """Nanoseconds to seconds (float64), rounded to 9 decimals like the simulator's clock."""
-    return np.round(np.asarray(ns, dtype=np.int64) / NS_PER_S, 9) if np.ndim(ns) else round(int(ns) / NS_PER_S, 9)
+__all__ = ["EventStore", "LosslessTracker"]
 
 
 class EventStore:
@@ -132,7 +122,7 @@ class EventStore:
         return Events(t=ns_to_seconds(self._t[lo:hi]).astype(np.float64),
                       a=self._a[lo:hi].copy(), b=self._b[lo:hi].copy())
 
-    def _index(self, t: float, side: str) -> int:
+    def _index(self, t: float, side: Literal["left", "right"]) -> int:
         if np.isnan(t):
             raise ValueError("window bound must not be NaN")
         if np.isinf(t):

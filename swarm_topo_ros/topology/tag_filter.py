@@ -44,7 +44,8 @@ from __future__ import annotations
 import heapq
 from typing import NamedTuple
 
-from .event_store import NS_PER_S, LosslessTracker
+from ..timebase import NS_PER_S
+from .event_store import LosslessTracker
 
 __all__ = [
     "TagFilter", "Admission", "malformed_reason", "REASONS", "MALFORMED_REASONS",

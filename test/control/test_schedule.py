@@ -107,14 +107,3 @@ def test_on_grid():
     assert sched.on_grid(TABLE_II_PHASES, 0.1) == []
     bad = sched.on_grid((Phase("a", "NM", 0.0, 40.05), Phase("b", "WF", 40.05, 80.0)), 0.1)
     assert len(bad) == 1 and "'a' ends at 40.05 s" in bad[0]
-
-
-def test_periodic_window_start_stays_in_its_phase_and_after_zero():
-    from swarm_topo_ros.control.schedule import periodic_window_start as pws
-    starts = [0.0, 40.0, 150.0]
-    assert pws(10.0, 40.0, starts) == 0.0  # never before t = 0
-    assert pws(40.0, 40.0, starts) == 0.0  # the boundary belongs to the phase that ends there
-    assert pws(50.0, 40.0, starts) == 40.0  # not back into phase I
-    assert pws(100.0, 40.0, starts) == 60.0
-    assert pws(160.0, None, starts) == 150.0
-    assert pws(30.0, 10.0, []) == 20.0

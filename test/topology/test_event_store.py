@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from swarm_topo_ros.events import Events
-from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker, seconds_to_ns
+from swarm_topo_ros.timebase import seconds_to_ns
+from swarm_topo_ros.topology.event_store import EventStore, LosslessTracker
 
 S = 1_000_000_000
 

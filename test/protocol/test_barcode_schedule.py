@@ -1,0 +1,68 @@
+"""Which barcode windows are due, and which events may go (protocol/barcode_schedule.py)."""
+import dataclasses
+
+import pytest
+
+from swarm_topo_ros.defaults import TOPOLOGY
+from swarm_topo_ros.protocol.barcode_schedule import (BarcodeJob, BarcodeScheduler, job_params,
+                                                      periodic_window_start, phase_start_at)
+
+W40 = dataclasses.replace(TOPOLOGY, window=40.0, confirm_previous_window=True)
+
+
+def test_periodic_window_start_stays_in_its_phase_and_after_zero():
+    starts = [0.0, 40.0, 150.0]
+    assert periodic_window_start(10.0, 40.0, starts) == 0.0  # never before t = 0
+    assert periodic_window_start(40.0, 40.0, starts) == 0.0  # the boundary belongs to the phase that ends there
+    assert periodic_window_start(50.0, 40.0, starts) == 40.0  # not back into phase I
+    assert periodic_window_start(100.0, 40.0, starts) == 60.0
+    assert periodic_window_start(160.0, None, starts) == 150.0
+    assert periodic_window_start(30.0, 10.0, []) == 20.0
+    assert phase_start_at(150.0, starts) == 40.0 and phase_start_at(150.1, starts) == 150.0
+
+
+def table_ii(s: BarcodeScheduler, upto: int) -> None:
+    phases = [("I", "NM", 0.0, 40.0), ("II", "WF", 40.0, 150.0), ("III", "RW", 150.0, 300.0)]
+    for k, (name, motion, t0, t1) in enumerate(phases[:upto]):
+        s.on_phase(k, name, motion, t0, t1, False, t0)
+
+
+def test_periodic_jobs_wait_for_the_phase_their_time_belongs_to():
+    s = BarcodeScheduler(10.0, W40)
+    table_ii(s, 1)
+    jobs = s.due(60.0)
+    assert [j.t_end for j in jobs] == [10.0, 20.0, 30.0, 40.0]  # 50 s lies past phase I: not known yet
+    assert all(j.phase == "I" and j.t_min == 0.0 for j in jobs)
+    assert s.due(60.0) == []
+    job = s.on_phase(1, "II", "WF", 40.0, 150.0, False, 40.0)
+    assert job == BarcodeJob(40.0, 0.0, "I", "NM", True, 0.0)
+    jobs = s.due(60.0)
+    # the phase-end barcode of I (window end 40 s), then the periodic ones of II
+    assert [(j.t_end, j.phase_end, j.phase) for j in jobs] == [(40.0, True, "I"), (50.0, False, "II"),
+                                                               (60.0, False, "II")]
+    assert jobs[1].t0 == 40.0 and jobs[2].t0 == 40.0 and jobs[2].t_min == 40.0
+
+
+def test_a_phase_end_job_waits_for_its_end_to_be_confirmed():
+    s = BarcodeScheduler(10.0, W40)
+    table_ii(s, 2)
+    s.on_phase(1, "II", "WF", 40.0, 150.0, True, 150.0)  # finished at its t_end
+    assert [j.phase for j in s.due(149.9) if j.phase_end] == ["I"]  # not II yet
+    jobs = s.due(150.0)
+    assert jobs[-1] == BarcodeJob(150.0, 110.0, "II", "WF", True, 40.0)
+
+
+def test_keep_from_covers_the_confirming_window_and_pending_jobs():
+    s = BarcodeScheduler(10.0, W40)
+    table_ii(s, 2)
+    s.due(100.0)  # next periodic 110: its window [70, 110] and the confirming one [30, 70]; not before 40 is
+    # not the scheduler's concern (the estimate's t_min), the open phase II ends at 150: keep from 70
+    assert s.keep_from(100.0) == pytest.approx(min(110.0 - 80.0, 150.0 - 80.0) - 1e-6)
+    assert BarcodeScheduler(10.0, dataclasses.replace(W40, window=None)).keep_from(100.0) is None
+
+
+def test_job_params_set_the_window_length():
+    job = BarcodeJob(50.0, 40.0, "II", "WF", False, 40.0)
+    assert job_params(job, W40).window == 10.0
+    with pytest.raises(ValueError):
+        BarcodeScheduler(0.0, W40)
