@@ -13,7 +13,7 @@ Built on ``rosbags.rosbag2.Writer(path, version=9, storage_plugin=MCAP)``
 
 :meth:`BagWriter.flush` closes the pending MCAP chunk and hands it to the
 OS: after a SIGKILL, everything up to the last flush is in the file and
-:func:`swarm_topo_ros.bag.reader.repair_bag` recovers it.
+:func:`swarm_topo_ros.bag.repair.repair_bag` recovers it.
 """
 from __future__ import annotations
 

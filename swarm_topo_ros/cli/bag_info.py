@@ -20,7 +20,8 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from swarm_topo_ros.bag import BagError, bag_info, format_info
-    from swarm_topo_ros.cli.common import bad_input, json_safe
+    from swarm_topo_ros.cli.common import bad_input
+    from swarm_topo_ros.jsonio import json_safe
 
     try:
         info = bag_info(args.bag)

@@ -25,12 +25,15 @@ import time
 from pathlib import Path
 
 from swarm_topo_ros.cli import validate as v
-from swarm_topo_ros.cli.common import bad_input, write_json
-from swarm_topo_ros.cli.estimate import add_topology_args, topology_params
+from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params
 from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.jsonio import write_json
+from swarm_topo_ros.timebase import ns_to_seconds
 
 #: Messages the player may be ahead of the base station, per topic.
 MAX_IN_FLIGHT = {"tags": 2000, "status": 50}
+#: Wall s without a new barcode (and the station idle) after which the replay is over.
+QUIET_S = 1.0
 
 
 def add_parser(sub) -> None:
@@ -55,28 +58,6 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def barcode_key(d: dict) -> tuple:
-    """What must be identical between two runs' barcodes: window, phase-end flag, betti, verdict, intervals."""
-    return (tuple(d["window"]), d["phase_end"], tuple(d["betti"]), d.get("verdict", ""),
-            tuple(map(tuple, d["barcode"]["h0"])), tuple(map(tuple, d["barcode"]["h1"])))
-
-
-def compare_barcodes(recorded: list[dict], replayed: list[dict]) -> dict:
-    """Match barcodes by (window, phase_end); report those missing, extra or different."""
-    def index(items):
-        out = {}
-        for d in items:
-            out[(tuple(d["window"]), d["phase_end"])] = barcode_key(d)
-        return out
-
-    a, b = index(recorded), index(replayed)
-    different = [list(k[0]) + [k[1]] for k in a if k in b and a[k] != b[k]]
-    return {"recorded": len(a), "replayed": len(b), "identical": sum(1 for k in a if k in b and a[k] == b[k]),
-            "different": different, "missing_in_replay": [list(k[0]) + [k[1]] for k in a if k not in b],
-            "extra_in_replay": [list(k[0]) + [k[1]] for k in b if k not in a],
-            "match": bool(a) and a == b}
-
-
 def _why_different(bag) -> str:
     """What the verdict DIFFERENT owes to a truncated bag ('' for a complete one)."""
     if bag.truncated:
@@ -96,141 +77,131 @@ def _env_domain_id() -> int:
         bad_input(f"ROS_DOMAIN_ID in the environment {exc} (or give --domain-id)")
 
 
-def run(args) -> int:
-    from swarm_topo_ros.bag import BagError, open_bag
-    from swarm_topo_ros.bag.reader import CLOCK_TOPIC, STATUS_TOPIC
-    from swarm_topo_ros.bag.types import BARCODE_TYPE, TAG_TYPE
-
-    try:
-        bag = open_bag(args.bag)
-        bag.require(ROS.tag_topic, TAG_TYPE)
-    except BagError as exc:
-        bad_input(str(exc))
-    params = topology_params(args)
-    if args.min_persistence_fraction is not None:
-        params = dataclasses.replace(params, min_persistence_fraction=args.min_persistence_fraction)
-    domain = args.domain_id if args.domain_id is not None else _env_domain_id()
-    topics = [t for t in (ROS.tag_topic, STATUS_TOPIC, CLOCK_TOPIC, ROS.phase_topic) if t in bag.topics]
-    messages = list(bag.messages(topics))
-
-    import rclpy
-    from rclpy.experimental import EventsExecutor
+def _station_parameters(params, args) -> list:
+    """The base station's parameter overrides: the topology options, ``--seed``, ``--barcode-period``."""
     from rclpy.parameter import Parameter
-    from rclpy.serialization import deserialize_message
-    from rosgraph_msgs.msg import Clock
-    from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 
-    from swarm_topo_ros.nodes.base_station import BaseStationNode
-    from swarm_topo_ros.nodes.convert import barcode_to_dict
-    from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos, tag_qos
-
-    class CountingStation(BaseStationNode):
-        """The base station, counting what it has taken (for the player's flow control)."""
-
-        statuses_taken = 0
-        phases_taken = 0
-
-        def _on_status(self, msg):
-            super()._on_status(msg)
-            self.statuses_taken += 1
-
-        def _on_phase(self, msg):
-            super()._on_phase(msg)
-            self.phases_taken += 1
-
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=domain)
-    station = None
-    try:
-        window = math.inf if params.window is None else float(params.window)
-        station = CountingStation(context=ctx, parameter_overrides=[
-            Parameter("n_events", Parameter.Type.INTEGER, params.n_events),
+    window = math.inf if params.window is None else float(params.window)
+    return [Parameter("n_events", Parameter.Type.INTEGER, params.n_events),
             Parameter("n_landmarks", Parameter.Type.INTEGER, params.n_landmarks),
             Parameter("nu", Parameter.Type.INTEGER, params.nu),
             Parameter("window", Parameter.Type.DOUBLE, window),
             Parameter("min_persistence_fraction", Parameter.Type.DOUBLE, params.min_persistence_fraction),
             Parameter("seed", Parameter.Type.INTEGER, args.seed),
-            Parameter("barcode_period", Parameter.Type.DOUBLE, float(args.barcode_period)),
-        ])
-        player = rclpy.create_node("bag_player", context=ctx, start_parameter_services=False)
-        pubs = {ROS.tag_topic: player.create_publisher(EncounterTag, ROS.tag_topic, tag_qos()),
-                STATUS_TOPIC: player.create_publisher(SwarmStatus, STATUS_TOPIC, status_qos()),
-                CLOCK_TOPIC: player.create_publisher(Clock, CLOCK_TOPIC, clock_qos()),
-                ROS.phase_topic: player.create_publisher(ControllerPhase, ROS.phase_topic, phase_qos())}
-        got: list = []
-        player.create_subscription(Barcode, ROS.barcode_topic, got.append, barcode_qos())
+            Parameter("barcode_period", Parameter.Type.DOUBLE, float(args.barcode_period))]
+
+
+class _Spinner:
+    """Spins the executor until a condition holds; SystemExit naming what was awaited past the deadline."""
+
+    def __init__(self, executor, timeout_s: float) -> None:
+        self.executor, self.timeout_s = executor, timeout_s
+        self.deadline = time.monotonic() + timeout_s
+
+    def check(self, what: str) -> None:
+        if time.monotonic() > self.deadline:
+            raise SystemExit(f"swarm-topo: replay timed out ({self.timeout_s:g} s) {what}")
+
+    def until(self, pred, what: str) -> None:
+        while not pred():
+            self.check(what)
+            self.executor.spin_once(timeout_sec=0.01)
+
+
+def _play(spin: _Spinner, station, player, messages: list, rate: float | None) -> dict[str, int]:
+    """Publish ``messages`` (``(topic, log_ns, cdr)``) in order, paced by ``rate`` (None: as fast as taken).
+
+    The player is never more than :data:`MAX_IN_FLIGHT` messages ahead of what the station has taken,
+    and each phase is taken before the next is sent (its history is 1).  Returns the messages sent.
+    """
+    kind = {ROS.tag_topic: "tags", ROS.status_topic: "status", ROS.phase_topic: "phase"}
+    sent = {"tags": 0, "status": 0, "phase": 0}
+    tic = time.perf_counter()
+    t_log0 = messages[0][1] if messages else 0
+    for topic, log_ns, data in messages:
+        if rate:
+            due = tic + ns_to_seconds(log_ns - t_log0) / rate
+            while time.perf_counter() < due:
+                spin.executor.spin_once(timeout_sec=min(0.01, max(0.0, due - time.perf_counter())))
+        k = kind.get(topic)
+        if k == "phase":
+            spin.until(lambda: station.taken()["phase"] >= sent["phase"], "(phases)")
+        elif k is not None:
+            spin.until(lambda k=k: sent[k] - station.taken()[k] < MAX_IN_FLIGHT[k],
+                       "(tags)" if k == "tags" else "(statuses)")
+        if k is not None:
+            sent[k] += 1
+        player.play(topic, data)
+        spin.executor.spin_once(timeout_sec=0.0)
+    spin.until(lambda: all(station.taken()[k] >= n for k, n in sent.items()), "waiting for the last messages")
+    return sent
+
+
+def _wait_for_barcodes(spin: _Spinner, station, player) -> None:
+    """Until the station's worker is idle and no barcode has come for :data:`QUIET_S` wall s."""
+    quiet = time.monotonic()
+    n = -1
+    while time.monotonic() - quiet < QUIET_S:
+        spin.check("waiting for barcodes")
+        station.wait_idle(timeout=0.2)
+        spin.executor.spin_once(timeout_sec=0.05)
+        if len(player.barcodes) != n or not station.wait_idle(timeout=0.0):
+            n, quiet = len(player.barcodes), time.monotonic()
+
+
+def _replay(messages: list, topics: list[str], params, args, domain: int) -> dict:
+    """Run the station and the player on their own context; the replayed barcodes (dicts) and the counts."""
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+
+    from swarm_topo_ros.nodes.bag_player import BagPlayer, CountingBaseStation
+    from swarm_topo_ros.nodes.convert import barcode_to_dict
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    station = None
+    try:
+        station = CountingBaseStation(context=ctx, parameter_overrides=_station_parameters(params, args))
+        player = BagPlayer(context=ctx)
         executor = EventsExecutor(context=ctx)
         executor.add_node(station)
         executor.add_node(player)
-        deadline = time.monotonic() + args.timeout
-
-        def spin_until(pred, what: str) -> None:
-            while not pred():
-                if time.monotonic() > deadline:
-                    raise SystemExit(f"swarm-topo: replay timed out ({args.timeout:g} s) {what}")
-                executor.spin_once(timeout_sec=0.01)
-
+        spin = _Spinner(executor, args.timeout)
         # every publisher matched by the station before the first message (volatile topics)
-        spin_until(lambda: all(pubs[t].get_subscription_count() >= 1 for t in topics if t != CLOCK_TOPIC),
-                   "waiting for the base station to subscribe")
-        sent = {"tags": 0, "status": 0, "phase": 0}
+        spin.until(lambda: player.matched(topics), "waiting for the base station to subscribe")
         tic = time.perf_counter()
-        t_log0 = messages[0][1] if messages else 0
-        for topic, log_ns, data in messages:
-            if args.rate:
-                due = tic + (log_ns - t_log0) / 1e9 / args.rate
-                while time.perf_counter() < due:
-                    executor.spin_once(timeout_sec=min(0.01, max(0.0, due - time.perf_counter())))
-            if topic == ROS.tag_topic:
-                spin_until(lambda: sent["tags"] - station.tags_received < MAX_IN_FLIGHT["tags"], "(tags)")
-                sent["tags"] += 1
-            elif topic == STATUS_TOPIC:
-                spin_until(lambda: sent["status"] - station.statuses_taken < MAX_IN_FLIGHT["status"], "(statuses)")
-                sent["status"] += 1
-            elif topic == ROS.phase_topic:
-                spin_until(lambda: station.phases_taken >= sent["phase"], "(phases)")
-                sent["phase"] += 1
-            pubs[topic].publish(data)  # serialized bytes, as recorded
-            executor.spin_once(timeout_sec=0.0)
-        spin_until(lambda: station.tags_received >= sent["tags"] and station.statuses_taken >= sent["status"]
-                   and station.phases_taken >= sent["phase"], "waiting for the last messages")
+        sent = _play(spin, station, player, messages, args.rate)
         publish_s = time.perf_counter() - tic
-        # barcodes: wait for the station's worker, then until none has come for a while
-        quiet = time.monotonic()
-        n = -1
-        while time.monotonic() - quiet < 1.0:
-            if time.monotonic() > deadline:
-                raise SystemExit(f"swarm-topo: replay timed out ({args.timeout:g} s) waiting for barcodes")
-            station.wait_idle(timeout=0.2)
-            executor.spin_once(timeout_sec=0.05)
-            if len(got) != n or station._jobs.unfinished_tasks:
-                n, quiet = len(got), time.monotonic()
-        wall = time.perf_counter() - tic
-        replayed = [barcode_to_dict(m) for m in got]
-        stats = {"tags_received": station.tags_received, "tags_dropped": station.tags_dropped,
-                 "tags_admitted": station.tags_admitted, "tags_rejected": station.tags_rejected,
-                 "confirmed_s": station.tracker.confirmed, "missing": station.tracker.missing}
+        _wait_for_barcodes(spin, station, player)
+        return {"sent": sent, "publish_s": publish_s, "wall_s": time.perf_counter() - tic,
+                "barcodes": [barcode_to_dict(m) for m in player.barcodes],
+                "stats": {"tags_received": station.tags_received, "tags_dropped": station.tags_dropped,
+                          "tags_admitted": station.tags_admitted, "tags_rejected": station.tags_rejected,
+                          "confirmed_s": station.tracker.confirmed, "missing": station.tracker.missing}}
     finally:
         if station is not None:
             station.destroy_node()
         rclpy.try_shutdown(context=ctx)
 
-    recorded = []
-    if ROS.barcode_topic in bag.topics and bag.topics[ROS.barcode_topic].type == BARCODE_TYPE:
-        recorded = [barcode_to_dict(deserialize_message(d, Barcode)) for _t, _ts, d in bag.messages([ROS.barcode_topic])]
-    cmp = compare_barcodes(recorded, replayed) if recorded else None
-    args.out.mkdir(parents=True, exist_ok=True)
-    summary = {"bag": str(bag.path), "bag_complete": bag.complete, "bag_truncated": bag.truncated,
-               "bag_problems": list(bag.problems),
-               "domain_id": domain, "pace": f"rate {args.rate}" if args.rate else "fast",
-               "messages_published": sent, "publish_wall_s": publish_s, "wall_s": wall,
-               "base_station": {**stats, "parameters": dataclasses.asdict(params), "seed": args.seed,
-                                "barcode_period": args.barcode_period},
-               "barcodes": replayed, "recorded_barcodes": len(recorded), "comparison": cmp}
-    write_json(args.out / "summary.json", summary)
+
+def _recorded_barcodes(bag) -> list[dict]:
+    """The barcodes recorded in the bag during the run, as dicts ([] if it has none)."""
+    from rclpy.serialization import deserialize_message
+    from swarm_topo_msgs.msg import Barcode
+
+    from swarm_topo_ros.bag.types import BARCODE_TYPE
+    from swarm_topo_ros.nodes.convert import barcode_to_dict
+
+    if ROS.barcode_topic not in bag.topics or bag.topics[ROS.barcode_topic].type != BARCODE_TYPE:
+        return []
+    return [barcode_to_dict(deserialize_message(d, Barcode)) for _t, _ts, d in bag.messages([ROS.barcode_topic])]
+
+
+def _print_report(bag, r: dict, cmp: dict | None, out: Path) -> None:
+    sent, stats = r["sent"], r["stats"]
     print(f"{bag.path}: replayed {sent['tags']} tags, {sent['status']} statuses, {sent['phase']} phases in "
-          f"{publish_s:.2f} s -> {len(replayed)} barcodes (confirmed up to {stats['confirmed_s']} s)")
-    for d in replayed:
+          f"{r['publish_s']:.2f} s -> {len(r['barcodes'])} barcodes (confirmed up to {stats['confirmed_s']} s)")
+    for d in r["barcodes"]:
         print(f"  [{d['window'][0]:g}, {d['window'][1]:g}] s{' phase ' + d['phase'] + ' end' if d['phase_end'] else ''}"
               f": betti {tuple(d['betti'])}")
     if cmp is not None:
@@ -241,5 +212,38 @@ def run(args) -> int:
     if not bag.complete:
         print(f"  note: the bag is {'truncated' if bag.truncated else 'incomplete'} ({'; '.join(bag.problems)}); "
               "only its intact messages were replayed")
-    print(f"-> {args.out}/summary.json")
+    print(f"-> {out}/summary.json")
+
+
+def run(args) -> int:
+    from swarm_topo_ros.bag import BagError, open_bag
+    from swarm_topo_ros.bag.compare import compare_barcodes
+    from swarm_topo_ros.bag.types import TAG_TYPE
+
+    try:
+        bag = open_bag(args.bag)
+        bag.require(ROS.tag_topic, TAG_TYPE)
+    except BagError as exc:
+        bad_input(str(exc))
+    params = topology_params(args)
+    if args.min_persistence_fraction is not None:
+        params = dataclasses.replace(params, min_persistence_fraction=args.min_persistence_fraction)
+    domain = args.domain_id if args.domain_id is not None else _env_domain_id()
+    from swarm_topo_ros.nodes.bag_player import PLAYED_TOPICS
+
+    topics = [t for t in PLAYED_TOPICS if t in bag.topics]
+    r = _replay(list(bag.messages(topics)), topics, params, args, domain)
+
+    recorded = _recorded_barcodes(bag)
+    cmp = compare_barcodes(recorded, r["barcodes"]) if recorded else None
+    args.out.mkdir(parents=True, exist_ok=True)
+    summary = {"bag": str(bag.path), "bag_complete": bag.complete, "bag_truncated": bag.truncated,
+               "bag_problems": list(bag.problems),
+               "domain_id": domain, "pace": f"rate {args.rate}" if args.rate else "fast",
+               "messages_published": r["sent"], "publish_wall_s": r["publish_s"], "wall_s": r["wall_s"],
+               "base_station": {**r["stats"], "parameters": dataclasses.asdict(params), "seed": args.seed,
+                                "barcode_period": args.barcode_period},
+               "barcodes": r["barcodes"], "recorded_barcodes": len(recorded), "comparison": cmp}
+    write_json(args.out / "summary.json", summary)
+    _print_report(bag, r, cmp, args.out)
     return 0 if cmp is None or cmp["match"] else 1

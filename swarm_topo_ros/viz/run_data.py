@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from swarm_topo_ros.bag import BARCODE_TYPE, Bag, BagError, open_bag, read_events, read_phases
-from swarm_topo_ros.bag.reader import deserialize
+from swarm_topo_ros.bag.decode import deserialize
 from swarm_topo_ros.defaults import MOTION, MOTION_TAU_EXIT, ROS, Phase
 from swarm_topo_ros.sim.arena import Arena, ArenaError, load_arena, load_arena_file
 from swarm_topo_ros.viz.animation import BarcodeSample, RunFrames
