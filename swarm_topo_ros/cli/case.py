@@ -6,8 +6,7 @@ import dataclasses
 from pathlib import Path
 
 from swarm_topo_ros.cli import validate as v
-from swarm_topo_ros.cli.common import add_seed_arg
-from swarm_topo_ros.cli.estimate import add_topology_args, run_pipeline, topology_params
+from swarm_topo_ros.cli.common import add_seed_arg, add_topology_args, run_pipeline, topology_params
 from swarm_topo_ros.defaults import INIT, MOTION, PAPER_CASES
 from swarm_topo_ros.sim.arena import builtin_arena
 

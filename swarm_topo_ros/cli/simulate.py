@@ -6,8 +6,9 @@ import dataclasses
 from pathlib import Path
 
 from swarm_topo_ros.cli import validate as v
-from swarm_topo_ros.cli.common import add_arena_arg, add_seed_arg, arena_from_args, write_json
+from swarm_topo_ros.cli.common import add_arena_arg, add_seed_arg, arena_from_args
 from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, MOTION_TAU_EXIT
+from swarm_topo_ros.jsonio import write_json
 
 
 def add_parser(sub) -> None:

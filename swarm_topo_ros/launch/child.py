@@ -38,7 +38,7 @@ def main() -> int:
     module = sys.argv[1]
     _die_with_parent()
     sys.argv = [module, *sys.argv[2:]]
-    entry = getattr(importlib.import_module(module), "main")
+    entry = importlib.import_module(module).main
     return int(entry() or 0)
 
 

@@ -1,8 +1,9 @@
 """What a launched run is: arena, swarm size, and the schedule or the adaptive controller's parameters.
 
-:func:`resolve_scenario` turns ``LaunchOptions`` (``runner.py``) into a
-:class:`Scenario`, or raises :class:`LaunchError` (exit code 2) on a bad
-combination.  No rclpy here.
+:func:`resolve_scenario` turns ``LaunchOptions`` (``options.py``) into a
+:class:`RunScenario`, or raises :class:`LaunchError` (exit code 2) on a bad
+combination.  No rclpy here.  (The accuracy study's offline experiment is a
+different thing: :class:`swarm_topo_ros.study.scenarios.StudyScenario`.)
 """
 from __future__ import annotations
 
@@ -12,8 +13,15 @@ from dataclasses import dataclass
 
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.control.adaptive import AdaptiveParams
-from swarm_topo_ros.defaults import (MOTION_TAU_EXIT, PAPER_CASES, ROS, TABLE_II_AGENTS, TABLE_II_PAPER_BETTI,
-                                     TABLE_II_PHASES, Phase)
+from swarm_topo_ros.defaults import (
+    MOTION_TAU_EXIT,
+    PAPER_CASES,
+    ROS,
+    TABLE_II_AGENTS,
+    TABLE_II_PAPER_BETTI,
+    TABLE_II_PHASES,
+    Phase,
+)
 
 SCENARIOS = ("switching", "case1", "case2", "case3", "case4")
 CONTROLLERS = ("schedule", "adaptive")
@@ -84,7 +92,9 @@ def check_options(opt) -> None:
 
 
 @dataclass(frozen=True)
-class Scenario:
+class RunScenario:
+    """What ``swarm-topo run`` launches: arena, swarm size, and the schedule or the adaptive parameters."""
+
     name: str
     arena: str
     agents: int
@@ -116,7 +126,7 @@ def _round_to(x: float, dt: float) -> float:
     return round(round(x / dt) * dt, 9)
 
 
-def resolve_scenario(opt) -> Scenario:
+def resolve_scenario(opt) -> RunScenario:
     """The arena, swarm size and schedule of a run; :class:`LaunchError` on a bad value or combination."""
     check_options(opt)
     if opt.scenario not in SCENARIOS:
@@ -173,7 +183,7 @@ def resolve_scenario(opt) -> Scenario:
     bad = sched.on_grid(phases, opt.dt)
     if bad:
         raise LaunchError("the emulator steps by dt and only stops on its grid: " + "; ".join(bad))
-    return Scenario(opt.scenario, arena, int(agents), tuple(phases), paper, tuple(notes))
+    return RunScenario(opt.scenario, arena, int(agents), tuple(phases), paper, tuple(notes))
 
 
 def _same_kind(default, v) -> bool:
@@ -211,7 +221,7 @@ def adaptive_params(overrides: dict) -> AdaptiveParams:
     return p
 
 
-def _resolve_adaptive(opt) -> Scenario:
+def _resolve_adaptive(opt) -> RunScenario:
     """The adaptive switching run: the switching scenario's arena and swarm (or --arena/--agents)."""
     if opt.schedule is not None:
         raise LaunchError("--controller adaptive decides the phases itself: leave --schedule out")
@@ -238,5 +248,5 @@ def _resolve_adaptive(opt) -> Scenario:
         notes.append(f"arena {opt.arena}")
     if agents != TABLE_II_AGENTS:
         notes.append(f"{agents} agents instead of the paper's {TABLE_II_AGENTS}")
-    return Scenario(opt.scenario, arena, agents, (), None, tuple(notes), "adaptive", params,
+    return RunScenario(opt.scenario, arena, agents, (), None, tuple(notes), "adaptive", params,
                     float(opt.barcode_period))

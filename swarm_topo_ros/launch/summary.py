@@ -78,7 +78,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
                   domain_id: int, max_lead: float, timing: dict | None = None) -> dict:
     """``summary.json``: options, per-phase results (Betti numbers of the phase-end barcodes), map, rates.
 
-    ``opt`` is the ``LaunchOptions``, ``sc`` the resolved ``Scenario``, ``mon``
+    ``opt`` is the ``LaunchOptions``, ``sc`` the resolved ``RunScenario``, ``mon``
     the run monitor (None if it never came up); times in s (wall where said).
     """
     from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
@@ -217,9 +217,12 @@ def phase_table(summary: dict) -> str:
     with_paper = any(p.get("paper") is not None for p in summary["phases"])
     head = ("phase", "interval (s)", "motion", "switched", "betti", "verdict") + (("paper",) if with_paper else ()) + (
         "explored", "whole arena", "events")
+
+    def fmt(b) -> str:
+        return "-" if b is None else f"({b[0]}, {b[1]})"
+
     rows = [head]
     for p in summary["phases"]:
-        fmt = (lambda b: "-" if b is None else f"({b[0]}, {b[1]})")
         sw = "-" if p["n_switched"] is None else f"{p['n_switched']}/{p['n_switched'] + p['n_failed']}"
         verdict = "-" if p.get("verdict") is None else f"{p['verdict']} {p['confidence']:.2f}"
         ex = p.get("explored") or {}

@@ -9,9 +9,9 @@
 - :mod:`.execute` — local process pool or ``dask.distributed``;
 - :mod:`.report` — tables.md and the PNG plots.
 """
-from .scenarios import SCENARIO_NAMES, Scenario, arena_scenario, named_scenario
+from .scenarios import SCENARIO_NAMES, StudyScenario, arena_scenario, named_scenario
 from .stats import aggregate, find_minimum, wilson_interval
 from .tasks import AXES, SimTask, StudyPlan, make_plan, run_task
 
-__all__ = ["AXES", "SCENARIO_NAMES", "Scenario", "SimTask", "StudyPlan", "aggregate", "arena_scenario",
+__all__ = ["AXES", "SCENARIO_NAMES", "SimTask", "StudyScenario", "StudyPlan", "aggregate", "arena_scenario",
            "find_minimum", "make_plan", "named_scenario", "run_task", "wilson_interval"]

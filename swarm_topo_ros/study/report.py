@@ -158,7 +158,7 @@ def render_tables(study: dict) -> str:
     if study.get("verdicts"):
         out += ["", "## Verdicts at the base setting", ""]
         out += verdict_lines(study["verdicts"])
-    out += ["", f"## P(correct) at the base setting", ""]
+    out += ["", "## P(correct) at the base setting", ""]
     out += base_table(rows, study.get("outcomes", []), phase_info(study["runs"]))
     for axis in cfg["sweeps"]:
         out += ["", f"## P(correct) vs {AXIS_TITLES.get(axis, axis)}", ""]

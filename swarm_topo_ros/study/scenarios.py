@@ -1,6 +1,6 @@
 """Scenarios of the accuracy study: what is simulated and what the right answer is.
 
-A :class:`Scenario` carries its arena as WKB (exact coordinates), so a worker
+A :class:`StudyScenario` carries its arena as WKB (exact coordinates), so a worker
 process or a remote Dask worker rebuilds the very same polygon without reading
 any file.  Every number comes from :mod:`swarm_topo_ros.defaults`, read when a
 scenario is built (not when this module is imported), so tuned defaults are
@@ -26,8 +26,9 @@ SCENARIO_NAMES = ("case1", "case2", "case3", "case4", "switching")
 
 
 @dataclass(frozen=True)
-class Scenario:
-    """One simulated experiment.
+class StudyScenario:
+    """One simulated experiment of the accuracy study (offline; what ``swarm-topo run`` launches is
+    :class:`swarm_topo_ros.launch.scenario.RunScenario`).
 
     Attributes:
         name: ``case1`` .. ``case4``, ``switching`` or ``<arena>-<motion>``.
@@ -71,14 +72,14 @@ class Scenario:
 
 
 def _from_arena(name: str, arena: Arena, agents: int, duration: float, phases, switching: bool,
-                paper, init_mode: str | None = None) -> Scenario:
-    return Scenario(name=name, arena_name=arena.name, arena_source=arena.source,
+                paper, init_mode: str | None = None) -> StudyScenario:
+    return StudyScenario(name=name, arena_name=arena.name, arena_source=arena.source,
                     arena_wkb=shapely.to_wkb(arena.geometry), agents=int(agents), duration=float(duration),
                     phases=tuple(phases), switching=switching,
                     paper_betti=None if paper is None else tuple(tuple(b) for b in paper), init_mode=init_mode)
 
 
-def named_scenario(name: str, duration: float | None = None) -> Scenario:
+def named_scenario(name: str, duration: float | None = None) -> StudyScenario:
     """``case1`` .. ``case4`` (defaults.PAPER_CASES) or ``switching`` (Table II on d3).
 
     ``duration`` overrides a case's simulated time (s); the switching run's
@@ -99,7 +100,7 @@ def named_scenario(name: str, duration: float | None = None) -> Scenario:
     raise ValueError(f"unknown scenario {name!r} (choose from {', '.join(SCENARIO_NAMES)}, all)")
 
 
-def arena_scenario(spec: str, motion: str, duration: float, agents: int) -> Scenario:
+def arena_scenario(spec: str, motion: str, duration: float, agents: int) -> StudyScenario:
     """Any arena (``d1|d2|d3|FILE``) under one motion model for ``duration`` s.
 
     Raises :class:`~swarm_topo_ros.sim.arena.ArenaError` on a bad arena.
@@ -113,7 +114,7 @@ def arena_scenario(spec: str, motion: str, duration: float, agents: int) -> Scen
 
 def generated_scenarios(first_arena: int, n_arenas: int, holes: list[int | None] | None, motion: str = "RW",
                         duration: float | None = None, density: float | None = None, regions: int | None = 1,
-                        size: float | None = None) -> list[Scenario]:
+                        size: float | None = None) -> list[StudyScenario]:
     """One scenario per generated arena, seeds ``first_arena .. first_arena + n_arenas - 1``.
 
     Args:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from swarm_topo_ros import defaults
 from swarm_topo_ros.defaults import EncounterParams, InitParams, MotionParams, TopologyParams
 
-from .scenarios import Scenario
+from .scenarios import StudyScenario
 
 #: The sweep axes: the number of agents (a simulation parameter) and the
 #: topology parameters n_events, n_landmarks, nu and window (s; None = all).
@@ -33,7 +33,7 @@ class SimTask:
     """One simulation and the topology settings estimated on it."""
 
     task_id: int
-    scenario: Scenario
+    scenario: StudyScenario
     agents: int
     seed: int
     settings: tuple[TopologyParams, ...]
@@ -59,7 +59,7 @@ class StudyPlan:
         tasks: the simulations to run.
     """
 
-    scenarios: list[Scenario]
+    scenarios: list[StudyScenario]
     seeds: list[int]
     base_agents: dict[str, int]
     base_topology: TopologyParams
@@ -71,7 +71,7 @@ class StudyPlan:
         return sum(len(t.settings) * len(t.scenario.phases) for t in self.tasks)
 
 
-def make_plan(scenarios: list[Scenario], seeds: list[int], axes: dict[str, list] | None = None,
+def make_plan(scenarios: list[StudyScenario], seeds: list[int], axes: dict[str, list] | None = None,
               topology: TopologyParams | None = None, motion: MotionParams | None = None,
               encounter: EncounterParams | None = None, init: InitParams | None = None) -> StudyPlan:
     """Expand scenarios x seeds x sweeps into simulation tasks.
@@ -139,10 +139,9 @@ def run_task(task: SimTask) -> dict:
         ``{"task_id", "label", "simulate_s", "host", "pid", "records"}`` where
         each record is a JSON-native dict of one estimate.
     """
+    from swarm_topo_ros.sim.explored import explored_truth
     from swarm_topo_ros.sim.run import simulate
     from swarm_topo_ros.topology.pipeline import estimate
-
-    from swarm_topo_ros.sim.explored import explored_truth
 
     sc = task.scenario
     arena = sc.arena()

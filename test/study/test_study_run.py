@@ -13,7 +13,7 @@ from swarm_topo_ros.defaults import Phase
 from swarm_topo_ros.sim.arena import load_arena
 from swarm_topo_ros.sim.run import simulate
 from swarm_topo_ros.study.runner import run_study
-from swarm_topo_ros.study.scenarios import Scenario, named_scenario
+from swarm_topo_ros.study.scenarios import StudyScenario, named_scenario
 from swarm_topo_ros.study.tasks import make_plan, run_task
 from swarm_topo_ros.topology.pipeline import estimate
 
@@ -93,8 +93,8 @@ def test_phases_are_estimated_at_their_ends_with_the_window_clipped_to_the_phase
     arena = load_arena("d3")
     phases = (Phase("I", "NM", 0.0, 20.0), Phase("II", "WF", 20.0, 45.0))
     import shapely
-    sc = Scenario("mini-switch", arena.name, arena.source, shapely.to_wkb(arena.geometry), 40, 45.0, phases,
-                  switching=True, paper_betti=((1, 0), (1, 1)))
+    sc = StudyScenario("mini-switch", arena.name, arena.source, shapely.to_wkb(arena.geometry), 40, 45.0, phases,
+                       switching=True, paper_betti=((1, 0), (1, 1)))
     plan = make_plan([sc], [3], topology=base_topology())
     res = run_task(plan.tasks[0])
     ev = simulate(arena, 40, 45.0, None, phases=phases, seed=3).events
