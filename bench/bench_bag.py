@@ -28,9 +28,9 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "test" / "bag"))
+sys.path.insert(0, str(ROOT / "test"))  # the tests' ROS helpers (test/ros_support.py)
 sys.path.insert(0, str(ROOT))
-from harness import Emulation, ros_env, set_process_env, start_recorder, stop, unique_domain  # noqa: E402
+from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop  # noqa: E402
 
 
 def throughput(tmp: Path, rate: float | None, n: int) -> dict:
@@ -42,7 +42,7 @@ def throughput(tmp: Path, rate: float | None, n: int) -> dict:
     from swarm_topo_ros.bag import open_bag
     from swarm_topo_ros.nodes.qos import tag_qos
 
-    domain = unique_domain()
+    domain = next_domain_id()
     set_process_env(tmp, domain)
     bag = tmp / f"tp_{rate or 'max'}"
     rec = start_recorder(bag, ros_env(tmp, domain), flush_period=0.5, log=tmp / "rec.log")
@@ -89,7 +89,7 @@ def table_ii_run(tmp: Path) -> dict:
     from swarm_topo_ros.nodes.convert import seconds_to_time
     from swarm_topo_ros.nodes.qos import phase_qos
 
-    domain = unique_domain()
+    domain = next_domain_id()
     set_process_env(tmp, domain)
     env = ros_env(tmp, domain)
     bag = tmp / "table_ii"

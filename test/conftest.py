@@ -1,44 +1,58 @@
-"""Isolated in-process ROS graphs for the node tests.
+"""The one conftest of the test suite: ROS isolation for the whole run and the rclpy fixtures.
 
-Every test gets its own ``rclpy.Context`` on a domain id no other test of
-this run (and, with high probability, no other run on the machine) uses,
-discovery limited to localhost and logs under ``tmp_path``.
+* Session-wide: discovery limited to localhost
+  (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, ``ROS_LOCALHOST_ONLY``
+  unset) and ``ROS_LOG_DIR`` in the run's temp dir; subprocesses inherit
+  both.  The ROS variables a test sets (``ros_support.set_process_env``)
+  are restored after it.
+* ``ros_context``: a fresh rclpy context on its own domain id
+  (``ros_support.next_domain_id``, the suite's one allocator);
+  ``executor``: an EventsExecutor on it.  Both skip the test when rclpy or
+  swarm_topo_msgs cannot be imported, so the pure tests need no ROS.
+
+Non-fixture helpers (domain ids, ``ros_env`` for subprocesses, ``spin_until``,
+``Emulation`` ...) are in ``test/ros_support.py``: ``import ros_support``.
 """
 from __future__ import annotations
 
-import itertools
 import os
 
 import pytest
+import ros_support
 
-rclpy = pytest.importorskip("rclpy")
-pytest.importorskip("swarm_topo_msgs.msg")
-
-from rclpy.experimental import EventsExecutor  # noqa: E402
-
-_counter = itertools.count()
-#: Domain ids handed out (10..100: valid for Fast DDS ports, clear of the default 0).
-DOMAIN_LO, DOMAIN_HI = 10, 100
+#: The variables of the isolation; a test's changes to them do not outlive it.
+ROS_ENV_VARS = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOCALHOST_ONLY", "ROS_LOG_DIR")
 
 
-def next_domain_id() -> int:
-    """A domain id derived from the pid and a counter, unique within this process."""
-    span = DOMAIN_HI - DOMAIN_LO + 1
-    return DOMAIN_LO + (os.getpid() * 7 + next(_counter)) % span
+@pytest.fixture(scope="session", autouse=True)
+def _ros_isolation(tmp_path_factory):
+    """Localhost discovery and ROS logs under the run's temp dir, for this process and its children."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    mp.delenv("ROS_LOCALHOST_ONLY", raising=False)
+    mp.setenv("ROS_LOG_DIR", str(tmp_path_factory.mktemp("ros_log")))
+    yield
+    mp.undo()
 
 
-def make_context(log_dir) -> "rclpy.Context":
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ.setdefault("ROS_LOG_DIR", str(log_dir))
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=next_domain_id())
-    return ctx
+@pytest.fixture(autouse=True)
+def _restore_ros_env():
+    """Undo a test's changes of the ROS variables (e.g. ``set_process_env``) after it."""
+    saved = {k: os.environ.get(k) for k in ROS_ENV_VARS}
+    yield
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
 
 
 @pytest.fixture
 def ros_context(tmp_path):
     """A fresh rclpy context on its own domain (shut down after the test)."""
-    ctx = make_context(tmp_path / "ros_log")
+    rclpy = pytest.importorskip("rclpy")
+    pytest.importorskip("swarm_topo_msgs.msg")
+    ctx = ros_support.make_context(tmp_path / "ros_log")
     yield ctx
     rclpy.try_shutdown(context=ctx)
 
@@ -46,6 +60,8 @@ def ros_context(tmp_path):
 @pytest.fixture
 def executor(ros_context):
     """An EventsExecutor on ``ros_context``."""
+    from rclpy.experimental import EventsExecutor
+
     ex = EventsExecutor(context=ros_context)
     yield ex
     ex.shutdown()

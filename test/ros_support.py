@@ -1,9 +1,29 @@
-"""Helpers for the bag / recorder / replay tests: isolated DDS, an in-process emulator, a recorder process.
+"""Shared helpers of the ROS tests: isolated DDS domains, rclpy contexts, spinning, an emulator, a recorder.
 
-Isolation: every call of :func:`unique_domain` gives a ROS domain id not used
-before by this test process (spread by pid so parallel test runs of other
-people on this machine rarely meet), ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``
-and ``ROS_LOG_DIR`` under the test's tmp dir.
+Import it by name from any test (``from ros_support import spin_until``):
+pytest imports ``test/conftest.py`` with ``test/`` prepended to the module
+search path (its default "prepend" import mode, no ``__init__.py`` here), so
+no path edits are needed.  The fixtures
+``ros_context`` and ``executor`` are in ``test/conftest.py``.
+
+Importing this module needs neither rclpy nor swarm_topo_msgs (they are
+imported inside the functions that use them), so the pure tests run
+without ROS.
+
+Isolation:
+
+* :func:`next_domain_id` is the one domain-id allocator of the test suite.
+  Ids are in ``DOMAIN_LO..DOMAIN_HI`` (valid for Fast DDS's port mapping,
+  clear of the default domain 0); every id it returns is reserved for the
+  rest of the process with an advisory lock file, so no two calls of one
+  run, and no two concurrent runs on this machine, get the same id (until
+  the range is used up; then it reuses this process's own ids, oldest
+  first).  Ids handed to subprocesses (``--domain-id``, ``ROS_DOMAIN_ID``)
+  come from the same allocator.
+* discovery on localhost only (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``)
+  and ROS logs in a temp dir: set for the whole session by
+  ``test/conftest.py``, per subprocess by :func:`ros_env`, per process by
+  :func:`set_process_env`.
 """
 from __future__ import annotations
 
@@ -12,33 +32,116 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
+#: Domain ids handed out: 10..232 (232 is the largest id Fast DDS maps to ports; 0..9 are left to people).
+DOMAIN_LO, DOMAIN_HI = 10, 232
+_SPAN = DOMAIN_HI - DOMAIN_LO + 1
+_LOCK_DIR = Path(tempfile.gettempdir()) / "swarm_topo_ros-test-domains"
 _counter = itertools.count()
+_held: dict[int, object] = {}  # domain id -> its open, locked lock file (kept until the process exits)
+_order: list[int] = []  # ids returned, in order
 
 
-def unique_domain() -> int:
-    """A domain id in 1..200, different for each call in this process."""
-    return 1 + (os.getpid() * 13 + next(_counter) * 7) % 200
+def _reserve(domain: int) -> bool:
+    """Lock ``domain`` for this process; False if another process holds it."""
+    import fcntl
+
+    try:
+        _LOCK_DIR.mkdir(mode=0o1777, exist_ok=True)
+        fh = open(_LOCK_DIR / f"{domain}.lock", "a")
+    except OSError:
+        return True  # no lock dir: fall back to the pid/counter spread alone
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.close()
+        return False
+    _held[domain] = fh
+    return True
 
 
-def ros_env(tmp: Path, domain: int) -> dict:
+def next_domain_id() -> int:
+    """A ROS domain id no earlier call of this process and no other live test process uses.
+
+    The search starts at an offset derived from the pid and a counter (so
+    concurrent runs spread out); each id found free is locked until this
+    process exits.
+    """
+    n = next(_counter)
+    start = (os.getpid() * 7 + n) % _SPAN
+    for k in range(_SPAN):
+        domain = DOMAIN_LO + (start + k) % _SPAN
+        if domain not in _held and domain not in _order and _reserve(domain):
+            _order.append(domain)
+            return domain
+    # the range is used up: reuse this process's ids (the oldest belong to long-finished tests)
+    return _order[n % len(_order)] if _order else DOMAIN_LO + start
+
+
+def ros_env(tmp: Path, domain: int, **extra: str) -> dict:
+    """The environment of a ROS subprocess: ``domain``, localhost discovery, logs under ``tmp/ros_log``."""
     env = dict(os.environ)
     env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-               ROS_LOG_DIR=str(tmp / "ros_log"), PYTHONUNBUFFERED="1")
+               ROS_LOG_DIR=str(tmp / "ros_log"), PYTHONUNBUFFERED="1", **extra)
     env.pop("ROS_LOCALHOST_ONLY", None)
     return env
 
 
 def set_process_env(tmp: Path, domain: int) -> None:
-    """Same isolation for in-process nodes (rclpy reads these at init)."""
+    """Same isolation for in-process nodes (rclpy reads these at init); restored after each test by conftest."""
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ["ROS_LOG_DIR"] = str(tmp / "ros_log")
     os.environ["ROS_DOMAIN_ID"] = str(domain)
 
 
+def make_context(log_dir=None):
+    """A fresh rclpy context on its own domain (the caller shuts it down: ``rclpy.try_shutdown(context=ctx)``)."""
+    import rclpy
+
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if log_dir is not None:
+        os.environ.setdefault("ROS_LOG_DIR", str(log_dir))
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=next_domain_id())
+    return ctx
+
+
+# --- spinning ---------------------------------------------------------------------------------------------
+
+def spin_until(executor, predicate, timeout: float = 10.0, step: float = 0.01) -> bool:
+    """Spin ``executor`` (one event per call) until ``predicate()`` or ``timeout`` wall s."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        executor.spin_once(timeout_sec=step)
+    return bool(predicate())
+
+
+def spin_for(executor, seconds: float) -> None:
+    """Spin ``executor`` for ``seconds`` wall s."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def wait_until(pred, timeout: float, period: float = 0.05) -> bool:
+    """Poll ``pred()`` (no spinning) until true or ``timeout`` wall s."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if pred():
+            return True
+        time.sleep(period)
+    return pred()
+
+
+# --- processes --------------------------------------------------------------------------------------------
+
 def start_recorder(bag: Path, env: dict, *, flush_period: float = 0.2, log: Path | None = None) -> subprocess.Popen:
+    """The recorder node as a process writing ``bag``."""
     cmd = [sys.executable, "-m", "swarm_topo_ros.nodes.recorder", str(bag), "--ros-args",
            "-p", f"flush_period:={flush_period}"]
     out = open(log, "w") if log else subprocess.DEVNULL
@@ -46,6 +149,7 @@ def start_recorder(bag: Path, env: dict, *, flush_period: float = 0.2, log: Path
 
 
 def stop(proc: subprocess.Popen, sig=signal.SIGTERM, timeout: float = 20.0) -> int:
+    """Send ``sig`` and wait; kill (and raise) if it does not end in ``timeout`` s."""
     if proc.poll() is None:
         proc.send_signal(sig)
     try:
@@ -55,6 +159,8 @@ def stop(proc: subprocess.Popen, sig=signal.SIGTERM, timeout: float = 20.0) -> i
         proc.wait()
         raise
 
+
+# --- an in-process emulator -------------------------------------------------------------------------------
 
 class Emulation:
     """An in-process emulator (own rclpy context) whose biobots' published tags are logged.
@@ -110,12 +216,3 @@ class Emulation:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
-
-
-def wait_until(pred, timeout: float, period: float = 0.05) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if pred():
-            return True
-        time.sleep(period)
-    return pred()

@@ -16,10 +16,9 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("swarm_topo_msgs.msg")
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 from builtin_interfaces.msg import Time  # noqa: E402
-from harness import ros_env, set_process_env, unique_domain  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
+from ros_support import next_domain_id, ros_env, set_process_env  # noqa: E402
 from swarm_topo_msgs.msg import EncounterTag  # noqa: E402
 
 from swarm_topo_ros.bag import BagError, BagWriter, open_bag  # noqa: E402
@@ -65,7 +64,7 @@ def test_cli_on_a_bag_without_mcap_exits_2_with_one_line(cmd, no_mcap_bag, tmp_p
 
 def test_seed_bag_without_mcap_is_a_clear_startup_error(no_mcap_bag, tmp_path):
     bag, name = no_mcap_bag
-    env = ros_env(tmp_path, unique_domain())
+    env = ros_env(tmp_path, next_domain_id())
     env["SWARM_TOPO_NO_READER_PROFILE"] = "1"
     r = subprocess.run([sys.executable, "-m", "swarm_topo_ros.nodes.base_station", "--ros-args",
                         "-p", f"seed_bag:={bag}"], env=env, capture_output=True, text=True, timeout=60)
@@ -110,7 +109,7 @@ def test_replay_says_when_a_different_verdict_comes_from_a_truncated_bag(how, tm
     bag = tmp_path / "bag"
     _bag(bag, how)
     assert open_bag(bag).truncated == (how == "cut")
-    domain = unique_domain()
+    domain = next_domain_id()
     set_process_env(tmp_path, domain)
     code = main(["replay", str(bag), "--domain-id", str(domain), "--timeout", "60", "--out", str(tmp_path / "out")])
     out = capfd.readouterr().out  # fd-level: the EventsExecutor needs a real stderr (faulthandler)

@@ -138,7 +138,7 @@ def test_slow_decoder_agrees_with_the_vectorised_one(tmp_path, monkeypatch):
     bag = tmp_path / "b"
     write_bag(bag, [("/encounter_tags", TAG_TYPE, T0 + k, tag(10**9 * k + 7, k % 5, 9)) for k in range(50)])
     fast = read_tags(bag)
-    import swarm_topo_ros.bag.reader as reader
+    import swarm_topo_ros.bag.decode as reader
 
     monkeypatch.setattr(reader, "_tags_fast", lambda datas: None)
     slow = read_tags(bag)

@@ -18,8 +18,7 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("swarm_topo_msgs.msg")
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from harness import Emulation, ros_env, set_process_env, start_recorder, stop, unique_domain  # noqa: E402
+from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop  # noqa: E402
 
 STATION = {"window": 30.0, "n_events": 500, "n_landmarks": 30}
 STATION_ARGS = ["--window", "30", "--n-events", "500", "--n-landmarks", "30"]
@@ -107,7 +106,7 @@ def live_run(tmp_path_factory):
     from swarm_topo_ros.nodes.convert import barcode_to_dict
 
     tmp = tmp_path_factory.mktemp("live")
-    domain = unique_domain()
+    domain = next_domain_id()
     set_process_env(tmp, domain)
     env = ros_env(tmp, domain)
     bag = tmp / "bag"
@@ -151,7 +150,7 @@ def test_replay_gives_the_recorded_barcodes_exactly(live_run, tmp_path):
     bag, live, env, _n = live_run
     out = tmp_path / "replay"
     r = subprocess.run([sys.executable, "-m", "swarm_topo_ros.cli", "replay", str(bag), "--fast",
-                        "--domain-id", str(unique_domain()), *STATION_ARGS, "--out", str(out)],
+                        "--domain-id", str(next_domain_id()), *STATION_ARGS, "--out", str(out)],
                        env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
     s = json.loads((out / "summary.json").read_text())
@@ -197,7 +196,7 @@ def test_replay_of_a_bag_without_tags_names_what_is_missing(tmp_path):
         w.write("/clock", 1, serialize_message(Clock(clock=Time(sec=1))))
     for cmd in ("replay", "analyze"):
         r = subprocess.run([sys.executable, "-m", "swarm_topo_ros.cli", cmd, str(tmp_path / "b"), "--out",
-                            str(tmp_path / cmd)], env=ros_env(tmp_path, unique_domain()), capture_output=True,
+                            str(tmp_path / cmd)], env=ros_env(tmp_path, next_domain_id()), capture_output=True,
                            text=True, timeout=60)
         assert r.returncode != 0
         assert "no topic /encounter_tags (type swarm_topo_msgs/msg/EncounterTag)" in r.stderr
@@ -210,7 +209,7 @@ def _run(tmp: Path, *, restart_at: float | None):
     from swarm_topo_ros.nodes.convert import barcode_to_dict
 
     tmp.mkdir(parents=True, exist_ok=True)
-    domain = unique_domain()
+    domain = next_domain_id()
     set_process_env(tmp, domain)
     env = ros_env(tmp, domain)
     bag = tmp / "bag"

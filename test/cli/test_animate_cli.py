@@ -9,9 +9,7 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "viz"))
-
-from _anim_bags import write_run_bag, write_summary  # noqa: E402
+from anim_bags import write_run_bag, write_summary  # noqa: E402
 
 from swarm_topo_ros.cli import main  # noqa: E402
 

@@ -47,6 +47,8 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
+from ros_support import next_domain_id  # noqa: E402
+
 pytestmark = pytest.mark.slow
 
 REPO = Path(__file__).resolve().parents[2]
@@ -254,16 +256,6 @@ def test_setup_bash_without_an_underlay_still_imports_from_the_install_space(ws)
     assert _under(ros, ws.install / "swarm_topo_ros"), ros
 
 
-def _probe_domain_id() -> int:
-    """101..160: clear of test/nodes' (10..100) and test/control's (161..230) allocators.
-
-    test/bag's allocator spans 1..200, but tests of one run are sequential and
-    the node is found by a name unique to this process, so a shared domain
-    cannot fake the result.
-    """
-    return 101 + os.getpid() % 60
-
-
 def test_node_from_the_install_space_answers_on_dds(ws, probe):
     from rcl_interfaces.srv import ListParameters
     from rclpy.executors import SingleThreadedExecutor
@@ -272,7 +264,7 @@ def test_node_from_the_install_space_answers_on_dds(ws, probe):
     exe = Path(probe["ros_prefix"]) / "lib" / "swarm_topo_ros" / "base_station"
     assert _under(str(exe), ws.install) and exe.is_file(), exe
     name = f"colcon_probe_{os.getpid()}"
-    domain = _probe_domain_id()
+    domain = next_domain_id()  # the suite's allocator: no other test of this run is on it
     env = dict(underlay_env(ws.tmp), ROS_DOMAIN_ID=str(domain))
     log = (ws.tmp / "base_station.log").open("w")
     node_proc = subprocess.Popen(

@@ -8,7 +8,7 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
-from _ctl_ros import next_domain_id  # noqa: E402
+from ros_support import next_domain_id  # noqa: E402
 from swarm_topo_ros.control.adaptive import AdaptiveParams  # noqa: E402
 from swarm_topo_ros.control.closed_loop import run_loop  # noqa: E402
 from swarm_topo_ros.launch.runner import LaunchError, LaunchOptions, launch, phase_table, resolve_scenario  # noqa: E402

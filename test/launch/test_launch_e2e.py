@@ -15,7 +15,7 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
-from _ctl_ros import next_domain_id  # noqa: E402
+from ros_support import next_domain_id  # noqa: E402
 from swarm_topo_ros.launch.runner import LaunchOptions, launch, resolve_scenario, ros_args  # noqa: E402
 
 TWO_PHASES = "- {name: A, motion: WF, t_start: 0, t_end: 10}\n- {name: B, motion: RW, t_start: 10, t_end: 20}\n"

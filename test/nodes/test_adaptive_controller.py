@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import os
 import subprocess
 import sys
 import time
@@ -17,7 +16,7 @@ from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from swarm_topo_msgs.msg import Barcode, ControllerPhase  # noqa: E402
 
-from _ctl_ros import make_context, next_domain_id, spin_for, spin_until  # noqa: E402
+from ros_support import make_context, next_domain_id, ros_env, spin_for, spin_until  # noqa: E402
 from swarm_topo_ros.control.adaptive import AdaptiveParams  # noqa: E402
 from swarm_topo_ros.defaults import ROS, TAU_EXIT_NM  # noqa: E402
 from swarm_topo_ros.nodes.adaptive_controller import AdaptiveControllerNode  # noqa: E402
@@ -154,8 +153,7 @@ def test_parameters_come_from_the_dataclass_and_are_checked(ctx):
 
 
 def test_console_script_exits_nonzero_when_no_barcode_comes(tmp_path):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(next_domain_id()), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-               ROS_LOG_DIR=str(tmp_path / "ros_log"))
+    env = ros_env(tmp_path, next_domain_id())
     tic = time.monotonic()
     r = subprocess.run([sys.executable, "-m", "swarm_topo_ros.nodes.adaptive_controller", "--ros-args",
                         "-p", "agents:=1", "-p", "startup_timeout:=0.5", "-p", "switch_timeout:=0.5",

@@ -5,11 +5,15 @@ import math
 
 import numpy as np
 import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("swarm_topo_msgs.msg")
+
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
-from _ros_helpers import spin_until
+from ros_support import spin_until
 from swarm_topo_ros.nodes.biobot import BiobotNode
 from swarm_topo_ros.nodes.emulator import EmulatorNode
 from swarm_topo_ros.sim.arena import load_arena

@@ -15,12 +15,12 @@ from rclpy.parameter import Parameter  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from swarm_topo_msgs.msg import ControllerPhase  # noqa: E402
 
-from _ctl_ros import make_context, spin_for, spin_until  # noqa: E402
+from ros_support import make_context, spin_for, spin_until  # noqa: E402
 from swarm_topo_ros.defaults import ROS, TAU_EXIT_NM, Phase, biobot_name  # noqa: E402
 from swarm_topo_ros.nodes.biobot import BiobotNode  # noqa: E402
 from swarm_topo_ros.nodes.controller import ControllerNode  # noqa: E402
 from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_seconds  # noqa: E402
-from swarm_topo_ros.nodes.qos import CLOCK_TOPIC, clock_qos, phase_qos  # noqa: E402
+from swarm_topo_ros.nodes.qos import clock_qos, phase_qos  # noqa: E402
 from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
 from swarm_topo_ros.sim.motion import Swarm  # noqa: E402
 
@@ -48,7 +48,7 @@ class Harness:
     def __init__(self, ctx, biobot_names, **params):
         self.ex = EventsExecutor(context=ctx)
         self.probe = Node("probe", context=ctx, enable_rosout=False)
-        self.clock_pub = self.probe.create_publisher(Clock, CLOCK_TOPIC, clock_qos())
+        self.clock_pub = self.probe.create_publisher(Clock, ROS.clock_topic, clock_qos())
         self.phases: list[ControllerPhase] = []
         self.probe.create_subscription(ControllerPhase, ROS.phase_topic, self.phases.append, phase_qos())
         params.setdefault("biobots", list(biobot_names))

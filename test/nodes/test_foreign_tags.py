@@ -14,21 +14,24 @@ import random
 from collections import Counter
 
 import numpy as np
-import rclpy
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+pytest.importorskip("swarm_topo_msgs.msg")
+
 from rclpy.clock import Clock, ClockType
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from swarm_topo_msgs.msg import EncounterTag, SwarmStatus
 
-from _ros_helpers import spin_for, spin_until
-from conftest import make_context
+from ros_support import make_context, spin_for, spin_until
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.launch.summary import tag_accounting
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.convert import barcode_rejections, make_tag, time_to_ns
 from swarm_topo_ros.nodes.emulator import EmulatorNode
-from swarm_topo_ros.nodes.qos import STATUS_TOPIC, status_qos, tag_qos
+from swarm_topo_ros.nodes.qos import status_qos, tag_qos
 from swarm_topo_ros.nodes.run_monitor import RunMonitorNode
 from swarm_topo_ros.topology import tag_filter as tf
 
@@ -51,7 +54,7 @@ class Intruder(Node):
         self._mine: set = set()
         self._pub = self.create_publisher(EncounterTag, ROS.tag_topic, tag_qos())
         self.create_subscription(EncounterTag, ROS.tag_topic, self._copy, tag_qos())
-        self.create_subscription(SwarmStatus, STATUS_TOPIC, self._on_status, status_qos())
+        self.create_subscription(SwarmStatus, ROS.status_topic, self._on_status, status_qos())
         self.create_timer(0.005, self._burst, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     @property

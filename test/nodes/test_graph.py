@@ -5,19 +5,22 @@ import math
 
 import numpy as np
 import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("swarm_topo_msgs.msg")
+
 from builtin_interfaces.msg import Time
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 
-from _ros_helpers import spin_for, spin_until
-from conftest import make_context
+from ros_support import make_context, spin_for, spin_until
 from swarm_topo_ros.defaults import ROS, TOPOLOGY
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.convert import barcode_to_dict
 from swarm_topo_ros.nodes.emulator import EmulatorNode
-from swarm_topo_ros.nodes.qos import STATUS_TOPIC, barcode_qos, phase_qos, status_qos, tag_qos
+from swarm_topo_ros.nodes.qos import barcode_qos, phase_qos, status_qos, tag_qos
 from swarm_topo_ros.sim.arena import load_arena
 from swarm_topo_ros.sim.run import simulate
 from swarm_topo_ros.topology.pipeline import estimate
@@ -151,7 +154,7 @@ def test_malformed_tags_are_counted_and_dropped_and_barcodes_wait_for_all_tags(r
     bs = BaseStationNode(context=ros_context, parameter_overrides=[Parameter("barcode_period", value=1.0)])
     src = Node("rogue", context=ros_context)
     tags = src.create_publisher(EncounterTag, ROS.tag_topic, tag_qos())
-    status = src.create_publisher(SwarmStatus, STATUS_TOPIC, status_qos())
+    status = src.create_publisher(SwarmStatus, ROS.status_topic, status_qos())
     for n in (bs, src):
         executor.add_node(n)
     assert spin_until(executor, lambda: tags.get_subscription_count() >= 1 and status.get_subscription_count() >= 1)

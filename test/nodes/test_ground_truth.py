@@ -2,6 +2,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("swarm_topo_msgs.msg")
+
 from geometry_msgs.msg import PoseArray
 from rclpy.node import Node
 

@@ -3,6 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("swarm_topo_msgs.msg")
+
 from geometry_msgs.msg import PoseArray
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
@@ -10,7 +14,7 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from _ros_helpers import spin_until
+from ros_support import spin_until
 from swarm_topo_ros.defaults import ROS, VIEWER
 from swarm_topo_ros.nodes.convert import barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.emulator import EmulatorNode

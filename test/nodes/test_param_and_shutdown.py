@@ -8,18 +8,20 @@ and the emulator ``[FATAL] Exception in 'timers' callback``.
 """
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
 import time
 
 import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("swarm_topo_msgs.msg")
+
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
-from _ros_helpers import spin_until
-from conftest import next_domain_id
+from ros_support import next_domain_id, ros_env, spin_until
 from swarm_topo_ros.nodes.adaptive_controller import AdaptiveControllerNode
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.controller import ControllerNode
@@ -84,17 +86,17 @@ def test_a_barcode_finished_after_shutdown_is_dropped_quietly(tmp_path):
     """The worker thread's publish after the context is gone: no error, nothing counted as published."""
     import rclpy
 
-    from conftest import make_context
-    from swarm_topo_ros.nodes.base_station import BarcodeJob
+    from ros_support import make_context
+    from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob
 
     ctx = make_context(tmp_path / "ros_log")
     bs = BaseStationNode(context=ctx, parameter_overrides=[Parameter("compute_in_thread", value=False)])
     try:
         job = BarcodeJob(10.0, 0.0, "", "", False)
-        bs._compute(job, bs.store.events(0.0, 10.0), bs.topology, {})
+        bs._compute(job, bs.store.events(0.0, 10.0), {})
         assert len(bs.barcodes) == 1  # published while the context is up
         rclpy.try_shutdown(context=ctx)
-        bs._compute(job, bs.store.events(0.0, 10.0), bs.topology, {})  # raised RCLError before
+        bs._compute(job, bs.store.events(0.0, 10.0), {})  # raised RCLError before
         assert len(bs.barcodes) == 1
     finally:
         bs.destroy_node()
@@ -103,9 +105,7 @@ def test_a_barcode_finished_after_shutdown_is_dropped_quietly(tmp_path):
 
 def test_sigint_mid_run_gives_clean_logs(tmp_path):
     """Emulator, base station and controller as processes; SIGINT while barcodes are being computed."""
-    env = dict(os.environ, ROS_DOMAIN_ID=str(next_domain_id()), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-               ROS_LOG_DIR=str(tmp_path / "ros_log"), PYTHONUNBUFFERED="1", SWARM_TOPO_NO_READER_PROFILE="1")
-    env.pop("ROS_LOCALHOST_ONLY", None)
+    env = ros_env(tmp_path, next_domain_id(), SWARM_TOPO_NO_READER_PROFILE="1")
     agents = 60
     nodes = {
         "emulator": ["swarm_topo_ros.nodes.emulator", "-p", f"agents:={agents}", "-p", "arena:=d1",

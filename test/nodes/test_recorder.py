@@ -14,15 +14,13 @@ import pytest
 import yaml
 
 pytest.importorskip("swarm_topo_msgs.msg")
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bag"))
-from harness import Emulation, ros_env, set_process_env, start_recorder, stop, unique_domain  # noqa: E402
-
+from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop  # noqa: E402
 from swarm_topo_ros.bag import open_bag, read_statuses, read_tags  # noqa: E402
 from swarm_topo_ros.bag.types import TAG_TYPE, type_hash  # noqa: E402
 
 
 def record_run(tmp_path: Path, sig, *, settle: float = 1.0, **emu):
-    domain = unique_domain()
+    domain = next_domain_id()
     set_process_env(tmp_path, domain)
     env = ros_env(tmp_path, domain)
     bag = tmp_path / "bag"
@@ -106,7 +104,7 @@ def test_sigkill_bag_is_readable_and_bag_repair_completes_it(tmp_path):
 
 
 def test_recorder_refuses_an_existing_bag(tmp_path):
-    domain = unique_domain()
+    domain = next_domain_id()
     env = ros_env(tmp_path, domain)
     (tmp_path / "bag").mkdir()
     out = subprocess.run([sys.executable, "-m", "swarm_topo_ros.nodes.recorder", str(tmp_path / "bag")], env=env,
@@ -129,14 +127,14 @@ def test_ground_truth_topics_are_recorded_only_when_asked_with_their_message_def
     no ROS types (Foxglove's mcap-ros2-support) decodes; without, the bag is what it always was."""
     from rosbags.rosbag2 import Reader
 
-    from swarm_topo_ros.bag.reader import deserialize
+    from swarm_topo_ros.bag.decode import deserialize
     from swarm_topo_ros.bag.types import MARKERS_TYPE, POSES_TYPE, STRING_TYPE, message_definition
     from swarm_topo_ros.defaults import ROS
     from swarm_topo_ros.sim.arena import builtin_arena, load_arena_file
 
     mcap_ros2_decoder = pytest.importorskip("mcap_ros2.decoder")  # requirements.txt: mcap-ros2-support
     from mcap.reader import make_reader
-    domain = unique_domain()
+    domain = next_domain_id()
     set_process_env(tmp_path, domain)
     env = ros_env(tmp_path, domain)
     bags = {"gt": tmp_path / "gt_bag", "plain": tmp_path / "plain_bag"}

@@ -1,15 +1,10 @@
 """Reading a run for the animation: ground-truth bags, re-simulation checked against the bag's tags, bad inputs."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from _anim_bags import write_run_bag, write_summary  # noqa: E402
+from anim_bags import write_run_bag, write_summary  # noqa: E402
 
 from swarm_topo_ros.defaults import Phase  # noqa: E402
 from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
