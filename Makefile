@@ -25,7 +25,10 @@ $(VENV)/.stamp-pkg: $(VENV)/.stamp-msgs setup.py setup.cfg package.xml
 	$(BIN)/pip install -q --no-build-isolation --no-deps -e .
 	touch $@
 
+# lint (ruff.toml) and types (mypy.ini) first: CI runs exactly `make test`
 test: setup
+	$(BIN)/ruff check swarm_topo_ros test bench launch_scripts
+	$(BIN)/mypy
 	$(BIN)/python -m pytest
 
 # The paper's switching experiment (Table II) through the ROS 2 node graph,

@@ -25,13 +25,19 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from swarm_topo_ros.defaults import (  # noqa: E402
-    ARENA_SIZES, PAPER_CASES, TABLE_II_AGENTS, TABLE_II_PHASES, TOPOLOGY, ArenaSizes, TopologyParams,
+from swarm_topo_ros.defaults import (
+    ARENA_SIZES,
+    PAPER_CASES,
+    TABLE_II_AGENTS,
+    TABLE_II_PHASES,
+    TOPOLOGY,
+    ArenaSizes,
+    TopologyParams,
 )
-from swarm_topo_ros.events import Events  # noqa: E402
-from swarm_topo_ros.sim.arena import builtin_arena  # noqa: E402
-from swarm_topo_ros.sim.run import simulate  # noqa: E402
-from swarm_topo_ros.topology.pipeline import estimate  # noqa: E402
+from swarm_topo_ros.events import Events
+from swarm_topo_ros.sim.arena import builtin_arena
+from swarm_topo_ros.sim.run import simulate
+from swarm_topo_ros.topology.pipeline import estimate
 
 CACHE = Path(os.environ.get("ACC_CACHE", "/tmp/acc_sweep_cache"))
 WORKERS = 2

@@ -30,15 +30,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "test"))  # the tests' ROS helpers (test/ros_support.py)
 sys.path.insert(0, str(ROOT))
-from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop  # noqa: E402
+from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop
 
 
 def throughput(tmp: Path, rate: float | None, n: int) -> dict:
     import rclpy
     from builtin_interfaces.msg import Time
     from rclpy.experimental import EventsExecutor
-    from swarm_topo_msgs.msg import EncounterTag
 
+    from swarm_topo_msgs.msg import EncounterTag
     from swarm_topo_ros.bag import open_bag
     from swarm_topo_ros.nodes.qos import tag_qos
 
@@ -83,8 +83,8 @@ def throughput(tmp: Path, rate: float | None, n: int) -> dict:
 
 def table_ii_run(tmp: Path) -> dict:
     from std_msgs.msg import Header
-    from swarm_topo_msgs.msg import ControllerPhase
 
+    from swarm_topo_msgs.msg import ControllerPhase
     from swarm_topo_ros.defaults import TABLE_II_AGENTS, TABLE_II_PHASES
     from swarm_topo_ros.nodes.convert import seconds_to_time
     from swarm_topo_ros.nodes.qos import phase_qos

@@ -35,8 +35,8 @@ from builtin_interfaces.msg import Time
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_topo_msgs.msg import Barcode, EncounterTag, SwarmStatus
 
+from swarm_topo_msgs.msg import Barcode, EncounterTag, SwarmStatus
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.emulator import EmulatorNode
@@ -176,7 +176,7 @@ def part_e(args) -> None:
         pubs = [n.create_publisher(EncounterTag, ROS.tag_topic, tag_qos()) for n in nodes]
         status = nodes[0].create_publisher(SwarmStatus, ROS.status_topic, status_qos())
         got: list[tuple[float, Barcode]] = []
-        nodes[0].create_subscription(Barcode, ROS.barcode_topic, lambda b: got.append((time.perf_counter(), b)),
+        nodes[0].create_subscription(Barcode, ROS.barcode_topic, lambda b, got=got: got.append((time.perf_counter(), b)),
                                      barcode_qos())
         ex = EventsExecutor(context=ctx)
         for n in nodes:

@@ -36,14 +36,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from swarm_topo_ros import defaults  # noqa: E402
-from swarm_topo_ros.defaults import INIT, TOPOLOGY  # noqa: E402
-from swarm_topo_ros.sim.arena import builtin_arena  # noqa: E402
-from swarm_topo_ros.sim.explored import explored_truth  # noqa: E402
-from swarm_topo_ros.sim.run import simulate  # noqa: E402
-from swarm_topo_ros.topology.event_graph import build_event_graph  # noqa: E402
-from swarm_topo_ros.topology.persistence import component_persistence, landmark_components  # noqa: E402
-from swarm_topo_ros.topology.pipeline import estimate  # noqa: E402
+from swarm_topo_ros import defaults
+from swarm_topo_ros.defaults import INIT, TOPOLOGY
+from swarm_topo_ros.sim.arena import builtin_arena
+from swarm_topo_ros.sim.explored import explored_truth
+from swarm_topo_ros.sim.run import simulate
+from swarm_topo_ros.topology.event_graph import build_event_graph
+from swarm_topo_ros.topology.persistence import component_persistence, landmark_components
+from swarm_topo_ros.topology.pipeline import estimate
 
 
 def _lengths(iv: np.ndarray, finite: bool) -> list[float]:

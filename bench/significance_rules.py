@@ -30,9 +30,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from swarm_topo_ros.defaults import TOPOLOGY  # noqa: E402
-from swarm_topo_ros.study.stats import wilson_interval  # noqa: E402
-from swarm_topo_ros.topology.significance import CONFIDENT, ComponentBars, confirm, judge  # noqa: E402
+from swarm_topo_ros.defaults import TOPOLOGY
+from swarm_topo_ros.study.stats import wilson_interval
+from swarm_topo_ros.topology.significance import CONFIDENT, ComponentBars, confirm, judge
 
 
 def _sig(feat: dict, params, boundary: bool = False):

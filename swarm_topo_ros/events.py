@@ -30,7 +30,7 @@ class Events:
     b: np.ndarray
 
     @classmethod
-    def from_arrays(cls, t, i, j) -> "Events":
+    def from_arrays(cls, t, i, j) -> Events:
         """Events from times and agent-id pairs in any order (pairs are sorted so a < b)."""
         t = np.asarray(t, dtype=np.float64).reshape(-1)
         i = np.asarray(i, dtype=np.int64).reshape(-1)
@@ -44,7 +44,7 @@ class Events:
         return cls(t=t, a=np.minimum(i, j), b=np.maximum(i, j))
 
     @classmethod
-    def empty(cls) -> "Events":
+    def empty(cls) -> Events:
         return cls.from_arrays(np.zeros(0), np.zeros(0), np.zeros(0))
 
     def __len__(self) -> int:
@@ -55,15 +55,15 @@ class Events:
         """Number of distinct agents that appear in the events."""
         return int(np.unique(np.concatenate([self.a, self.b])).size)
 
-    def take(self, index) -> "Events":
+    def take(self, index) -> Events:
         """The events at ``index`` (an integer array or a boolean mask)."""
         return Events(t=self.t[index], a=self.a[index], b=self.b[index])
 
-    def in_window(self, t_start: float, t_end: float) -> "Events":
+    def in_window(self, t_start: float, t_end: float) -> Events:
         """Events with ``t_start <= t <= t_end`` (s)."""
         return self.take((self.t >= t_start) & (self.t <= t_end))
 
-    def canonical(self) -> "Events":
+    def canonical(self) -> Events:
         """Sorted by (t, a, b) with exact duplicates removed.
 
         A stream with repeated or out-of-order tags (e.g. both agents of an
@@ -72,13 +72,14 @@ class Events:
         """
         if len(self) == 0:
             return self
-        rec = np.rec.fromarrays([self.t, self.a, self.b], names="t,a,b")
+        rec = np.rec.fromarrays([self.t, self.a, self.b], formats=[self.t.dtype, self.a.dtype, self.b.dtype],
+                                names="t,a,b")
         uniq = np.unique(rec)  # sorts by t, then a, then b
         return Events(t=np.ascontiguousarray(uniq["t"]), a=np.ascontiguousarray(uniq["a"]),
                       b=np.ascontiguousarray(uniq["b"]))
 
     @staticmethod
-    def concatenate(parts: list["Events"]) -> "Events":
+    def concatenate(parts: list[Events]) -> Events:
         parts = [p for p in parts if len(p)]
         if not parts:
             return Events.empty()
@@ -94,7 +95,7 @@ class Events:
                 w.writerow((f"{t:.6f}", a, b))
 
     @classmethod
-    def from_csv(cls, path: str | Path) -> "Events":
+    def from_csv(cls, path: str | Path) -> Events:
         """Read a CSV written by :meth:`to_csv` (or any with those three columns)."""
         path = Path(path)
         try:

@@ -18,17 +18,17 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
-from builtin_interfaces.msg import Time  # noqa: E402
-from geometry_msgs.msg import Pose, PoseArray  # noqa: E402
-from rclpy.serialization import serialize_message  # noqa: E402
-from std_msgs.msg import String  # noqa: E402
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, PersistenceInterval  # noqa: E402
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Pose, PoseArray
+from rclpy.serialization import serialize_message
+from std_msgs.msg import String
 
-from swarm_topo_ros.bag import BARCODE_TYPE, PHASE_TYPE, TAG_TYPE, BagWriter  # noqa: E402
-from swarm_topo_ros.defaults import ROS  # noqa: E402
-from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
-from swarm_topo_ros.sim.arena_generator import arena_to_geojson  # noqa: E402
-from swarm_topo_ros.viz.run_data import POSE_ARRAY_TYPE, STRING_TYPE  # noqa: E402
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, PersistenceInterval
+from swarm_topo_ros.bag import BARCODE_TYPE, PHASE_TYPE, TAG_TYPE, BagWriter
+from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.sim.arena import load_arena
+from swarm_topo_ros.sim.arena_generator import arena_to_geojson
+from swarm_topo_ros.viz.run_data import POSE_ARRAY_TYPE, STRING_TYPE
 
 LOG0 = 1_700_000_000_000_000_000  # wall-clock log time of the first message, ns
 

@@ -11,9 +11,9 @@ import sys
 import pytest
 
 msg = pytest.importorskip('swarm_topo_msgs.msg')
-from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
-from builtin_interfaces.msg import Time  # noqa: E402
-from std_msgs.msg import Header  # noqa: E402
+from builtin_interfaces.msg import Time
+from rclpy.serialization import deserialize_message, serialize_message
+from std_msgs.msg import Header
 
 INF = float('inf')
 MSG_NAMES = [

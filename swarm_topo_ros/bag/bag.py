@@ -12,9 +12,9 @@ module only holds what it found.  Times:
 """
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterator, Sequence
 
 from ..timebase import ns_to_seconds
 from .mcap_scan import McapScan

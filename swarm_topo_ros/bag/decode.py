@@ -71,7 +71,7 @@ def read_tags(bag: Bag | str | Path, topic: str = ROS.tag_topic) -> tuple[np.nda
     bag.require(topic, TAG_TYPE)
     datas = [d for _t, _ts, d in bag.messages([topic])]
     if not datas:
-        return tuple(np.zeros(0, dtype=np.int64) for _ in range(3))
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     fast = _tags_fast(datas)
     if fast is not None:
         return fast

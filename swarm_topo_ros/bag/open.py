@@ -53,17 +53,19 @@ def open_bag(path: str | Path) -> Bag:
     bag_dir = resolve_bag_dir(path)
     meta, meta_problem = _load_metadata(bag_dir)
     if not list(bag_dir.glob("*.mcap")) and meta_problem is None:
+        assert meta is not None  # no problem: the document was read
         _check_storage_files(bag_dir, meta)
         try:
             return _open_with_rosbags(bag_dir, meta)  # e.g. sqlite3 storage
-        except Exception as exc:  # noqa: BLE001 - any refusal of the stock reader, in one line
+        except Exception as exc:
             raise BagError(f"{bag_dir}: not a readable bag: a stock reader refuses it "
                            f"({exc.__class__.__name__}: {exc})") from None
     bag = _open_by_scan(bag_dir, meta, meta_problem)
     if meta_problem is None:
+        assert meta is not None
         try:
             stock = _open_with_rosbags(bag_dir, meta)
-        except Exception as exc:  # noqa: BLE001 - any refusal is the same problem
+        except Exception as exc:
             bag.problems.insert(0, f"a stock reader refuses the bag ({exc.__class__.__name__}: {exc})")
         else:
             said = {t.name: t.count for t in stock.topics.values()}
@@ -89,7 +91,7 @@ def _load_metadata(bag_dir: Path) -> tuple[dict | None, str | None]:
         info = doc["rosbag2_bagfile_information"]
         _ = info["relative_file_paths"], info["topics_with_message_count"], info["message_count"]
         return doc, None
-    except Exception as exc:  # noqa: BLE001 - any malformed yaml is the same problem
+    except Exception as exc:
         return None, f"metadata.yaml is unreadable ({exc.__class__.__name__}: {exc})"
 
 

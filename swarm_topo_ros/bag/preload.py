@@ -27,8 +27,8 @@ Overlap and gap with the live subscription (wall times, ns since the epoch):
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 from ..defaults import ROS
 from ..timebase import ns_to_seconds, seconds_to_ns
@@ -57,6 +57,7 @@ def preload_base_station(node, bag_path: str | Path, *, settle_s: float = 1.0, o
         BagError: not a readable bag, or no tag topic / a topic of another type in it.
     """
     from rclpy.serialization import deserialize_message
+
     from swarm_topo_msgs.msg import ControllerPhase, EncounterTag, SwarmStatus
 
     subscribed_ns = time.time_ns() if subscribed_ns is None else int(subscribed_ns)

@@ -26,7 +26,7 @@ def _hash_from_schema(typ: str, schema_text: str) -> str:
 
     try:
         return typestore().hash_rihs01(typ)
-    except Exception:  # noqa: BLE001 - an unknown type: learn it from the bag's own definition
+    except Exception:
         store = get_typestore(Stores.ROS2_JAZZY)
         store.register(get_types_from_msg(schema_text, typ))
         return store.hash_rihs01(typ)

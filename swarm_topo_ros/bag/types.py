@@ -85,7 +85,7 @@ def _candidate_share_dirs(package: str) -> list[Path]:
     return dirs
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def msg_share_dir(package: str, namespace: str = "msg") -> Path:
     """The directory holding ``package``'s ``.msg`` files (see the module docstring for the search)."""
     tried = []
@@ -119,7 +119,7 @@ def _dependencies(text: str, package: str) -> list[str]:
     return sorted(deps)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def message_definition(type_name: str) -> str:
     """The complete ``ros2msg`` definition of ``type_name`` as rosbag2 writes it into a bag."""
     seen: set[str] = set()
@@ -152,7 +152,7 @@ def _json_hash(type_name: str) -> str | None:
     return None
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def typestore():
     """A rosbags typestore: the Jazzy store plus every ``swarm_topo_msgs`` message (from its .msg files)."""
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -165,7 +165,7 @@ def typestore():
     return store
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def type_hash(type_name: str) -> str:
     """RIHS01 hash of ``type_name`` (``pkg/msg/Type``): rosidl's .json if installed, else rosbags'."""
     return _json_hash(type_name) or typestore().hash_rihs01(type_name)

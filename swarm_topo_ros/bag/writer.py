@@ -18,9 +18,10 @@ OS: after a SIGKILL, everything up to the last flush is in the file and
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable, Sequence
 from io import BytesIO
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Any
 
 import yaml
 
@@ -145,14 +146,14 @@ class BagWriter:
             raise BagWriteError(f"{self.path} exists already; a bag is never overwritten (choose a new path)")
         self._w = _writer_class()(self.path, version=ROSBAG2_VERSION, storage_plugin=StoragePlugin.MCAP)
         self.custom_data = {str(k): str(v) for k, v in (custom_data or {}).items()}
-        self._conns: dict[str, object] = {}
+        self._conns: dict[str, Any] = {}
         self._qos: dict[str, list[dict]] = {}
         self.counts: dict[str, int] = {}
         self.start_ns: int | None = None
         self.end_ns: int | None = None
         self._open = False
 
-    def open(self) -> "BagWriter":
+    def open(self) -> BagWriter:
         try:
             self._w.open()
         except Exception as exc:
@@ -160,7 +161,7 @@ class BagWriter:
         self._open = True
         return self
 
-    def __enter__(self) -> "BagWriter":
+    def __enter__(self) -> BagWriter:
         return self.open() if not self._open else self
 
     def __exit__(self, *exc) -> None:

@@ -68,6 +68,7 @@ def run_estimate(args) -> int:
         extra = {"events_file": str(args.events), "motion": args.motion,
                  "arena": arena.source if arena else None}
     else:
+        assert arena is not None  # no events file: an arena was loaded above
         sim = simulate(arena, args.agents, args.duration, args.motion, seed=args.seed,
                        init=dataclasses.replace(INIT, mode=args.init), record_every=0.5)
         events = sim.events

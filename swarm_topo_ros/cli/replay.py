@@ -187,8 +187,8 @@ def _replay(messages: list, topics: list[str], params, args, domain: int) -> dic
 def _recorded_barcodes(bag) -> list[dict]:
     """The barcodes recorded in the bag during the run, as dicts ([] if it has none)."""
     from rclpy.serialization import deserialize_message
-    from swarm_topo_msgs.msg import Barcode
 
+    from swarm_topo_msgs.msg import Barcode
     from swarm_topo_ros.bag.types import BARCODE_TYPE
     from swarm_topo_ros.nodes.convert import barcode_to_dict
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 from swarm_topo_ros.cli import validate as v
 from swarm_topo_ros.defaults import MOTION, PAPER_CASES, ROS, TABLE_II_AGENTS, TABLE_II_PHASES
@@ -87,7 +88,7 @@ def parse_adaptive(items: list[str]) -> dict:
     from swarm_topo_ros.control.adaptive import AdaptiveParams
 
     defaults = AdaptiveParams()
-    out = {}
+    out: dict[str, Any] = {}
     for item in items:
         key, sep, value = item.partition("=")
         key, value = key.strip(), value.strip()

@@ -18,7 +18,7 @@ AXIS_OPTIONS = {"agents": "--agents", "n_events": "--n-events", "n_landmarks": "
 def _scenario_list(text: str) -> list[str]:
     from swarm_topo_ros.study.scenarios import SCENARIO_NAMES
 
-    names = []
+    names: list[str] = []
     for x in text.split(","):
         x = x.strip().lower()
         if x == "all":

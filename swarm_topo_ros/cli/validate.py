@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Callable
+from collections.abc import Callable
 
 #: Largest ROS domain id whose DDS ports fit in 16 bits.
 MAX_DOMAIN_ID = 232

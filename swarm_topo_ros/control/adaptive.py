@@ -162,11 +162,11 @@ class AdaptivePolicy:
         """Whether ending this WF phase with ``betti`` would leave the map inconsistent (False before any RW)."""
         if not any(p.motion == "RW" for p in self.history):
             return False
-        return not describe_map(self.history + [PhaseBetti("WF", tuple(betti), 0.0)]).consistent
+        return not describe_map(self.history + [PhaseBetti("WF", (int(betti[0]), int(betti[1])), 0.0)]).consistent
 
     def end_phase(self, t: float, betti: tuple[int, int], confident: bool | None = None) -> bool:
         """Close the current phase at ``t`` (s) with its final Betti numbers and verdict; True if the run is over."""
-        self.history.append(PhaseBetti(self.motion(), tuple(betti), t, confident))
+        self.history.append(PhaseBetti(self.motion(), (int(betti[0]), int(betti[1])), t, confident))
         self._obs = []
         m = describe_map(self.history)
         had_rw = any(p.motion == "RW" for p in self.history)

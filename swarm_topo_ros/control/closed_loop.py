@@ -20,8 +20,17 @@ import numpy as np
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams
 from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, map_matches
-from swarm_topo_ros.defaults import (ENCOUNTER, EXPLORED, INIT, MOTION, ROS, TABLE_II_PHASES, TOPOLOGY, Phase,
-                                     TopologyParams)
+from swarm_topo_ros.defaults import (
+    ENCOUNTER,
+    EXPLORED,
+    INIT,
+    MOTION,
+    ROS,
+    TABLE_II_PHASES,
+    TOPOLOGY,
+    Phase,
+    TopologyParams,
+)
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
 from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, BarcodeScheduler, estimate_job, job_events_from
 from swarm_topo_ros.protocol.phase_record import PhaseRecord
@@ -35,6 +44,8 @@ from swarm_topo_ros.topology.event_store import EventStore
 from swarm_topo_ros.topology.significance import CONFIDENT
 
 __all__ = ["LoopResult", "PhaseRecord", "run_loop"]
+
+_ADAPTIVE = AdaptiveParams()
 
 
 @dataclass
@@ -67,7 +78,7 @@ def _publish(barcodes: BarcodeScheduler, index: int, ph: Phase, t: float, finish
 
 
 def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
-             schedule: tuple[Phase, ...] = TABLE_II_PHASES, adaptive: AdaptiveParams = AdaptiveParams(),
+             schedule: tuple[Phase, ...] = TABLE_II_PHASES, adaptive: AdaptiveParams = _ADAPTIVE,
              topology: TopologyParams = TOPOLOGY, barcode_period: float = ROS.barcode_period,
              seed: int = 0) -> LoopResult:
     """Run the switching experiment with ``controller`` = ``schedule`` or ``adaptive``."""

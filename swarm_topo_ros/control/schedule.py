@@ -23,8 +23,9 @@ phase.  No rclpy here.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, Phase
 from swarm_topo_ros.timebase import TIME_TOL

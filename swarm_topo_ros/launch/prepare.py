@@ -128,7 +128,7 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
     def readers(topic: str) -> int:
         return subscriber_count(topic, subs.values())
 
-    emu = {"arena": sc.arena, "agents": sc.agents, "seed": int(opt.seed), "duration": float(sc.duration),
+    emu: dict[str, object] = {"arena": sc.arena, "agents": sc.agents, "seed": int(opt.seed), "duration": float(sc.duration),
            "tau_exit": float(sc.first_tau_exit), "realtime_factor": float(opt.realtime_factor),
            "dt": float(opt.dt), "controller_hold": True, "max_lead": MAX_LEAD_PERIODS * float(opt.barcode_period),
            "min_tag_subscribers": readers(ROS.tag_topic),
@@ -137,9 +137,9 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
            # evaluation only: positions for the summary's explored-region truth (never read by the base station)
            "ground_truth_period": float(EXPLORED.sample_period),
            "timing_file": str((logs / "emulator_timing.json").resolve())}
-    base = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
+    base: dict[str, object] = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
     # every reader of the phases must see every phase message (the writer keeps depth 1)
-    ctl = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
+    ctl: dict[str, object] = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
            "min_phase_subscribers": readers(ROS.phase_topic),
            "timing_file": str((logs / "controller_timing.json").resolve())}
     if sc.adaptive is None:
@@ -147,13 +147,13 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
     else:
         ctl["barcode_period"] = float(opt.barcode_period)
         ctl.update({f"adaptive.{k}": list(v) if isinstance(v, tuple) else v for k, v in asdict(sc.adaptive).items()})
-    rec = {"bag": str(Path(opt.record).resolve())} if opt.record else {}
+    rec: dict[str, object] = {"bag": str(Path(opt.record).resolve())} if opt.record else {}
     if opt.ground_truth:  # evaluation only; off, the command lines are those of a run without it
         emu["publish_ground_truth"] = True
         rec["ground_truth"] = True
     for d, key in ((emu, "emulator"), (base, "base_station"), (ctl, "controller")):
         d.update(opt.extra.get(key, {}))
-    params = {"recorder": rec, "base_station": base, "controller": ctl, "emulator": emu}
+    params: dict[str, dict[str, object]] = {"recorder": rec, "base_station": base, "controller": ctl, "emulator": emu}
     return [ChildSpec(name, module, params[name], subs[name]) for name, module in roster]
 
 

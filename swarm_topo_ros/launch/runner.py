@@ -54,6 +54,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from swarm_topo_ros.jsonio import write_json
 from swarm_topo_ros.launch.options import LaunchOptions, options_dict
@@ -153,9 +154,9 @@ class RunState:
     emu_done_at: float | None = None  # monotonic s: the emulator was seen ended (exit code 0)
     stop_signal: int | None = None  # SIGINT / SIGTERM received by the launcher
     old_handlers: dict = field(default_factory=dict)
-    ctx: object = None  # the monitor's rclpy context, node and executor (None until up)
-    mon: object = None
-    ex: object = None
+    ctx: Any = None  # the monitor's rclpy context, node and executor (None until up)
+    mon: Any = None
+    ex: Any = None
 
 
 def supervise(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> None:
@@ -241,7 +242,7 @@ def _run_ended(plan: RunPlan, opt: LaunchOptions, run: RunState, now: float, log
                             f"{', '.join(missing) or '-'}" + ("" if mon.finished else "; controller not finished"))
         run.status = "stalled"
         return True
-    if now - run.wall0 > plan.run_timeout:
+    if run.wall0 is not None and now - run.wall0 > plan.run_timeout:
         run.problems.append(f"wall timeout {plan.run_timeout:g} s at sim t = {mon.sim_time}")
         run.status = "timeout"
         return True

@@ -138,6 +138,7 @@ def resolve_scenario(opt) -> RunScenario:
     if opt.adaptive:
         raise LaunchError("adaptive parameters given, but the controller is 'schedule' (use --controller adaptive)")
     notes = []
+    paper: tuple[tuple[int, int], ...] | None
     if opt.scenario == "switching":
         arena, agents, paper = "d3", TABLE_II_AGENTS, TABLE_II_PAPER_BETTI
         phases = TABLE_II_PHASES

@@ -8,8 +8,10 @@ controller published them) for an adaptive run.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 from swarm_topo_ros.defaults import Phase
 
@@ -88,14 +90,14 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
 
     arena = load_arena(sc.arena)
     times, frames = mon.ground_truth() if mon is not None else (None, None)
-    phases = []
+    phases: list[dict[str, Any]] = []
     for k, ph in enumerate(phases_ran(sc, mon)):
         bc = mon.phase_record(ph.name) if mon is not None else None
         pm = mon.phases.get(k) if mon is not None else None
         betti = None if bc is None else [int(b) for b in bc["betti"][:2]]
         # what the swarm covered in the barcode's window, from the emulator's ground-truth positions
         ex = None
-        if bc is not None and times is not None and times.size:
+        if bc is not None and times is not None and frames is not None and times.size:
             ex = explored_truth(arena, times, frames, ph.motion, (float(bc["window"][0]), float(bc["window"][1])))
         phases.append({
             "name": ph.name, "motion": ph.motion, "tau_exit": ph.tau_exit, "t_start": ph.t_start, "t_end": ph.t_end,
@@ -167,6 +169,7 @@ def plot_phase_barcodes(summary: dict, path: Path) -> Path | None:
     import matplotlib.pyplot as plt
     import numpy as np
 
+    plot_barcode: Callable[..., None] | None
     try:
         from swarm_topo_ros.topology.plots import plot_barcode
     except ImportError:  # the topology plots are optional here

@@ -32,7 +32,7 @@ def _diff(a, b) -> float | None:
     return None if a is None or b is None else round(float(a) - float(b), 4)
 
 
-def startup_summary(wall0: float, emulator: dict | None, controller: dict | None) -> dict:
+def startup_summary(wall0: float | None, emulator: dict | None, controller: dict | None) -> dict:
     """``startup_s``: wall s of each start-up stage (``wall0`` = the launcher's ``time.monotonic()`` at start).
 
     - ``processes_s``: launcher start -> the emulator's constructor (process spawn, Python and rclpy

@@ -49,14 +49,13 @@ import math
 import time
 
 from swarm_topo_msgs.msg import Barcode
-
 from swarm_topo_ros.control.adaptive import AdaptiveParams
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS
-from swarm_topo_ros.nodes.qos import barcode_qos
 from swarm_topo_ros.nodes.params import read_only
+from swarm_topo_ros.nodes.qos import barcode_qos
+from swarm_topo_ros.nodes.switching import SwitchingNode, SwitchResult, controller_main
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
 from swarm_topo_ros.protocol.phase_record import PhaseRecord
-from swarm_topo_ros.nodes.switching import SwitchingNode, SwitchResult, controller_main
 from swarm_topo_ros.topology.significance import CONFIDENT
 
 PREFIX = "adaptive."
@@ -65,8 +64,8 @@ PREFIX = "adaptive."
 def _field_default(f: dataclasses.Field):
     if f.default is not dataclasses.MISSING:
         return f.default
-    if f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
-        return f.default_factory()  # type: ignore[misc]
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
     raise ValueError(f"AdaptiveParams.{f.name} has no default")
 
 

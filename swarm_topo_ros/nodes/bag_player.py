@@ -9,12 +9,12 @@ flow control are the caller's (``cli/replay.py``); neither node has a
 """
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos, tag_qos

@@ -55,14 +55,19 @@ from collections import deque
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
-from swarm_topo_ros.protocol.barcode_schedule import (WINDOW_SLACK, BarcodeJob, BarcodeScheduler, estimate_job,
-                                                      job_events_from)
 from swarm_topo_ros.nodes.convert import estimate_to_barcode, time_to_ns, time_to_seconds
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, publish_unless_shut_down, read_only
 from swarm_topo_ros.nodes.qos import barcode_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos
+from swarm_topo_ros.protocol.barcode_schedule import (
+    WINDOW_SLACK,
+    BarcodeJob,
+    BarcodeScheduler,
+    estimate_job,
+    job_events_from,
+)
 from swarm_topo_ros.timebase import ns_to_seconds, seconds_to_ns
 from swarm_topo_ros.topology.event_store import EventStore
 from swarm_topo_ros.topology.tag_filter import MALFORMED_REASONS, Admission, TagFilter

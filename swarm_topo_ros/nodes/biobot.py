@@ -35,14 +35,14 @@ Biobot nodes live in the emulator's process and share its executor
 """
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.type_description_service import START_TYPE_DESCRIPTION_SERVICE_PARAM
-from swarm_topo_msgs.msg import EncounterTag
 
+from swarm_topo_msgs.msg import EncounterTag
 from swarm_topo_ros.defaults import ROS, biobot_name
 from swarm_topo_ros.nodes.convert import ns_to_time
 from swarm_topo_ros.nodes.qos import tag_qos

@@ -48,8 +48,8 @@ from rclpy.parameter import Parameter
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.defaults import TABLE_II_PHASES
 from swarm_topo_ros.nodes.params import read_only
-from swarm_topo_ros.protocol.schedule_follower import FINISH, SWITCH, ScheduleFollower
 from swarm_topo_ros.nodes.switching import TICK_S, SwitchingNode, SwitchResult, controller_main
+from swarm_topo_ros.protocol.schedule_follower import FINISH, SWITCH, ScheduleFollower
 
 __all__ = ["ControllerNode", "SwitchResult", "TICK_S", "main"]
 

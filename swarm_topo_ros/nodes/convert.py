@@ -9,11 +9,12 @@
 from __future__ import annotations
 
 import math
-from typing import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
 from std_msgs.msg import Header
+
 from swarm_topo_msgs.msg import Barcode, EncounterTag, PersistenceInterval
 
 from ..events import Events

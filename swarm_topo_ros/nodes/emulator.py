@@ -34,30 +34,27 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, ROS
 from swarm_topo_ros.nodes.biobot import BiobotNode
 from swarm_topo_ros.nodes.convert import ns_to_time
+from swarm_topo_ros.nodes.emulator_params import declare_emulator_params
 from swarm_topo_ros.nodes.ground_truth import GroundTruthPublisher
 from swarm_topo_ros.nodes.ground_truth_markers import GroundTruthMarkers
-from swarm_topo_ros.nodes.emulator_params import declare_emulator_params
 from swarm_topo_ros.nodes.params import freeze_use_sim_time
+from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos
 from swarm_topo_ros.protocol.hold_gate import HoldGate, SubscriberGate
 from swarm_topo_ros.protocol.tau_queue import TauExitQueue
-from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos
 from swarm_topo_ros.sim.arena import load_arena
 from swarm_topo_ros.sim.encounters import EncounterDetector
 from swarm_topo_ros.sim.motion import Swarm, validate_tau_exit
 from swarm_topo_ros.timebase import TIME_TOL, seconds_to_ns
-
-
 
 
 class EmulatorNode(Node):

@@ -45,8 +45,15 @@ from swarm_topo_ros.nodes.ground_truth import MM_PER_M
 from swarm_topo_ros.nodes.qos import ground_truth_arena_qos, ground_truth_qos
 from swarm_topo_ros.sim.arena import Arena
 from swarm_topo_ros.sim.motion import Swarm
-from swarm_topo_ros.sim.scene import (STATE_STOPPED, STATE_WALK, STATE_WALL, arena_geojson_text, arena_rings,
-                                      encounter_midpoints, motion_states)
+from swarm_topo_ros.sim.scene import (
+    STATE_STOPPED,
+    STATE_WALK,
+    STATE_WALL,
+    arena_geojson_text,
+    arena_rings,
+    encounter_midpoints,
+    motion_states,
+)
 from swarm_topo_ros.timebase import seconds_to_ns
 
 __all__ = ["GroundTruthMarkers", "scene_markers"]

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import os
 import signal
-from typing import Callable
+from collections.abc import Callable
+from typing import Any
 
 
 class StopRequest:
@@ -51,7 +52,7 @@ class StopRequest:
         self._old = {}
 
 
-def node_main(name: str, make: Callable[[], object], spin: Callable[[object, object, StopRequest], int],
+def node_main(name: str, make: Callable[[], Any], spin: Callable[[Any, Any, StopRequest], int],
               args=None) -> int:
     """Run a node (and the nodes it owns) on an ``EventsExecutor`` until ``spin`` returns.
 

@@ -55,7 +55,7 @@ def publish_unless_shut_down(node, publisher, msg) -> bool:
         return False
     try:
         publisher.publish(msg)
-    except Exception:  # noqa: BLE001 - rclpy raises RCLError (not importable as such) on a closed context
+    except Exception:
         if node.context.ok():
             raise
         return False

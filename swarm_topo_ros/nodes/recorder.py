@@ -44,22 +44,38 @@ from __future__ import annotations
 
 import time
 
+from geometry_msgs.msg import PoseArray
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
-from geometry_msgs.msg import PoseArray
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 from visualization_msgs.msg import MarkerArray
 
-from swarm_topo_ros.bag.types import (BARCODE_TYPE, CLOCK_TYPE, MARKERS_TYPE, PHASE_TYPE, POSES_TYPE, STATUS_TYPE,
-                                      STRING_TYPE, TAG_TYPE)
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
+from swarm_topo_ros.bag.types import (
+    BARCODE_TYPE,
+    CLOCK_TYPE,
+    MARKERS_TYPE,
+    PHASE_TYPE,
+    POSES_TYPE,
+    STATUS_TYPE,
+    STRING_TYPE,
+    TAG_TYPE,
+)
 from swarm_topo_ros.bag.writer import BagWriter
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.params import read_only
-from swarm_topo_ros.nodes.qos import (barcode_qos, clock_qos, ground_truth_arena_qos,
-                                      ground_truth_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos)
+from swarm_topo_ros.nodes.qos import (
+    barcode_qos,
+    clock_qos,
+    ground_truth_arena_qos,
+    ground_truth_qos,
+    phase_qos,
+    status_qos,
+    tag_qos,
+    tag_subscription_qos,
+)
 
 __all__ = ["RecorderNode", "recorded_topics", "qos_to_rosbags", "main"]
 
@@ -176,7 +192,7 @@ class RecorderNode(Node):
         offered = []
         try:
             infos = self.get_publishers_info_by_topic(topic)
-        except Exception:  # noqa: BLE001 - the graph query is best effort
+        except Exception:
             infos = []
         for info in infos:
             q = qos_to_rosbags(info.qos_profile)
@@ -220,6 +236,7 @@ def main(args=None) -> int:
 
     Records until SIGINT/SIGTERM, then drains, closes the bag and exits 0.
     """
+    import os
     import signal
     import sys
 
@@ -228,8 +245,6 @@ def main(args=None) -> int:
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
-
-    import os
 
     from swarm_topo_ros.defaults import ROS
     from swarm_topo_ros.nodes.qos import ensure_reader_resource_limits

@@ -26,8 +26,8 @@ import time
 import numpy as np
 from geometry_msgs.msg import PoseArray
 from rclpy.node import Node
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions

@@ -61,8 +61,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_services_default
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
-from swarm_topo_msgs.msg import ControllerPhase
 
+from swarm_topo_msgs.msg import ControllerPhase
 from swarm_topo_ros.defaults import ROS, Phase, biobot_name
 from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_ns
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only

@@ -21,9 +21,9 @@ import math
 from dataclasses import dataclass, replace
 
 from swarm_topo_ros.defaults import TopologyParams
+from swarm_topo_ros.events import Events
 from swarm_topo_ros.protocol.phase_log import LoggedPhase, PhaseLog
 from swarm_topo_ros.timebase import TIME_TOL
-from swarm_topo_ros.events import Events
 from swarm_topo_ros.topology.pipeline import TopologyEstimate, estimate, events_needed_from
 
 __all__ = ["WINDOW_SLACK", "BarcodeJob", "BarcodeScheduler", "estimate_job", "job_events_from", "job_params",

@@ -146,7 +146,7 @@ class Arena:
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
-        return tuple(self.geometry.bounds)  # type: ignore[return-value]
+        return tuple(self.geometry.bounds)
 
     @property
     def diameter(self) -> float:

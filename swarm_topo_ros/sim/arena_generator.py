@@ -22,6 +22,7 @@ import json
 import math
 from itertools import product
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import shapely
@@ -142,6 +143,7 @@ def _cells(layout: str, counts: tuple[int, ...], size: float, q: float, rng: np.
         for w, n in zip(widths, counts):
             lo = max(_min_side(w, n, p), p.room_aspect_min * w)
             h = _between(rng, min(lo, size), min(size, max(lo, w / p.room_aspect_min)), q)
+            assert h is not None  # hi >= lo here
             dims.append((float(w), float(h)))
         return dims, [(i, i + 1, 0, lengths[i]) for i in range(r - 1)]
     # bent: rooms 0 -> 1 in a row, room 2 above room 1; passages only as long as the spare room allows
@@ -161,6 +163,7 @@ def _cells(layout: str, counts: tuple[int, ...], size: float, q: float, rng: np.
     if not w2s:
         return None
     w2 = _between(rng, w2s[0], w1, q)
+    assert w2 is not None  # w2s[0] <= w1 up to the 0.01 mm tolerance
     h2lo = _min_side(w2, counts[2], p)
     l1 = lmin + rng.uniform(0, min(lmax - lmin, max(0.0, size - h1lo - h2lo - lmin) / 2)) * (1 - q)
     h1 = _between(rng, h1lo, size - l1 - h2lo)
@@ -210,9 +213,9 @@ def _draw(size: float, k: int, r: int, q: float, rng: np.random.Generator, p: Ar
         lo, hi = chords[j][b]
         need = wd + 2 * p.port_margin
         if axis == 0:
-            done = [m for m in range(len(dims)) if off[m] is not None]
-            ymin = min(off[m][1] for m in done)
-            ymax = max(off[m][1] + span[m] for m in done)
+            done = [(o, span[m]) for m, o in enumerate(off) if o is not None]
+            ymin = min(o[1] for o, _ in done)
+            ymax = max(o[1] + s for o, s in done)
             shift = _between(rng, max(gl + need - hi, ymax - size), min(gh - need - lo, ymin + size - span[j]))
             if shift is None:
                 return None
@@ -231,7 +234,7 @@ def _draw(size: float, k: int, r: int, q: float, rng: np.random.Generator, p: Ar
         bars.append(box(end_i, mid - wd / 2, end_j, mid + wd / 2) if axis == 0
                     else box(mid - wd / 2, end_i, mid + wd / 2, end_j))
     parts = []
-    for room, hs, (ox, oy) in zip(rooms, holes, off):
+    for room, hs, (ox, oy) in zip(rooms, holes, cast(list[tuple[float, float]], off)):
         parts.append(affinity.translate(room.difference(shapely.union_all(hs)) if hs else room, ox, oy))
     geom = shapely.union_all(parts + bars)
     turn = int(rng.integers(8))  # one of the 8 symmetries of the square keeps the extents exact

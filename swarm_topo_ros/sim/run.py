@@ -6,7 +6,16 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, MOTION_TAU_EXIT, EncounterParams, InitParams, MotionParams, Phase
+from swarm_topo_ros.defaults import (
+    ENCOUNTER,
+    INIT,
+    MOTION,
+    MOTION_TAU_EXIT,
+    EncounterParams,
+    InitParams,
+    MotionParams,
+    Phase,
+)
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.sim.arena import Arena
 from swarm_topo_ros.sim.encounters import EncounterDetector

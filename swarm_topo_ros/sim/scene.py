@@ -23,7 +23,8 @@ STATE_NAMES = ("walk", "wall", "stopped")
 def arena_rings(arena: Arena) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """(walls, holes): the outer ring of every region and every hole's ring, each a closed
     (m, 2) coordinate array in mm (first point repeated last), in the arena's polygon order."""
-    walls, holes = [], []
+    walls: list[np.ndarray] = []
+    holes: list[np.ndarray] = []
     for poly in arena.polygons:
         walls.append(np.asarray(poly.exterior.coords, dtype=np.float64)[:, :2])
         holes.extend(np.asarray(r.coords, dtype=np.float64)[:, :2] for r in poly.interiors)

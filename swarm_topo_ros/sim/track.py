@@ -54,7 +54,7 @@ class Track:
     ring_offset: np.ndarray
 
     @classmethod
-    def from_arena(cls, arena: Arena, wall_offset: float) -> "Track":
+    def from_arena(cls, arena: Arena, wall_offset: float) -> Track:
         region = arena.geometry.buffer(-wall_offset, join_style="mitre", mitre_limit=10.0)
         if region.is_empty:
             raise ArenaError(arena.source, f"nothing is left of the arena {wall_offset:g} mm from its walls")
@@ -66,7 +66,7 @@ class Track:
             rings.append(np.asarray(p.exterior.coords))
             rings.extend(np.asarray(r.coords) for r in p.interiors)
         starts, vecs, ring_ids, s0s, lens = [], [], [], [], []
-        ring_length = []
+        ring_lens: list[float] = []
         for r, coords in enumerate(rings):
             a, b = coords[:-1], coords[1:]
             v = b - a
@@ -78,8 +78,8 @@ class Track:
             lens.append(ln)
             ring_ids.append(np.full(len(a), r))
             s0s.append(np.concatenate([[0.0], np.cumsum(ln)[:-1]]))
-            ring_length.append(ln.sum())
-        ring_length = np.asarray(ring_length)
+            ring_lens.append(ln.sum())
+        ring_length = np.asarray(ring_lens)
         ring_offset = np.concatenate([[0.0], np.cumsum(ring_length)[:-1]])
         ring = np.concatenate(ring_ids)
         s0 = np.concatenate(s0s)

@@ -6,10 +6,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from swarm_topo_ros.sim.arena import Arena  # noqa: E402
+from swarm_topo_ros.sim.arena import Arena
 
 
 def draw_arena(ax, arena: Arena) -> None:
@@ -27,7 +27,7 @@ def plot_trajectories(path: str | Path, arena: Arena, times: np.ndarray, frames:
     fig, ax = plt.subplots(figsize=(8, 6.5), dpi=110)
     draw_arena(ax, arena)
     n = frames.shape[1] if frames.ndim == 3 else 0
-    show = np.linspace(0, n - 1, min(n, max_agents)).astype(int) if n else []
+    show: np.ndarray | list[int] = np.linspace(0, n - 1, min(n, max_agents)).astype(int) if n else []
     for i in show:
         ax.plot(frames[:, i, 0], frames[:, i, 1], lw=0.5, alpha=0.6)
     if event_xy is not None and len(event_xy):

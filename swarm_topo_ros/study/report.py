@@ -109,7 +109,7 @@ def runtime_table(tasks: list[dict]) -> list[str]:
 
 
 def phase_info(records: list[dict]) -> dict:
-    info = {}
+    info: dict[tuple[str, str], dict] = {}
     for r in records:
         ph = NO_PHASE if r.get("phase") is None else r["phase"]
         info.setdefault((r["scenario"], ph), {"motion": r["motion"], "truth": r["truth"],

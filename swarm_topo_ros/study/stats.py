@@ -63,7 +63,7 @@ def _phase(r: dict) -> str:
 
 
 def _phase_order(records: list[dict]) -> dict[tuple[str, str], tuple]:
-    order = {}
+    order: dict[tuple[str, str], tuple] = {}
     for r in records:
         order.setdefault((r["scenario"], _phase(r)), (r["phase_index"],))
     return order

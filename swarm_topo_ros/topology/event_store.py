@@ -19,7 +19,7 @@ from typing import Literal
 import numpy as np
 
 from ..events import Events
-from ..timebase import NS_PER_S, ns_to_seconds, seconds_to_ns
+from ..timebase import ns_to_seconds, seconds_to_ns
 
 __all__ = ["EventStore", "LosslessTracker"]
 

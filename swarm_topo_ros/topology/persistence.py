@@ -61,7 +61,7 @@ class Barcode:
         return iv[:, 1] - iv[:, 0]
 
     @staticmethod
-    def empty() -> "Barcode":
+    def empty() -> Barcode:
         return Barcode(np.zeros((0, 2)), np.zeros((0, 2)), 0.0)
 
 

@@ -105,7 +105,7 @@ class TopologyEstimate:
     previous_window: tuple[float, float] | None = None
     previous_betti: tuple[int, int] | None = None
     significance: Significance | None = None
-    previous: "TopologyEstimate | None" = None
+    previous: TopologyEstimate | None = None
 
     @property
     def description(self) -> str:
@@ -144,7 +144,7 @@ class TopologyEstimate:
         return to_jsonable(d)
 
     @classmethod
-    def from_dict(cls, d: dict) -> "TopologyEstimate":
+    def from_dict(cls, d: dict) -> TopologyEstimate:
         """Inverse of :meth:`to_dict`."""
         bc = d["barcode"]
 
@@ -418,6 +418,7 @@ def estimate(
         est.previous_window = prev.window
         est.previous_betti = prev.betti
         est.previous = prev
+    assert est.significance is not None  # _estimate_window always judges
     sig = confirm(est.significance, None if prev is None else prev.significance)
     est.verdict, est.confidence, est.reasons, est.significance = sig.verdict, sig.confidence, list(sig.reasons), sig
     return est

@@ -12,11 +12,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from .mds import classical_mds  # noqa: E402
-from .pipeline import TopologyEstimate  # noqa: E402
+from .mds import classical_mds
+from .pipeline import TopologyEstimate
 
 __all__ = ["skeleton_scale", "plot_point_cloud", "plot_skeleton", "plot_barcode", "plot_estimate"]
 

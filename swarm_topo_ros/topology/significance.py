@@ -81,7 +81,7 @@ class ComponentBars:
     scale: float
 
     @staticmethod
-    def from_barcode(bc) -> "ComponentBars":
+    def from_barcode(bc) -> ComponentBars:
         """From the :class:`~swarm_topo_ros.topology.persistence.Barcode` of one component."""
         h0 = bc.h0[np.isfinite(bc.h0[:, 1])]
         return ComponentBars(h1=bc.h1[:, 1] - bc.h1[:, 0], h0=h0[:, 1] - h0[:, 0], scale=float(bc.filtration_end))

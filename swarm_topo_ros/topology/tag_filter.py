@@ -192,6 +192,7 @@ class TagFilter:
         confirmed_ns = self.tracker.confirmed_ns
         if confirmed_ns is not None and t_ns <= confirmed_ns:
             return self._refuse(BEHIND)
+        assert self.clock_ns is not None  # only judged once a status set the clock
         if t_ns > self.clock_ns + max(self.lead_ns, self._step_ns):
             return self._refuse(AHEAD)
         seen = self._live.get(t_ns)
@@ -220,6 +221,7 @@ class TagFilter:
     def _purge(self) -> None:
         """Refuse the tags still alone at or before the confirmed time; forget that time's tags."""
         confirmed_ns = self.tracker.confirmed_ns
+        assert confirmed_ns is not None  # purged only after a confirmed time
         while self._stamps and self._stamps[0] <= confirmed_ns:
             seen = self._live.pop(heapq.heappop(self._stamps))
             alone = sum(1 for ok in seen.values() if not ok)

@@ -20,22 +20,23 @@ messages, one period apart, plus the phase ends):
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import cast
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import matplotlib.ticker  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-from matplotlib.patches import PathPatch  # noqa: E402
-from matplotlib.path import Path as MplPath  # noqa: E402
+import matplotlib.pyplot as plt
+import matplotlib.ticker
+import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.patches import PathPatch
+from matplotlib.path import Path as MplPath
 
-from swarm_topo_ros.defaults import Phase  # noqa: E402
-from swarm_topo_ros.sim.arena import Arena  # noqa: E402
+from swarm_topo_ros.defaults import Phase
+from swarm_topo_ros.sim.arena import Arena
 
 __all__ = ["AnimationError", "BarcodeSample", "RunFrames", "SUFFIXES", "check_writer", "make_writer",
            "positions_at", "RunAnimator", "write_animation"]
@@ -159,8 +160,8 @@ def make_writer(path: str | Path, fps: float):
     from matplotlib.animation import FFMpegWriter, PillowWriter
 
     if check_writer(path) == "pillow":
-        return PillowWriter(fps=fps)
-    return FFMpegWriter(fps=fps)
+        return PillowWriter(fps=cast(int, fps))  # a float works; the stubs say int
+    return FFMpegWriter(fps=cast(int, fps))
 
 
 def _arena_patch(arena: Arena) -> PathPatch:

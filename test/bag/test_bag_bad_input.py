@@ -16,14 +16,14 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("swarm_topo_msgs.msg")
-from builtin_interfaces.msg import Time  # noqa: E402
-from rclpy.serialization import serialize_message  # noqa: E402
-from ros_support import next_domain_id, ros_env, set_process_env  # noqa: E402
-from swarm_topo_msgs.msg import EncounterTag  # noqa: E402
+from builtin_interfaces.msg import Time
+from rclpy.serialization import serialize_message
+from ros_support import next_domain_id, ros_env, set_process_env
 
-from swarm_topo_ros.bag import BagError, BagWriter, open_bag  # noqa: E402
-from swarm_topo_ros.bag.types import TAG_TYPE  # noqa: E402
-from swarm_topo_ros.cli import main  # noqa: E402
+from swarm_topo_msgs.msg import EncounterTag
+from swarm_topo_ros.bag import BagError, BagWriter, open_bag
+from swarm_topo_ros.bag.types import TAG_TYPE
+from swarm_topo_ros.cli import main
 
 T0 = 1_700_000_000_000_000_000  # a wall-clock log time, ns
 

@@ -13,21 +13,42 @@ import pytest
 import yaml
 
 pytest.importorskip("swarm_topo_msgs.msg")
-from builtin_interfaces.msg import Time  # noqa: E402
-from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from swarm_topo_msgs.msg import ControllerPhase, EncounterTag, SwarmStatus  # noqa: E402
+import dataclasses
 
-from swarm_topo_ros.bag import (BagError, BagTopicError, BagWriteError, BagWriter, bag_info, open_bag,  # noqa: E402
-                                read_events, read_phases, read_statuses, read_tags, repair_bag)
-from swarm_topo_ros.bag.types import (BARCODE_TYPE, CLOCK_TYPE, PHASE_TYPE, STATUS_TYPE, TAG_TYPE,  # noqa: E402
-                                      message_definition, msg_share_dir, type_hash, typestore)
-from swarm_topo_ros.events import Events  # noqa: E402
-from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
-from swarm_topo_ros.sim.run import simulate  # noqa: E402
-from swarm_topo_ros.topology.pipeline import estimate  # noqa: E402
-from swarm_topo_ros.defaults import TOPOLOGY  # noqa: E402
-import dataclasses  # noqa: E402
+from builtin_interfaces.msg import Time
+from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock
+
+from swarm_topo_msgs.msg import ControllerPhase, EncounterTag, SwarmStatus
+from swarm_topo_ros.bag import (
+    BagError,
+    BagTopicError,
+    BagWriteError,
+    BagWriter,
+    bag_info,
+    open_bag,
+    read_events,
+    read_phases,
+    read_statuses,
+    read_tags,
+    repair_bag,
+)
+from swarm_topo_ros.bag.types import (
+    BARCODE_TYPE,
+    CLOCK_TYPE,
+    PHASE_TYPE,
+    STATUS_TYPE,
+    TAG_TYPE,
+    message_definition,
+    msg_share_dir,
+    type_hash,
+    typestore,
+)
+from swarm_topo_ros.defaults import TOPOLOGY
+from swarm_topo_ros.events import Events
+from swarm_topo_ros.sim.arena import load_arena
+from swarm_topo_ros.sim.run import simulate
+from swarm_topo_ros.topology.pipeline import estimate
 
 T0 = 1_700_000_000_000_000_000  # a wall-clock log time, ns
 MSG_TYPES = {TAG_TYPE: EncounterTag, STATUS_TYPE: SwarmStatus, PHASE_TYPE: ControllerPhase, CLOCK_TYPE: Clock}
@@ -109,7 +130,7 @@ def test_roundtrip_metadata_and_both_readers(tmp_path, sim_events):
     with Reader(bag) as r:
         assert {c.topic: c.msgcount for c in r.connections}["/encounter_tags"] == len(published)
         got = []
-        for conn, ts, raw in r.messages():
+        for conn, _ts, raw in r.messages():
             ros = deserialize_message(bytes(raw), MSG_TYPES[conn.msgtype])
             if conn.topic == "/encounter_tags":
                 got.append((ros.stamp.sec * 10**9 + ros.stamp.nanosec, ros.observer, ros.observed))
@@ -215,7 +236,7 @@ def test_killed_writer_bag_is_readable_and_repairable(tmp_path):
     assert list(zip(t_ns.tolist(), i.tolist(), j.tolist())) == flushed
     from rosbags.rosbag2 import Reader
 
-    with pytest.raises(Exception):
+    with pytest.raises(Exception):  # noqa: B017 (the error class differs between rosbags releases)
         Reader(bag).open()
     out = subprocess.run([sys.executable, "-m", "swarm_topo_ros.cli", "bag-repair", str(bag)], capture_output=True,
                          text=True, env={**os.environ, "ROS_LOG_DIR": str(tmp_path)})

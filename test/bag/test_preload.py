@@ -10,22 +10,22 @@ import time
 import pytest
 
 pytest.importorskip("swarm_topo_msgs.msg")
-from builtin_interfaces.msg import Time  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.serialization import serialize_message  # noqa: E402
-from std_msgs.msg import Header  # noqa: E402
-from swarm_topo_msgs.msg import ControllerPhase, EncounterTag, SwarmStatus  # noqa: E402
+from builtin_interfaces.msg import Time
+from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
+from std_msgs.msg import Header
 
-from swarm_topo_ros.bag import BagWriter  # noqa: E402
-from swarm_topo_ros.bag.compare import compare_barcodes  # noqa: E402
-from swarm_topo_ros.bag.preload import preload_base_station  # noqa: E402
-from swarm_topo_ros.bag.types import PHASE_TYPE, STATUS_TYPE, TAG_TYPE  # noqa: E402
-from swarm_topo_ros.defaults import ROS  # noqa: E402
-from swarm_topo_ros.nodes.base_station import BaseStationNode  # noqa: E402
-from swarm_topo_ros.nodes.convert import barcode_to_dict  # noqa: E402
-from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
-from swarm_topo_ros.sim.run import simulate  # noqa: E402
-from swarm_topo_ros.timebase import NS_PER_S, ns_to_stamp, seconds_to_ns, stamp_to_ns  # noqa: E402
+from swarm_topo_msgs.msg import ControllerPhase, EncounterTag, SwarmStatus
+from swarm_topo_ros.bag import BagWriter
+from swarm_topo_ros.bag.compare import compare_barcodes
+from swarm_topo_ros.bag.preload import preload_base_station
+from swarm_topo_ros.bag.types import PHASE_TYPE, STATUS_TYPE, TAG_TYPE
+from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.nodes.base_station import BaseStationNode
+from swarm_topo_ros.nodes.convert import barcode_to_dict
+from swarm_topo_ros.sim.arena import load_arena
+from swarm_topo_ros.sim.run import simulate
+from swarm_topo_ros.timebase import NS_PER_S, ns_to_stamp, seconds_to_ns, stamp_to_ns
 
 N_AGENTS, DURATION = 40, 30  # biobots; s of sim time, one status per s
 STATION = [Parameter("window", Parameter.Type.DOUBLE, 10.0), Parameter("n_events", Parameter.Type.INTEGER, 300),

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("swarm_topo_msgs.msg")
-from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop  # noqa: E402
+from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop
 
 STATION = {"window": 30.0, "n_events": 500, "n_landmarks": 30}
 STATION_ARGS = ["--window", "30", "--n-events", "500", "--n-landmarks", "30"]
@@ -43,7 +43,6 @@ class PhaseScript:
 
     def __init__(self, em: Emulation) -> None:
         from swarm_topo_msgs.msg import ControllerPhase
-
         from swarm_topo_ros.nodes.qos import phase_qos
 
         self.em = em
@@ -57,8 +56,9 @@ class PhaseScript:
         em.executor.add_node(self.node)
 
     def _msg(self, k: int, finished: bool = False):
-        from swarm_topo_ros.nodes.convert import seconds_to_time
         from std_msgs.msg import Header
+
+        from swarm_topo_ros.nodes.convert import seconds_to_time
 
         name, motion, t0, t1 = PHASES[min(k, len(PHASES) - 1)]
         tau = {"NM": 7.69, "WF": math.inf, "RW": 0.0}[motion]
@@ -75,11 +75,10 @@ class PhaseScript:
 
 
 def collect_barcodes(em: Emulation) -> list:
-    from swarm_topo_msgs.msg import Barcode
-
-    from swarm_topo_ros.nodes.qos import barcode_qos
-
     import rclpy
+
+    from swarm_topo_msgs.msg import Barcode
+    from swarm_topo_ros.nodes.qos import barcode_qos
 
     got: list = []
     node = rclpy.create_node("test_barcodes", context=em.ctx)

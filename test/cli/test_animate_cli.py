@@ -7,11 +7,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from anim_bags import write_run_bag, write_summary
 from PIL import Image
 
-from anim_bags import write_run_bag, write_summary  # noqa: E402
-
-from swarm_topo_ros.cli import main  # noqa: E402
+from swarm_topo_ros.cli import main
 
 
 @pytest.fixture(scope="module")

@@ -47,7 +47,7 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from ros_support import next_domain_id  # noqa: E402
+from ros_support import next_domain_id
 
 pytestmark = pytest.mark.slow
 

@@ -8,11 +8,12 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
-from ros_support import next_domain_id  # noqa: E402
-from swarm_topo_ros.control.adaptive import AdaptiveParams  # noqa: E402
-from swarm_topo_ros.control.closed_loop import run_loop  # noqa: E402
-from swarm_topo_ros.launch.runner import LaunchError, LaunchOptions, launch, phase_table, resolve_scenario  # noqa: E402
-from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
+from ros_support import next_domain_id
+
+from swarm_topo_ros.control.adaptive import AdaptiveParams
+from swarm_topo_ros.control.closed_loop import run_loop
+from swarm_topo_ros.launch.runner import LaunchError, LaunchOptions, launch, phase_table, resolve_scenario
+from swarm_topo_ros.sim.arena import load_arena
 
 #: small and fast: 60 agents on d3, phases of 20-40 s, at most 150 s (about 10 s wall)
 FAST = {"min_phase": 20.0, "max_phase": 40.0, "max_duration": 150.0}

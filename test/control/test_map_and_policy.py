@@ -99,7 +99,7 @@ def test_policy_sequence_and_end_when_walls_confirm_interior():
     assert p.end_phase(400.0, (2, 2))  # consistent with 2 regions / 1 hole: done
     assert p.finished and p.map().passages == 1
     q = AdaptivePolicy()
-    for k, (motion, b) in enumerate(seq):
+    for k, (_motion, b) in enumerate(seq):
         q.end_phase(100.0 * (k + 1), b)
     assert not q.end_phase(400.0, (1, 1))  # inconsistent: keep exploring
     assert q.motion() == "RW" and q.motion(5) == "WF"

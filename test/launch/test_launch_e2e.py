@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 import json
-import re
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -15,8 +15,9 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
-from ros_support import next_domain_id  # noqa: E402
-from swarm_topo_ros.launch.runner import LaunchOptions, launch, resolve_scenario, ros_args  # noqa: E402
+from ros_support import next_domain_id
+
+from swarm_topo_ros.launch.runner import LaunchOptions, launch, resolve_scenario, ros_args
 
 TWO_PHASES = "- {name: A, motion: WF, t_start: 0, t_end: 10}\n- {name: B, motion: RW, t_start: 10, t_end: 20}\n"
 REPO = Path(__file__).resolve().parents[2]

@@ -15,9 +15,10 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
-from ros_support import next_domain_id  # noqa: E402
-from swarm_topo_ros.defaults import TABLE_II_AGENTS, TABLE_II_PHASES  # noqa: E402
-from swarm_topo_ros.launch.runner import LaunchOptions, launch  # noqa: E402
+from ros_support import next_domain_id
+
+from swarm_topo_ros.defaults import TABLE_II_AGENTS, TABLE_II_PHASES
+from swarm_topo_ros.launch.runner import LaunchOptions, launch
 
 
 @pytest.fixture(autouse=True)

@@ -11,20 +11,20 @@ import pytest
 rclpy = pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
-from rclpy.experimental import EventsExecutor  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from swarm_topo_msgs.msg import Barcode, ControllerPhase  # noqa: E402
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from ros_support import make_context, next_domain_id, ros_env, spin_for, spin_until
 
-from ros_support import make_context, next_domain_id, ros_env, spin_for, spin_until  # noqa: E402
-from swarm_topo_ros.control.adaptive import AdaptiveParams  # noqa: E402
-from swarm_topo_ros.defaults import ROS, TAU_EXIT_NM  # noqa: E402
-from swarm_topo_ros.nodes.adaptive_controller import AdaptiveControllerNode  # noqa: E402
-from swarm_topo_ros.nodes.biobot import BiobotNode  # noqa: E402
-from swarm_topo_ros.nodes.convert import seconds_to_time  # noqa: E402
-from swarm_topo_ros.nodes.qos import barcode_qos, phase_qos  # noqa: E402
-from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
-from swarm_topo_ros.sim.motion import Swarm  # noqa: E402
+from swarm_topo_msgs.msg import Barcode, ControllerPhase
+from swarm_topo_ros.control.adaptive import AdaptiveParams
+from swarm_topo_ros.defaults import ROS, TAU_EXIT_NM
+from swarm_topo_ros.nodes.adaptive_controller import AdaptiveControllerNode
+from swarm_topo_ros.nodes.biobot import BiobotNode
+from swarm_topo_ros.nodes.convert import seconds_to_time
+from swarm_topo_ros.nodes.qos import barcode_qos, phase_qos
+from swarm_topo_ros.sim.arena import load_arena
+from swarm_topo_ros.sim.motion import Swarm
 
 # a phase ends at its 2nd barcode (max_phase), the run at 60 s (max_duration)
 FAST = {"adaptive.min_phase": 10, "adaptive.max_phase": 20.0, "adaptive.stable_updates": 2,

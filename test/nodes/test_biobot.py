@@ -9,18 +9,19 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-
 from ros_support import spin_until
+
 from swarm_topo_ros.nodes.biobot import BiobotNode
 from swarm_topo_ros.nodes.emulator import EmulatorNode
 from swarm_topo_ros.sim.arena import load_arena
 from swarm_topo_ros.sim.motion import Swarm
 
 
-def _set(executor, client, param) -> "SetParametersResult":
+def _set(executor, client, param) -> SetParametersResult:
     fut = client.set_parameters([param])
     assert spin_until(executor, fut.done, timeout=10.0), "no answer from the parameter service"
     (res,) = fut.result().results

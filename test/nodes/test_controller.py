@@ -8,21 +8,21 @@ import pytest
 rclpy = pytest.importorskip("rclpy")
 pytest.importorskip("swarm_topo_msgs.msg")
 
-from rcl_interfaces.msg import SetParametersResult  # noqa: E402
-from rclpy.experimental import EventsExecutor  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from swarm_topo_msgs.msg import ControllerPhase  # noqa: E402
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from ros_support import make_context, spin_for, spin_until
+from rosgraph_msgs.msg import Clock
 
-from ros_support import make_context, spin_for, spin_until  # noqa: E402
-from swarm_topo_ros.defaults import ROS, TAU_EXIT_NM, Phase, biobot_name  # noqa: E402
-from swarm_topo_ros.nodes.biobot import BiobotNode  # noqa: E402
-from swarm_topo_ros.nodes.controller import ControllerNode  # noqa: E402
-from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_seconds  # noqa: E402
-from swarm_topo_ros.nodes.qos import clock_qos, phase_qos  # noqa: E402
-from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
-from swarm_topo_ros.sim.motion import Swarm  # noqa: E402
+from swarm_topo_msgs.msg import ControllerPhase
+from swarm_topo_ros.defaults import ROS, TAU_EXIT_NM, Phase, biobot_name
+from swarm_topo_ros.nodes.biobot import BiobotNode
+from swarm_topo_ros.nodes.controller import ControllerNode
+from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_seconds
+from swarm_topo_ros.nodes.qos import clock_qos, phase_qos
+from swarm_topo_ros.sim.arena import load_arena
+from swarm_topo_ros.sim.motion import Swarm
 
 SCHEDULE = (Phase("A", "NM", 0.0, 2.0), Phase("B", "WF", 2.0, 5.0), Phase("C", "RW", 5.0, 6.0))
 

@@ -23,9 +23,9 @@ from rclpy.clock import Clock, ClockType
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_topo_msgs.msg import EncounterTag, SwarmStatus
-
 from ros_support import make_context, spin_for, spin_until
+
+from swarm_topo_msgs.msg import EncounterTag, SwarmStatus
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.launch.summary import tag_accounting
 from swarm_topo_ros.nodes.base_station import BaseStationNode

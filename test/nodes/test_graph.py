@@ -13,9 +13,9 @@ from builtin_interfaces.msg import Time
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
-
 from ros_support import make_context, spin_for, spin_until
+
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 from swarm_topo_ros.defaults import ROS, TOPOLOGY
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.convert import barcode_to_dict

@@ -9,6 +9,7 @@ pytest.importorskip("swarm_topo_msgs.msg")
 
 from geometry_msgs.msg import PoseArray
 from rclpy.node import Node
+from test_graph import run_graph
 
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_to_dict
@@ -16,7 +17,6 @@ from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions, positions
 from swarm_topo_ros.nodes.qos import ground_truth_qos
 from swarm_topo_ros.sim.arena import load_arena
 from swarm_topo_ros.sim.run import simulate
-from test_graph import run_graph
 
 
 def test_pose_array_round_trip_in_metres():

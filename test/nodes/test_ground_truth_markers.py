@@ -11,10 +11,11 @@ from geometry_msgs.msg import PoseArray
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from ros_support import spin_until
 from std_msgs.msg import String
+from test_graph import run_graph
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ros_support import spin_until
 from swarm_topo_ros.defaults import ROS, VIEWER
 from swarm_topo_ros.nodes.convert import barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.emulator import EmulatorNode
@@ -23,7 +24,6 @@ from swarm_topo_ros.nodes.ground_truth_markers import scene_markers
 from swarm_topo_ros.nodes.qos import ground_truth_arena_qos, ground_truth_qos
 from swarm_topo_ros.sim.arena import builtin_arena, load_arena_file
 from swarm_topo_ros.sim.scene import STATE_STOPPED, STATE_WALK, STATE_WALL, arena_rings
-from test_graph import run_graph
 
 #: two barcodes in 10 s of sim time (a short run: a few wall s each)
 BASE = {"barcode_period": 5.0}

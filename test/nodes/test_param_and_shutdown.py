@@ -20,8 +20,8 @@ pytest.importorskip("swarm_topo_msgs.msg")
 
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-
 from ros_support import next_domain_id, ros_env, spin_until
+
 from swarm_topo_ros.nodes.adaptive_controller import AdaptiveControllerNode
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.controller import ControllerNode
@@ -85,8 +85,8 @@ BAD_LOG = ("Traceback", "FATAL", "Failed to publish")
 def test_a_barcode_finished_after_shutdown_is_dropped_quietly(tmp_path):
     """The worker thread's publish after the context is gone: no error, nothing counted as published."""
     import rclpy
-
     from ros_support import make_context
+
     from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob
 
     ctx = make_context(tmp_path / "ros_log")

@@ -14,9 +14,10 @@ import pytest
 import yaml
 
 pytest.importorskip("swarm_topo_msgs.msg")
-from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop  # noqa: E402
-from swarm_topo_ros.bag import open_bag, read_statuses, read_tags  # noqa: E402
-from swarm_topo_ros.bag.types import TAG_TYPE, type_hash  # noqa: E402
+from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop
+
+from swarm_topo_ros.bag import open_bag, read_statuses, read_tags
+from swarm_topo_ros.bag.types import TAG_TYPE, type_hash
 
 
 def record_run(tmp_path: Path, sig, *, settle: float = 1.0, **emu):
@@ -46,6 +47,7 @@ def tag_triples(bag) -> list[tuple[int, int, int]]:
 def test_sigterm_gives_a_complete_bag_with_every_published_tag(tmp_path):
     from rclpy.serialization import deserialize_message
     from rosbags.rosbag2 import Reader
+
     from swarm_topo_msgs.msg import EncounterTag, SwarmStatus
 
     bag, em, rc, _env = record_run(tmp_path, signal.SIGTERM, arena="d1", agents=30, duration=25.0, seed=4)
@@ -81,7 +83,7 @@ def test_sigkill_bag_is_readable_and_bag_repair_completes_it(tmp_path):
     bag, em, rc, env = record_run(tmp_path, signal.SIGKILL, arena="d1", agents=30, duration=20.0, seed=5)
     assert rc == -signal.SIGKILL
     assert not (bag / "metadata.yaml").exists()
-    with pytest.raises(Exception):
+    with pytest.raises(Exception):  # noqa: B017 (the error class differs between rosbags releases)
         Reader(bag).open()  # a stock reader refuses it: no metadata.yaml, MCAP without footer
     b = open_bag(bag)
     assert not b.complete and b.problems

@@ -4,8 +4,13 @@ import dataclasses
 import pytest
 
 from swarm_topo_ros.defaults import TOPOLOGY
-from swarm_topo_ros.protocol.barcode_schedule import (BarcodeJob, BarcodeScheduler, job_params,
-                                                      periodic_window_start, phase_start_at)
+from swarm_topo_ros.protocol.barcode_schedule import (
+    BarcodeJob,
+    BarcodeScheduler,
+    job_params,
+    periodic_window_start,
+    phase_start_at,
+)
 
 W40 = dataclasses.replace(TOPOLOGY, window=40.0, confirm_previous_window=True)
 

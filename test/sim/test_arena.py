@@ -26,7 +26,8 @@ def test_builtin_sizes_are_about_a_metre():
 
 
 def test_geojson_multipolygon_with_holes(tmp_path):
-    sq = lambda x0, s: [[x0, 0], [x0 + s, 0], [x0 + s, s], [x0, s], [x0, 0]]
+    def sq(x0, s):
+        return [[x0, 0], [x0 + s, 0], [x0 + s, s], [x0, s], [x0, 0]]
     hole = [[50, 50], [150, 50], [150, 150], [50, 150], [50, 50]]
     gj = {"type": "Feature", "properties": {}, "geometry": {
         "type": "MultiPolygon", "coordinates": [[sq(0, 200), hole], [sq(400, 200)]]}}

@@ -11,8 +11,7 @@ from shapely.geometry import Polygon
 from swarm_topo_ros.defaults import ARENA_GENERATOR as GEN
 from swarm_topo_ros.defaults import MOTION
 from swarm_topo_ros.sim.arena import ArenaError, builtin_arena, load_arena_file
-from swarm_topo_ros.sim.arena_generator import (arena_to_geojson, generate_arena, generator_options,
-                                                save_arena_geojson)
+from swarm_topo_ros.sim.arena_generator import arena_to_geojson, generate_arena, generator_options, save_arena_geojson
 from swarm_topo_ros.sim.run import simulate
 
 #: (seed, holes, regions): seeds 0..49, every combination of holes 0..3 and regions 1..3 four times or more.

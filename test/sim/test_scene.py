@@ -8,8 +8,16 @@ from shapely.geometry import MultiPolygon, Polygon
 
 from swarm_topo_ros.sim.arena import builtin_arena, load_arena_file, make_arena
 from swarm_topo_ros.sim.motion import ZONE_P, Swarm
-from swarm_topo_ros.sim.scene import (STATE_NAMES, STATE_STOPPED, STATE_WALK, STATE_WALL, arena_geojson_text,
-                                      arena_rings, encounter_midpoints, motion_states)
+from swarm_topo_ros.sim.scene import (
+    STATE_NAMES,
+    STATE_STOPPED,
+    STATE_WALK,
+    STATE_WALL,
+    arena_geojson_text,
+    arena_rings,
+    encounter_midpoints,
+    motion_states,
+)
 
 
 def test_rings_are_the_walls_and_holes_closed_in_mm():

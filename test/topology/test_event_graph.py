@@ -5,7 +5,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from swarm_topo_ros.events import Events
-from swarm_topo_ros.topology.event_graph import build_event_graph, brute_force_distances, full_graph_dense
+from swarm_topo_ros.topology.event_graph import brute_force_distances, build_event_graph, full_graph_dense
 
 
 def random_events(rng, n, n_agents, n_times):

@@ -6,7 +6,7 @@ worker processes; the whole file takes ~2 minutes on 2 cores.
 from __future__ import annotations
 
 import dataclasses
-from functools import lru_cache
+from functools import cache
 from multiprocessing import Pool
 
 import pytest
@@ -39,7 +39,7 @@ def _table2_betti(seed):
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def case_results() -> dict[tuple[int, int], tuple[tuple[int, int], str]]:
     jobs = [(c, s) for c in PAPER_CASES for s in SEEDS]
     with Pool(2) as pool:
@@ -47,7 +47,7 @@ def case_results() -> dict[tuple[int, int], tuple[tuple[int, int], str]]:
     return dict(zip(jobs, res))
 
 
-@lru_cache(maxsize=None)
+@cache
 def table2_results() -> dict[int, list[tuple[int, int]]]:
     seeds = (1, 2, 3)
     with Pool(2) as pool:

@@ -9,8 +9,17 @@ import pytest
 
 from swarm_topo_ros.defaults import TOPOLOGY
 from swarm_topo_ros.topology.significance import (
-    CONFIDENT, REASON_AMBIGUOUS, REASON_FEW_EVENTS, REASON_NO_SECOND, REASON_UNCONFIRMED, UNDETERMINED,
-    ComponentBars, Significance, confirm, gap_cut, judge,
+    CONFIDENT,
+    REASON_AMBIGUOUS,
+    REASON_FEW_EVENTS,
+    REASON_NO_SECOND,
+    REASON_UNCONFIRMED,
+    UNDETERMINED,
+    ComponentBars,
+    Significance,
+    confirm,
+    gap_cut,
+    judge,
 )
 
 P = dataclasses.replace(TOPOLOGY, min_persistence_fraction=0.14, feature_gap=1.5, ambiguity_band=1.1)

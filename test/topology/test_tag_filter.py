@@ -7,8 +7,19 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from swarm_topo_ros.topology.tag_filter import (
-    AHEAD, BEHIND, DUPLICATE, INVALID_STAMP, MALFORMED_REASONS, NO_STATUS, REASONS, SELF_ENCOUNTER, UNCORROBORATED,
-    UNKNOWN_AGENT, TagFilter, malformed_reason)
+    AHEAD,
+    BEHIND,
+    DUPLICATE,
+    INVALID_STAMP,
+    MALFORMED_REASONS,
+    NO_STATUS,
+    REASONS,
+    SELF_ENCOUNTER,
+    UNCORROBORATED,
+    UNKNOWN_AGENT,
+    TagFilter,
+    malformed_reason,
+)
 
 S = 1_000_000_000
 STEP = S // 10  # the emulator's dt, ns

@@ -3,13 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from anim_bags import write_run_bag, write_summary
 
-from anim_bags import write_run_bag, write_summary  # noqa: E402
-
-from swarm_topo_ros.defaults import Phase  # noqa: E402
-from swarm_topo_ros.sim.arena import load_arena  # noqa: E402
-from swarm_topo_ros.sim.run import simulate  # noqa: E402
-from swarm_topo_ros.viz.run_data import RunDataError, find_run, load_run  # noqa: E402
+from swarm_topo_ros.defaults import Phase
+from swarm_topo_ros.sim.arena import load_arena
+from swarm_topo_ros.sim.run import simulate
+from swarm_topo_ros.viz.run_data import RunDataError, find_run, load_run
 
 PHASES = [Phase("I", "NM", 0.0, 30.0), Phase("II", "WF", 30.0, 60.0)]
 
