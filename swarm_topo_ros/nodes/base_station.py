@@ -34,14 +34,7 @@ Memory is bounded: events older than what any future window needs are
 dropped (with ``window = inf`` every event is kept).  An open-ended phase
 (``t_end = inf``) keeps at most two windows back from the confirmed time.
 
-Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``):
-    n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
-    min_persistence_fraction (double), seed (int), barcode_period (double, s of sim time),
-    tag_qos_depth (int), tag_keep_all (bool, default true: KEEP_ALL tag history, see
-    ``qos.tag_subscription_qos``), tag_lead (double, s: stamps further ahead of the newest status
-    are refused; default ``ROS.tag_lead_periods`` x barcode_period), compute_in_thread (bool, default true), seed_bag (str: a rosbag2
-    directory recorded so far; its events are preloaded, so a station restarted mid-run continues
-    with the barcodes of an uninterrupted one).
+Parameters (read-only after start): see :mod:`swarm_topo_ros.nodes.base_station_params`.
 """
 from __future__ import annotations
 
@@ -57,9 +50,10 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
-from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
+from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.nodes.base_station_params import declare_base_station_params
 from swarm_topo_ros.nodes.convert import estimate_to_barcode, time_to_ns, time_to_seconds
-from swarm_topo_ros.nodes.params import freeze_use_sim_time, publish_unless_shut_down, read_only
+from swarm_topo_ros.nodes.params import freeze_use_sim_time, publish_unless_shut_down
 from swarm_topo_ros.nodes.qos import barcode_qos, phase_qos, status_qos, tag_qos, tag_subscription_qos
 from swarm_topo_ros.protocol.barcode_schedule import (
     WINDOW_SLACK,
@@ -93,39 +87,13 @@ class BaseStationNode(Node):
         super().__init__("base_station", context=context, parameter_overrides=parameter_overrides)
         if "use_sim_time" not in self._parameter_overrides:
             self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
-        p = self.declare_parameter
-        window = float(p("window", math.inf if TOPOLOGY.window is None else float(TOPOLOGY.window),
-                         read_only("time window of the events used, s (inf = every event)")).value)
-        self.topology = TopologyParams(
-            n_events=int(p("n_events", TOPOLOGY.n_events, read_only("events used as witnesses")).value),
-            n_landmarks=int(p("n_landmarks", TOPOLOGY.n_landmarks, read_only("maxmin landmarks")).value),
-            nu=int(p("nu", TOPOLOGY.nu, read_only("lazy witness parameter (0, 1, 2)")).value),
-            window=None if math.isinf(window) else window,
-            min_persistence_fraction=float(p("min_persistence_fraction", TOPOLOGY.min_persistence_fraction,
-                                             read_only("persistent bar: length >= this x filtration end")).value))
-        self.seed = int(p("seed", 0, read_only("seed of the witness subsample and the first landmark")).value)
-        self.barcode_period = float(p("barcode_period", ROS.barcode_period,
-                                      read_only("sim-time period of the barcodes, s")).value)
-        depth = int(p("tag_qos_depth", ROS.tag_qos_depth, read_only("history depth of the tag subscription")).value)
-        self.keep_all = bool(p("tag_keep_all", True, read_only(
-            "KEEP_ALL tag history (lossless when behind); false = the contract's KEEP_LAST tag_qos_depth")).value)
-        tag_lead = float(p("tag_lead", ROS.tag_lead_periods * self.barcode_period, read_only(
-            "refuse tags stamped more than this ahead of the newest /swarm/status, s of sim time "
-            "(default ROS.tag_lead_periods x barcode_period)")).value)
-        self.compute_in_thread = bool(p("compute_in_thread", True,
-                                        read_only("run the estimate in a worker thread")).value)
-        seed_bag = str(p("seed_bag", "", read_only(
-            "rosbag2 directory recorded so far: preload its tags, statuses and phases (restart mid-run)")).value)
+        cfg = self.params = declare_base_station_params(self)
+        self.topology, self.seed, self.barcode_period = cfg.topology, cfg.seed, cfg.barcode_period
+        self.keep_all, self.compute_in_thread = cfg.tag_keep_all, cfg.compute_in_thread
         self._is_duplicate = None
         subscribed_ns = time.time_ns()
-        t = self.topology
-        if not (t.n_events is not None and t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2)
-                and window > 0 and self.barcode_period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
-                and 0 <= tag_lead < math.inf):
-            raise ValueError(f"bad base_station parameters: {t}, barcode_period={self.barcode_period}, "
-                             f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0)")
         self.store = EventStore()
-        self.admission = TagFilter(lead_ns=seconds_to_ns(tag_lead), max_unclocked=ROS.tags_before_status_max)
+        self.admission = TagFilter(lead_ns=seconds_to_ns(cfg.tag_lead), max_unclocked=ROS.tags_before_status_max)
         self.tracker = self.admission.tracker
         self.tags_received = 0
         self._rejected_logged = dict(self.admission.rejected)
@@ -135,7 +103,7 @@ class BaseStationNode(Node):
         self._last_confirm_wall = time.monotonic()
         self._barcode_pub = self.create_publisher(Barcode, ROS.barcode_topic, barcode_qos())
         self.create_subscription(EncounterTag, ROS.tag_topic, self.ingest_tag,
-                                 tag_subscription_qos() if self.keep_all else tag_qos(depth))
+                                 tag_subscription_qos() if self.keep_all else tag_qos(cfg.tag_qos_depth))
         self.create_subscription(SwarmStatus, ROS.status_topic, self.ingest_status, status_qos())
         self.create_subscription(ControllerPhase, ROS.phase_topic, self.ingest_phase, phase_qos())
         self.create_timer(5.0, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -144,14 +112,15 @@ class BaseStationNode(Node):
         if self.compute_in_thread:
             self._worker = threading.Thread(target=self._work, name="base_station_estimate", daemon=True)
             self._worker.start()
-        self.get_logger().info(f"window {window} s, barcode every {self.barcode_period} s, {t}")
-        if seed_bag:
+        window = math.inf if self.topology.window is None else self.topology.window
+        self.get_logger().info(f"window {window} s, barcode every {self.barcode_period} s, {self.topology}")
+        if cfg.seed_bag:
             from swarm_topo_ros.bag import BagError
             from swarm_topo_ros.bag.preload import preload_base_station
 
             try:
                 # tags both in the bag and still arriving live are taken once
-                self._is_duplicate = preload_base_station(self, seed_bag, subscribed_ns=subscribed_ns)
+                self._is_duplicate = preload_base_station(self, cfg.seed_bag, subscribed_ns=subscribed_ns)
             except BagError as exc:  # a start-up error in one line (node_main: exit 2), not a traceback
                 self.destroy_node()
                 raise ValueError(f"parameter seed_bag: {exc}") from None

@@ -12,12 +12,14 @@ per agent (same process, same executor) and, per step of ``dt`` s:
 3. publishes ``SwarmStatus(stamp=t, tags_published=cumulative, n_agents, hold_until)``.
 
 It honours the holds of ``docs/ros_graph.md`` (``controller_hold``,
-``max_lead``, ``min_tag_subscribers``), paces sim time at
-``realtime_factor`` x wall time (0 = as fast as possible), stops after
-``duration`` s of sim time, and serves the biobots' parameter services between
-steps (so a ``tau_exit`` change applies between two steps, never inside one;
-the exit-time draws of a switch are taken in agent order before the next
-step, whatever order the requests came in).
+``max_lead``, ``min_tag_subscribers``, ``duration``:
+:mod:`swarm_topo_ros.protocol.hold_gate`), paces sim time at
+``realtime_factor`` x wall time (0 = as fast as possible;
+:mod:`~swarm_topo_ros.nodes.step_chain`), and serves the biobots' parameter
+services between steps (so a ``tau_exit`` change applies between two steps,
+never inside one; the exit-time draws of a switch are taken in agent order
+before the next step, whatever order the requests came in:
+:mod:`swarm_topo_ros.protocol.tau_queue`).
 
 The emulator IS the clock: its own loop runs on wall time; only its
 messages carry sim time.  Run it on ONE single-threaded executor
@@ -28,14 +30,10 @@ Parameters (all read-only after start): see :mod:`swarm_topo_ros.nodes.emulator_
 """
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import replace
-from pathlib import Path
 
-from rclpy.clock import Clock as RosClock
-from rclpy.clock import ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -49,6 +47,8 @@ from swarm_topo_ros.nodes.ground_truth import GroundTruthPublisher
 from swarm_topo_ros.nodes.ground_truth_markers import GroundTruthMarkers
 from swarm_topo_ros.nodes.params import freeze_use_sim_time
 from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos
+from swarm_topo_ros.nodes.step_chain import StepChain
+from swarm_topo_ros.nodes.timing_file import write_timing_file
 from swarm_topo_ros.protocol.hold_gate import HoldGate, SubscriberGate
 from swarm_topo_ros.protocol.tau_queue import TauExitQueue
 from swarm_topo_ros.sim.arena import load_arena
@@ -84,9 +84,6 @@ class EmulatorNode(Node):
             ``last_step_end``; None until it happened.
     """
 
-    #: Wall-clock period of the hold poll (restarts stepping once a hold is released), s.
-    POLL_S = 0.005
-
     def __init__(self, *, context=None, parameter_overrides=None, biobot_parameter_services: bool = True,
                  biobot_type_description_service: bool = False) -> None:
         self.timing: dict[str, float | None] = dict.fromkeys(
@@ -114,8 +111,9 @@ class EmulatorNode(Node):
         self.gate = HoldGate(cfg.duration, cfg.controller_hold, cfg.max_lead, t0=self.swarm.t)
         self.subscribers = SubscriberGate(cfg.min_tag_subscribers, cfg.min_status_subscribers, cfg.match_settle)
         self._next_log = self.log_period
-        self._executor = None
-        self._chain = False
+        pace = self.swarm.params.dt / self.realtime_factor if self.realtime_factor > 0 else None
+        self._stepper = StepChain(self, self._try_step, finished=lambda: self.done, on_poll=self._heartbeat,
+                                  pace_s=pace)
         self._last_reason: str | None = None
         self._last_heartbeat = time.perf_counter()
         self._wall0 = time.perf_counter()
@@ -251,54 +249,28 @@ class EmulatorNode(Node):
 
     def write_timing(self) -> None:
         """Write :attr:`timing` (and the step count, sim time) to ``timing_file`` if one is set."""
-        if not self.timing_file:
-            return
-        try:
-            Path(self.timing_file).write_text(json.dumps({
-                "clock": "CLOCK_MONOTONIC", "node": self.get_name(), "agents": self.swarm.n,
-                "biobot_creation_s": self.biobot_creation_s, "steps": self.steps, "sim_time_s": self.swarm.t,
-                **self.timing}))
-        except OSError as exc:  # a report must not stop the run
-            self.get_logger().warning(f"cannot write timing_file {self.timing_file}: {exc}")
+        write_timing_file(self.timing_file, self, {
+            "agents": self.swarm.n, "biobot_creation_s": self.biobot_creation_s, "steps": self.steps,
+            "sim_time_s": self.swarm.t, **self.timing})
 
     def all_nodes(self) -> list[Node]:
         """This node and its biobots (add them all to one executor)."""
         return [self, *self.biobots]
 
     def start(self, executor) -> None:
-        """Start stepping inside ``executor`` (call once; then spin the executor).
-
-        Each step runs as a task of the executor, queued behind every event
-        already waiting (tags for an in-process base station, parameter
-        requests, phase and barcode messages), so one process never lets its
-        DDS reader histories fill.  When a hold blocks, the chain stops and a
-        wall-clock timer (``POLL_S``) or an input callback restarts it; with
-        ``realtime_factor > 0`` a wall-clock timer paces the steps instead.
-        """
-        self._executor = executor
+        """Start stepping inside ``executor`` (call once; then spin the executor): each step is a task queued
+        behind every waiting event, paced at ``realtime_factor`` if > 0 (:class:`~.step_chain.StepChain`)."""
         self._wall0 = time.perf_counter()
         self.publish_status()
-        wall = RosClock(clock_type=ClockType.STEADY_TIME)
-        self._poll_timer = self.create_timer(self.POLL_S, self._poll, clock=wall)
-        if self.realtime_factor > 0:
-            self._pace_timer = self.create_timer(self.swarm.params.dt / self.realtime_factor, self._paced_step,
-                                                 clock=wall)
-        else:
-            self._kick()
+        self._stepper.start(executor)
 
     def _kick(self) -> None:
-        """Queue the next step task unless one is queued, the run is paced, or not started."""
-        if self._executor is not None and not self._chain and self.realtime_factor <= 0 and not self.done:
-            self._chain = True
-            self._executor.create_task(self._chain_step)
+        self._stepper.kick()
 
-    def _chain_step(self) -> None:
-        self._chain = False
-        if self._try_step():
-            self._kick()
-
-    def _paced_step(self) -> None:
-        self._try_step()
+    def _heartbeat(self) -> None:
+        if time.perf_counter() - self._last_heartbeat > 1.0:  # keep late joiners informed while held
+            self.publish_status()
+            self._last_heartbeat = time.perf_counter()
 
     def _try_step(self) -> bool:
         """One step if no hold blocks it; False if blocked (or failed)."""
@@ -317,14 +289,6 @@ class EmulatorNode(Node):
             self.error = exc
             self.done = True
             return False
-
-    def _poll(self) -> None:
-        if self.done:
-            return
-        if time.perf_counter() - self._last_heartbeat > 1.0:  # keep late joiners informed while held
-            self.publish_status()
-            self._last_heartbeat = time.perf_counter()
-        self._kick()
 
     def run(self, executor, *, wall_timeout: float | None = None, flush_timeout: float = 2.0,
             should_stop=None) -> bool:

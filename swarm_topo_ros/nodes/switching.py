@@ -48,10 +48,8 @@ Parameters (read-only after start):
 """
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock as RclClock
@@ -67,6 +65,8 @@ from swarm_topo_ros.defaults import ROS, Phase, biobot_name
 from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_ns
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
 from swarm_topo_ros.nodes.qos import clock_qos, phase_qos
+from swarm_topo_ros.nodes.timing_file import write_timing_file
+from swarm_topo_ros.protocol.switch_round import SwitchRound
 from swarm_topo_ros.timebase import ns_to_seconds
 
 #: Wall period of the start-up poll and of the switch timeout check, s.
@@ -92,14 +92,6 @@ class SwitchResult:
     @property
     def n_failed(self) -> int:
         return len(self.failed)
-
-
-@dataclass
-class _Pending:
-    """One biobot's request(s) of the switch in flight."""
-
-    futures: list
-    last_sent: float
 
 
 class SwitchingNode(Node):
@@ -165,8 +157,7 @@ class SwitchingNode(Node):
         self._started = False
         self._startup_deadline: float | None = None
         self._switch: SwitchResult | None = None
-        self._pending: dict[str, _Pending] = {}
-        self._switch_t0 = 0.0
+        self._round: SwitchRound | None = None
         self._pub = self.create_publisher(ControllerPhase, ROS.phase_topic, phase_qos())
         self.create_subscription(Clock, ROS.clock_topic, self._on_clock, clock_qos())
         self._tick_timer = self.create_timer(TICK_S, self._tick, clock=RclClock(clock_type=ClockType.STEADY_TIME))
@@ -239,18 +230,16 @@ class SwitchingNode(Node):
 
     # ------------------------------------------------------------ switching
     def switch(self, index: int, phase: Phase) -> None:
-        """Set every biobot's tau_exit to ``phase.tau_exit``; :meth:`on_switched` when all answered or timed out."""
+        """Set every biobot's tau_exit to ``phase.tau_exit``; :meth:`on_switched` when all answered or timed out
+        (:class:`~swarm_topo_ros.protocol.switch_round.SwitchRound`: re-sends and give-ups)."""
         self._switch = SwitchResult(index, phase, self.t_sim)
-        self._switch_t0 = time.monotonic()
-        self._pending = {}
         self._checking = True  # no done callback may judge the switch before every request is out
         try:
-            for name in self.biobots:
-                fut = self._send(name, phase.tau_exit)
-                self._pending[name] = _Pending([fut], self._switch_t0)
+            self._round = SwitchRound(self.biobots, time.monotonic(), lambda name: self._send(name, phase.tau_exit),
+                                      self._refusal, self.request_timeout, self.switch_timeout)
         finally:
             self._checking = False
-        self._check_switch(self._switch_t0)
+        self._check_switch(self._round.started)
 
     @property
     def switching(self) -> bool:
@@ -276,43 +265,15 @@ class SwitchingNode(Node):
             self.fail(exc)
 
     def _check_switch(self, now: float) -> None:
-        if self._checking:
+        if self._checking or self._round is None:
             return
         self._checking = True
         try:
-            self._check_pending(now)
+            complete = self._round.poll(now)
         finally:
             self._checking = False
-        if self._switch is not None and not self._pending:
+        if self._switch is not None and complete:
             self._finish_switch(now)
-
-    def _check_pending(self, now: float) -> None:
-        sw = self._switch
-        if sw is None:
-            return
-        for name in list(self._pending):
-            pend = self._pending.get(name)
-            if pend is None:
-                continue
-            done = [f for f in pend.futures if f.done()]
-            if done:
-                why = self._refusal(done[0])
-                if why is None:
-                    sw.switched.append(name)
-                else:
-                    sw.failed[name] = why
-                for f in pend.futures:
-                    if not f.done():
-                        f.cancel()
-                del self._pending[name]
-            elif now - self._switch_t0 >= self.switch_timeout:
-                sw.failed[name] = f"no answer within {self.switch_timeout:g} s ({len(pend.futures)} requests)"
-                for f in pend.futures:
-                    f.cancel()
-                del self._pending[name]
-            elif now - pend.last_sent >= self.request_timeout:
-                pend.futures.append(self._send(name, sw.phase.tau_exit))
-                pend.last_sent = now
 
     @staticmethod
     def _refusal(fut) -> str | None:
@@ -331,11 +292,11 @@ class SwitchingNode(Node):
         return None
 
     def _finish_switch(self, now: float) -> None:
-        sw = self._switch
-        assert sw is not None
-        self._switch = None
-        sw.wall_s = now - self._switch_t0
-        sw.switched.sort()
+        sw, rnd = self._switch, self._round
+        assert sw is not None and rnd is not None
+        self._switch = self._round = None
+        sw.wall_s = now - rnd.started
+        sw.switched, sw.failed = sorted(rnd.switched), dict(rnd.failed)
         self.results.append(sw)
         self.current = sw.index
         ph = sw.phase
@@ -360,17 +321,8 @@ class SwitchingNode(Node):
         self.published.append(msg)
         if self.timing["phase0_published"] is None:
             self.timing["phase0_published"] = time.monotonic()
-            self._write_timing()
+            write_timing_file(self.timing_file, self, {"biobots": len(self.biobots), **self.timing})
         return msg
-
-    def _write_timing(self) -> None:
-        if not self.timing_file:
-            return
-        try:
-            Path(self.timing_file).write_text(json.dumps({"clock": "CLOCK_MONOTONIC", "node": self.get_name(),
-                                                          "biobots": len(self.biobots), **self.timing}))
-        except OSError as exc:  # a report must not stop the run
-            self.get_logger().warning(f"cannot write timing_file {self.timing_file}: {exc}")
 
     # ---------------------------------------------------------------- clock
     def _on_clock(self, msg: Clock) -> None:

@@ -1,0 +1,74 @@
+"""The base station's ROS parameters: declared read-only, validated, and gathered in :class:`BaseStationParams`.
+
+Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``):
+    n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
+    min_persistence_fraction (double): the estimate's ``TopologyParams``.
+    seed (int): seed of the witness subsample and the first landmark.
+    barcode_period (double, s of sim time): period of the periodic barcodes.
+    tag_qos_depth (int): depth of the tag subscription when ``tag_keep_all`` is false.
+    tag_keep_all (bool, default true): KEEP_ALL tag history (see ``qos.tag_subscription_qos``).
+    tag_lead (double, s): stamps further ahead of the newest status are refused (default
+        ``ROS.tag_lead_periods`` x barcode_period).
+    compute_in_thread (bool, default true): run the estimate in a worker thread.
+    seed_bag (str): a rosbag2 directory recorded so far; its tags, statuses and phases are
+        preloaded (``bag/preload.py``), so a station restarted mid-run continues with the barcodes
+        of an uninterrupted one ("" = none; the name is kept for compatibility: it preloads).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
+from swarm_topo_ros.nodes.params import read_only
+
+__all__ = ["BaseStationParams", "declare_base_station_params"]
+
+
+@dataclass(frozen=True)
+class BaseStationParams:
+    """The base station's parameter values (units as in the module docstring)."""
+
+    topology: TopologyParams
+    seed: int
+    barcode_period: float
+    tag_qos_depth: int
+    tag_keep_all: bool
+    tag_lead: float
+    compute_in_thread: bool
+    seed_bag: str
+
+
+def declare_base_station_params(node) -> BaseStationParams:
+    """Declare the base station's parameters on ``node``; return their values (``ValueError`` naming the
+    bad ones)."""
+    def p(name, default, description):
+        return node.declare_parameter(name, default, read_only(description)).value
+
+    window = float(p("window", math.inf if TOPOLOGY.window is None else float(TOPOLOGY.window),
+                     "time window of the events used, s (inf = every event)"))
+    topology = TopologyParams(
+        n_events=int(p("n_events", TOPOLOGY.n_events, "events used as witnesses")),
+        n_landmarks=int(p("n_landmarks", TOPOLOGY.n_landmarks, "maxmin landmarks")),
+        nu=int(p("nu", TOPOLOGY.nu, "lazy witness parameter (0, 1, 2)")),
+        window=None if math.isinf(window) else window,
+        min_persistence_fraction=float(p("min_persistence_fraction", TOPOLOGY.min_persistence_fraction,
+                                         "persistent bar: length >= this x filtration end")))
+    seed = int(p("seed", 0, "seed of the witness subsample and the first landmark"))
+    period = float(p("barcode_period", ROS.barcode_period, "sim-time period of the barcodes, s"))
+    depth = int(p("tag_qos_depth", ROS.tag_qos_depth, "history depth of the tag subscription"))
+    keep_all = bool(p("tag_keep_all", True,
+                      "KEEP_ALL tag history (lossless when behind); false = the contract's KEEP_LAST tag_qos_depth"))
+    tag_lead = float(p("tag_lead", ROS.tag_lead_periods * period,
+                       "refuse tags stamped more than this ahead of the newest /swarm/status, s of sim time "
+                       "(default ROS.tag_lead_periods x barcode_period)"))
+    in_thread = bool(p("compute_in_thread", True, "run the estimate in a worker thread"))
+    seed_bag = str(p("seed_bag", "", "rosbag2 directory recorded so far: preload its tags, statuses and phases "
+                                     "(restart mid-run)"))
+    t = topology
+    if not (t.n_events is not None and t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2)
+            and window > 0 and period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
+            and 0 <= tag_lead < math.inf):
+        raise ValueError(f"bad base_station parameters: {t}, barcode_period={period}, "
+                         f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0)")
+    return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag)
