@@ -166,8 +166,16 @@ def part_d(args) -> None:
 
 
 def part_e(args) -> None:
-    m = args.ingest_tags
-    for profile in (True, False):
+    """Cross-process ingestion: ``m`` tags from ``agents`` writers in this process into the base station process.
+
+    Tags come in corroborated pairs (biobot i reports i -> j, biobot j reports j -> i, one stamp), as the
+    emulator sends them; otherwise the base station's tag filter would hold them all.  With
+    ``FASTRTPS_DEFAULT_PROFILES_FILE`` set (both processes read it) that profile is measured alone;
+    without, the package's reader profile on and off.
+    """
+    m = args.ingest_tags - args.ingest_tags % 2
+    env_profile = os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE")
+    for profile in ((env_profile,) if env_profile else (True, False)):
         proc = base_station_process({} if profile else {"SWARM_TOPO_NO_READER_PROFILE": "1"},
                                     barcode_period=10.0, window=0.5)
         ctx = new_context()
@@ -187,11 +195,13 @@ def part_e(args) -> None:
             ex.spin_once(timeout_sec=0.05)
         n_ag = args.agents
         tic = time.perf_counter()
-        for k in range(m):
-            t_ns = 9_000_000_000 * k // m
+        for k in range(m // 2):
+            t_ns = 9_000_000_000 * k // (m // 2)
             i = k % n_ag
-            pubs[i].publish(EncounterTag(stamp=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9), observer=i,
-                                         observed=(i + 1) % n_ag))
+            j = (i + 1) % n_ag
+            stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+            pubs[i].publish(EncounterTag(stamp=stamp, observer=i, observed=j))
+            pubs[j].publish(EncounterTag(stamp=stamp, observer=j, observed=i))
         t_pub = time.perf_counter() - tic
         status.publish(SwarmStatus(stamp=Time(sec=10), tags_published=m, n_agents=n_ag, hold_until=math.inf))
         while not got and time.perf_counter() - tic < 600:
