@@ -16,6 +16,9 @@ import numpy as np
 NS_PER_S = 1_000_000_000
 #: Two sim times closer than this are the same instant, s (sim times are rounded to 1e-9 s).
 TIME_TOL = 1e-9
+#: Two sim times match within this after a float round trip (a message's float seconds against a
+#: multiple of the step ``dt``, a window end against a decision time), s.
+MATCH_TOL = 1e-6
 
 
 def seconds_to_ns(t: float) -> int:

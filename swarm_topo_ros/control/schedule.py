@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, Phase
-from swarm_topo_ros.timebase import TIME_TOL
+from swarm_topo_ros.timebase import MATCH_TOL, TIME_TOL
 
 _KEYS = ("name", "motion", "t_start", "t_end")
 
@@ -189,7 +189,7 @@ def finished_at(phases: Sequence[Phase], t: float, tol: float = TIME_TOL) -> boo
     return bool(phases) and t >= phases[-1].t_end - tol
 
 
-def on_grid(phases: Sequence[Phase], dt: float, tol: float = 1e-6) -> list[str]:
+def on_grid(phases: Sequence[Phase], dt: float, tol: float = MATCH_TOL) -> list[str]:
     """Boundaries (finite t_end) that are not multiples of the emulator's step ``dt``: problems as text.
 
     The emulator only stops at multiples of ``dt``; a boundary between them

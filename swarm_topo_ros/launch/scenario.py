@@ -22,6 +22,7 @@ from swarm_topo_ros.defaults import (
     TABLE_II_PHASES,
     Phase,
 )
+from swarm_topo_ros.timebase import MATCH_TOL
 
 SCENARIOS = ("switching", "case1", "case2", "case3", "case4")
 CONTROLLERS = ("schedule", "adaptive")
@@ -237,7 +238,7 @@ def _resolve_adaptive(opt) -> RunScenario:
         over["max_duration"] = float(opt.duration)
     params = adaptive_params(over)
     k = opt.barcode_period / opt.dt
-    if not (opt.barcode_period > 0 and abs(k - round(k)) < 1e-6):
+    if not (opt.barcode_period > 0 and abs(k - round(k)) < MATCH_TOL):
         raise LaunchError(f"the decisions are taken at barcode times: --barcode-period {opt.barcode_period:g} s must "
                           f"be a multiple of the time step {opt.dt:g} s")
     arena = opt.arena or "d3"

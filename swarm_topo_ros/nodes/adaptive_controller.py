@@ -40,7 +40,7 @@ startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_wh
         tuple ``sequence`` is a string array), e.g. ``adaptive.min_phase`` (s).
     barcode_period (double, s of sim time): the base station's (default ``ROS.barcode_period``).
     decision_timeout (double, wall s): longest wait for a decision's barcode (default 120).
-    time_tolerance (double, s): a barcode is for T if |window_end - T| <= this (default 1e-6).
+    time_tolerance (double, s): a barcode is for T if |window_end - T| <= this (default ``timebase.MATCH_TOL``, 1e-6).
 """
 from __future__ import annotations
 
@@ -53,9 +53,11 @@ from swarm_topo_ros.control.adaptive import AdaptiveParams
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS
 from swarm_topo_ros.nodes.params import read_only
 from swarm_topo_ros.nodes.qos import barcode_qos
-from swarm_topo_ros.nodes.switching import SwitchingNode, SwitchResult, controller_main
+from swarm_topo_ros.nodes.switching import SwitchingNode, controller_main
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
 from swarm_topo_ros.protocol.phase_record import PhaseRecord
+from swarm_topo_ros.protocol.switch_round import SwitchResult
+from swarm_topo_ros.timebase import MATCH_TOL
 from swarm_topo_ros.topology.significance import CONFIDENT
 
 PREFIX = "adaptive."
@@ -131,7 +133,7 @@ class AdaptiveControllerNode(SwitchingNode):
                                       read_only("the base station's barcode period, s of sim time")).value)
         self.decision_timeout = float(p("decision_timeout", 120.0,
                                         read_only("wall s to wait for a decision's barcode")).value)
-        self.time_tolerance = float(p("time_tolerance", 1e-6, read_only("barcode is for T if |window_end - T| <= this, s")).value)
+        self.time_tolerance = float(p("time_tolerance", MATCH_TOL, read_only("barcode is for T if |window_end - T| <= this, s")).value)
         if not (self.barcode_period > 0 and self.decision_timeout > 0 and self.time_tolerance >= 0):
             raise ValueError(f"bad adaptive controller parameters: barcode_period={self.barcode_period} (> 0), "
                              f"decision_timeout={self.decision_timeout} (> 0), time_tolerance={self.time_tolerance}")

@@ -39,7 +39,7 @@ startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_wh
     schedule_file (str): YAML/JSON list of {name, motion, t_start, t_end}; "" = not used.
     phase_names, phase_motions (string arrays), phase_starts, phase_ends (double arrays, s):
         the schedule as parameters (used when schedule_file is ""; all empty = Table II).
-    switch_tolerance (double, s): phase k ends when /clock >= t_end - this (default 1e-6).
+    switch_tolerance (double, s): phase k ends when /clock >= t_end - this (default ``timebase.MATCH_TOL``, 1e-6).
 """
 from __future__ import annotations
 
@@ -48,8 +48,10 @@ from rclpy.parameter import Parameter
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.defaults import TABLE_II_PHASES
 from swarm_topo_ros.nodes.params import read_only
-from swarm_topo_ros.nodes.switching import TICK_S, SwitchingNode, SwitchResult, controller_main
+from swarm_topo_ros.nodes.switching import TICK_S, SwitchingNode, controller_main
 from swarm_topo_ros.protocol.schedule_follower import FINISH, SWITCH, ScheduleFollower
+from swarm_topo_ros.protocol.switch_round import SwitchResult
+from swarm_topo_ros.timebase import MATCH_TOL
 
 __all__ = ["ControllerNode", "SwitchResult", "TICK_S", "main"]
 
@@ -75,7 +77,7 @@ class ControllerNode(SwitchingNode):
         motions = p("phase_motions", Parameter.Type.STRING_ARRAY, read_only("phase motions NM/WF/RW")).value
         starts = p("phase_starts", Parameter.Type.DOUBLE_ARRAY, read_only("phase starts, s")).value
         ends = p("phase_ends", Parameter.Type.DOUBLE_ARRAY, read_only("phase ends, s")).value
-        self.switch_tolerance = float(p("switch_tolerance", 1e-6, read_only("phase ends at /clock >= t_end - this, s")).value)
+        self.switch_tolerance = float(p("switch_tolerance", MATCH_TOL, read_only("phase ends at /clock >= t_end - this, s")).value)
         if not self.switch_tolerance >= 0:
             raise ValueError(f"bad controller parameters: switch_tolerance={self.switch_tolerance} (>= 0)")
         if phases is not None:

@@ -52,7 +52,7 @@ from swarm_topo_ros.nodes.timing_file import write_timing_file
 from swarm_topo_ros.protocol.hold_gate import HoldGate, SubscriberGate
 from swarm_topo_ros.protocol.tau_queue import TauExitQueue
 from swarm_topo_ros.sim.arena import load_arena
-from swarm_topo_ros.sim.encounters import EncounterDetector
+from swarm_topo_ros.sim.encounters import EncounterDetector, tags_by_observer
 from swarm_topo_ros.sim.motion import Swarm, validate_tau_exit
 from swarm_topo_ros.timebase import TIME_TOL, seconds_to_ns
 
@@ -214,14 +214,7 @@ class EmulatorNode(Node):
         t = self.swarm.t
         t_ns = seconds_to_ns(t)
         pairs = self.detector.update(t, self.swarm.pos)
-        n = 0
-        if pairs.size:
-            met: dict[int, list[int]] = {}
-            for i, j in pairs.tolist():
-                met.setdefault(i, []).append(j)
-                met.setdefault(j, []).append(i)
-            for i, others in met.items():
-                n += self.biobots[i].publish_tags(t_ns, others)
+        n = sum(self.biobots[i].publish_tags(t_ns, others) for i, others in tags_by_observer(pairs).items())
         self.tags_published += n
         self.publish_status()
         if self._ground_truth:

@@ -32,6 +32,7 @@ from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions
 from swarm_topo_ros.nodes.qos import barcode_qos, ground_truth_qos, phase_qos, status_qos
+from swarm_topo_ros.timebase import MATCH_TOL
 
 
 class RunMonitorNode(Node):
@@ -118,7 +119,7 @@ class RunMonitorNode(Node):
         else:
             self.phases[int(msg.index)] = msg
 
-    def barcode_latencies(self, eps: float = 1e-6) -> list[tuple[float, bool, float]]:
+    def barcode_latencies(self, eps: float = MATCH_TOL) -> list[tuple[float, bool, float]]:
         """(window_end s, phase_end, latency wall s) of every barcode whose window end a status reached.
 
         Latency = the barcode's arrival minus the arrival of the first status with stamp >=

@@ -49,7 +49,6 @@ Parameters (read-only after start):
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 
 from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock as RclClock
@@ -66,32 +65,12 @@ from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_ns
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
 from swarm_topo_ros.nodes.qos import clock_qos, phase_qos
 from swarm_topo_ros.nodes.timing_file import write_timing_file
-from swarm_topo_ros.protocol.switch_round import SwitchRound
+from swarm_topo_ros.protocol.switch_round import SwitchResult, SwitchRound
 from swarm_topo_ros.timebase import ns_to_seconds
 
 #: Wall period of the start-up poll and of the switch timeout check, s.
 TICK_S = 0.02
 
-
-
-@dataclass
-class SwitchResult:
-    """Outcome of one phase start: which biobots took the new tau_exit."""
-
-    index: int
-    phase: Phase
-    t_sim: float  # sim time of the switch, s
-    switched: list[str] = field(default_factory=list)
-    failed: dict[str, str] = field(default_factory=dict)  # name -> why
-    wall_s: float = 0.0  # wall time the switch took, s
-
-    @property
-    def n_switched(self) -> int:
-        return len(self.switched)
-
-    @property
-    def n_failed(self) -> int:
-        return len(self.failed)
 
 
 class SwitchingNode(Node):

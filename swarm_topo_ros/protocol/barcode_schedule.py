@@ -23,14 +23,14 @@ from dataclasses import dataclass, replace
 from swarm_topo_ros.defaults import TopologyParams
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.protocol.phase_log import LoggedPhase, PhaseLog
-from swarm_topo_ros.timebase import TIME_TOL
+from swarm_topo_ros.timebase import MATCH_TOL, TIME_TOL
 from swarm_topo_ros.topology.pipeline import TopologyEstimate, estimate, events_needed_from
 
 __all__ = ["WINDOW_SLACK", "BarcodeJob", "BarcodeScheduler", "estimate_job", "job_events_from", "job_params",
            "periodic_window_start", "phase_start_at"]
 
 #: Events this much older than a window's start are read anyway (float slack on event times), s.
-WINDOW_SLACK = 1e-6
+WINDOW_SLACK = MATCH_TOL
 
 
 @dataclass(frozen=True)

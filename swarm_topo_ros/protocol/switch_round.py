@@ -19,7 +19,29 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["SwitchRound"]
+from swarm_topo_ros.defaults import Phase
+
+__all__ = ["SwitchResult", "SwitchRound"]
+
+
+@dataclass
+class SwitchResult:
+    """Outcome of one phase start: which biobots took the new tau_exit."""
+
+    index: int
+    phase: Phase
+    t_sim: float  # sim time of the switch, s
+    switched: list[str] = field(default_factory=list)
+    failed: dict[str, str] = field(default_factory=dict)  # name -> why
+    wall_s: float = 0.0  # wall time the switch took, s
+
+    @property
+    def n_switched(self) -> int:
+        return len(self.switched)
+
+    @property
+    def n_failed(self) -> int:
+        return len(self.failed)
 
 
 @dataclass

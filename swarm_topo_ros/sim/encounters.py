@@ -67,3 +67,17 @@ class EncounterDetector:
         self._t_prev = t
         new = keys[onset]
         return np.column_stack([new // self.n, new % self.n])
+
+
+def tags_by_observer(pairs: np.ndarray) -> dict[int, list[int]]:
+    """The encounter tags of one step's contact onsets, by the biobot that reports them.
+
+    Every encounter is two-sided: onset ``(i, j)`` (``pairs`` shape (k, 2), int) is reported by ``i`` as
+    ``i -> j`` and by ``j`` as ``j -> i`` (the base station admits an encounter only when both came).
+    Returns observer -> the agents it met, in onset order.
+    """
+    met: dict[int, list[int]] = {}
+    for i, j in np.asarray(pairs, dtype=np.int64).reshape(-1, 2).tolist():
+        met.setdefault(i, []).append(j)
+        met.setdefault(j, []).append(i)
+    return met

@@ -37,6 +37,7 @@ from matplotlib.path import Path as MplPath
 
 from swarm_topo_ros.defaults import Phase
 from swarm_topo_ros.sim.arena import Arena
+from swarm_topo_ros.timebase import MATCH_TOL
 
 __all__ = ["AnimationError", "BarcodeSample", "RunFrames", "SUFFIXES", "check_writer", "make_writer",
            "positions_at", "RunAnimator", "write_animation"]
@@ -134,7 +135,7 @@ def positions_at(times: np.ndarray, positions: np.ndarray, t: float) -> np.ndarr
     """(N, 2) positions (mm) of the last sample at or before ``t`` (s); the first sample before any."""
     if not len(times):
         return np.zeros((0, 2))
-    k = int(np.searchsorted(times, t + 1e-6, side="right")) - 1
+    k = int(np.searchsorted(times, t + MATCH_TOL, side="right")) - 1
     return positions[max(k, 0)]
 
 

@@ -39,6 +39,7 @@ from swarm_topo_ros.bag import BARCODE_TYPE, Bag, BagError, open_bag, read_event
 from swarm_topo_ros.bag.decode import deserialize
 from swarm_topo_ros.defaults import MOTION, MOTION_TAU_EXIT, ROS, Phase
 from swarm_topo_ros.sim.arena import Arena, ArenaError, load_arena, load_arena_file
+from swarm_topo_ros.timebase import MATCH_TOL
 from swarm_topo_ros.viz.animation import BarcodeSample, RunFrames
 
 __all__ = ["RunDataError", "find_run", "read_barcodes", "read_ground_truth", "read_arena", "summary_phases",
@@ -233,7 +234,7 @@ def resimulate(summary: dict, arena: Arena, t_until: float):
     dt = float(params.get("dt_s") or MOTION.dt)
     init = (params.get("extra") or {}).get("emulator", {}).get("init", INIT.mode)
     end = max(float(t_until), float(summary.get("sim_time_s") or 0.0))
-    duration = round(max(1, math.ceil(end / dt - 1e-6)) * dt, 9)
+    duration = round(max(1, math.ceil(end / dt - MATCH_TOL)) * dt, 9)
     every = max(1, round(RESIM_SAMPLE_PERIOD / dt)) * dt
     return simulate(arena, agents, duration, phases=phases, seed=seed, params=dataclasses.replace(MOTION, dt=dt),
                     init=dataclasses.replace(INIT, mode=init), record_every=every)
@@ -246,7 +247,7 @@ def compare_events(sim_events, bag: Bag, t_max: float) -> tuple[bool | None, str
     rec = read_events(bag)
     keys = []
     for ev in (sim_events.canonical(), rec):
-        on = ev.t <= t_max + 1e-6
+        on = ev.t <= t_max + MATCH_TOL
         keys.append(set(zip(np.round(ev.t[on] * 1e6).astype(np.int64).tolist(), ev.a[on].tolist(), ev.b[on].tolist())))
     sim, got = keys
     if sim == got:

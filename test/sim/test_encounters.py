@@ -63,3 +63,12 @@ def test_continuous_contact_is_one_event_and_initial_contacts_are_not_onsets():
     det.update(0.7, pos)
     pos[2] = [20.0, 0.0]
     assert det.update(0.8, pos).tolist() == [[0, 2], [1, 2]]
+
+
+def test_tags_by_observer_makes_every_encounter_two_sided():
+    import numpy as np
+
+    from swarm_topo_ros.sim.encounters import tags_by_observer
+
+    assert tags_by_observer(np.array([[0, 3], [1, 3], [0, 2]])) == {0: [3, 2], 3: [0, 1], 1: [3], 2: [0]}
+    assert tags_by_observer(np.zeros((0, 2), dtype=np.int64)) == {}
