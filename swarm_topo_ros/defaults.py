@@ -341,6 +341,11 @@ class RosParams:
     clock_topic: str = "/clock"
     #: Sim-time period of the base station's barcodes, s.
     barcode_period: float = 10.0
+    #: The launcher's emulator runs at most this many barcode periods of sim time ahead of the newest
+    #: barcode (``max_lead``; flow control: bounded queues; must be >= 1, see docs/ros_graph.md).
+    #: Measured (bench/README.md, Table II through the launcher): 1, 1.5 and 2 periods all lossless;
+    #: 1.5 stepped fastest (24.3x real time while stepping against 20.4x and 16.3x).
+    max_lead_periods: float = 1.5
     #: Depth of the reliable tag QoS history.
     tag_qos_depth: int = 10000
     #: How far a tag's stamp may be ahead of the newest /swarm/status stamp

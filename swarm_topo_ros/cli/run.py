@@ -61,7 +61,8 @@ def add_parser(sub) -> None:
                         "(default: $ROS_DOMAIN_ID, else 0)")
     p.add_argument("--barcode-period", type=v.positive_finite_float, default=ROS.barcode_period, metavar="S",
                    help=f"sim time between the base station's periodic barcodes, s (default {ROS.barcode_period:g}); "
-                        "the emulator never runs more than 2 periods ahead of the newest barcode")
+                        f"the emulator never runs more than {ROS.max_lead_periods:g} periods ahead of the newest "
+                        "barcode")
     p.add_argument("--dt", type=v.positive_finite_float, default=MOTION.dt, metavar="S",
                    help=f"emulator time step, s (default {MOTION.dt:g})")
     p.add_argument("--record", type=Path, default=None, metavar="BAGDIR",

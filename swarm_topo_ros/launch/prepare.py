@@ -33,9 +33,6 @@ from swarm_topo_ros.launch.scenario import LaunchError, RunScenario, resolve_sce
 
 PACKAGE_PARENT = Path(__file__).resolve().parents[2]
 RECORDER_MODULE = Path(__file__).resolve().parents[1] / "nodes" / "recorder.py"
-#: The emulator runs at most this many barcode periods of sim time ahead of the
-#: newest barcode (flow control: bounded queues; must be >= 1, see docs/ros_graph.md).
-MAX_LEAD_PERIODS = 1.5
 
 EMULATOR = "swarm_topo_ros.nodes.emulator"
 BASE_STATION = "swarm_topo_ros.nodes.base_station"
@@ -130,7 +127,7 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
 
     emu: dict[str, object] = {"arena": sc.arena, "agents": sc.agents, "seed": int(opt.seed), "duration": float(sc.duration),
            "tau_exit": float(sc.first_tau_exit), "realtime_factor": float(opt.realtime_factor),
-           "dt": float(opt.dt), "controller_hold": True, "max_lead": MAX_LEAD_PERIODS * float(opt.barcode_period),
+           "dt": float(opt.dt), "controller_hold": True, "max_lead": ROS.max_lead_periods * float(opt.barcode_period),
            "min_tag_subscribers": readers(ROS.tag_topic),
            # the run monitor counts: a monitor matched late missed every status of a short run
            "min_status_subscribers": readers(ROS.status_topic), "log_period": 50.0,
@@ -228,4 +225,4 @@ def prepare(opt: LaunchOptions) -> RunPlan:
         sched.dump_yaml(sc.phases, out / "schedule.yaml")
     run_timeout = opt.run_timeout if opt.run_timeout is not None else 120.0 + 2.0 * sc.duration
     return RunPlan(sc, out, domain_id, child_specs(opt, sc, out), child_env(domain_id, out), run_timeout,
-                   MAX_LEAD_PERIODS * opt.barcode_period)
+                   ROS.max_lead_periods * opt.barcode_period)
