@@ -19,12 +19,6 @@ from swarm_topo_ros.sim.arena import load_arena
 FAST = {"min_phase": 20.0, "max_phase": 40.0, "max_duration": 150.0}
 
 
-@pytest.fixture(autouse=True)
-def _isolated(tmp_path, monkeypatch):
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "ros_log"))
-
-
 def test_adaptive_run_reproduces_the_closed_loop(tmp_path):
     out = tmp_path / "run"
     lines: list[str] = []

@@ -23,12 +23,6 @@ TWO_PHASES = "- {name: A, motion: WF, t_start: 0, t_end: 10}\n- {name: B, motion
 REPO = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(autouse=True)
-def _isolated(tmp_path, monkeypatch):
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "ros_log"))
-
-
 def test_two_phase_run_writes_a_consistent_summary(tmp_path):
     sched = tmp_path / "two.yaml"
     sched.write_text(TWO_PHASES)
