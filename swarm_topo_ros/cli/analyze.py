@@ -8,7 +8,7 @@ from pathlib import Path
 
 from swarm_topo_ros.cli import validate as v
 from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params
-from swarm_topo_ros.defaults import ROS, TOPOLOGY
+from swarm_topo_ros.defaults import ROS, TopologyParams
 from swarm_topo_ros.jsonio import write_json
 from swarm_topo_ros.protocol.barcode_schedule import BarcodeScheduler, job_params
 from swarm_topo_ros.timebase import TIME_TOL, stamp_to_seconds
@@ -54,18 +54,23 @@ def compact(est) -> dict:
             "timings": d["timings"]}
 
 
-def phase_windows(phases, window: float | None, t_last: float) -> list[dict]:
-    """Controller phases of the bag (messages in receive order) -> one window per phase.
+def bag_scheduler(phases, period: float, params: TopologyParams) -> BarcodeScheduler:
+    """The base station's barcode schedule after the bag's controller phase messages (in receive order)."""
+    scheduler = BarcodeScheduler(period, params)
+    for m in phases:
+        scheduler.on_phase(int(m.index), m.name, m.motion, float(m.t_start), float(m.t_end), bool(m.finished),
+                           stamp_to_seconds(m.header.stamp.sec, m.header.stamp.nanosec))
+    return scheduler
+
+
+def phase_windows(scheduler: BarcodeScheduler, t_last: float) -> list[dict]:
+    """One window per controller phase of ``scheduler`` (:func:`bag_scheduler`).
 
     Each phase ends as the base station takes it (:class:`~swarm_topo_ros.protocol.phase_log.PhaseLog`);
     a phase never closed in the bag ends at ``min(t_end, t_last)`` (``closed`` false: the base station
     published no phase-end barcode for it).  Each window is the phase-end barcode's
     (:meth:`~swarm_topo_ros.protocol.barcode_schedule.BarcodeScheduler.phase_end_job`).
     """
-    scheduler = BarcodeScheduler(ROS.barcode_period, dataclasses.replace(TOPOLOGY, window=window))
-    for m in phases:
-        scheduler.on_phase(int(m.index), m.name, m.motion, float(m.t_start), float(m.t_end), bool(m.finished),
-                           stamp_to_seconds(m.header.stamp.sec, m.header.stamp.nanosec))
     out = []
     for ph in scheduler.phases.phases:
         job = scheduler.phase_end_job(ph if ph.closed else dataclasses.replace(ph, end=min(ph.t_end, t_last)))
@@ -112,7 +117,8 @@ def run(args) -> int:
         figures.append("topology.png")
 
     per_phase = []
-    windows = phase_windows(phases, params.window, t_end)
+    scheduler = bag_scheduler(phases, args.period or ROS.barcode_period, params)
+    windows = phase_windows(scheduler, t_end)
     for ph in windows:
         job = ph["job"]
         tic = time.perf_counter()
@@ -132,10 +138,6 @@ def run(args) -> int:
     periodic = []
     if args.period:
         # the base station's periodic barcodes, with every phase of the bag known
-        scheduler = BarcodeScheduler(args.period, params)
-        for m in phases:
-            scheduler.on_phase(int(m.index), m.name, m.motion, float(m.t_start), float(m.t_end), bool(m.finished),
-                               stamp_to_seconds(m.header.stamp.sec, m.header.stamp.nanosec))
         k = 1
         while k * args.period <= t_end + TIME_TOL:
             job = scheduler.periodic_job(round(k * args.period, 9))

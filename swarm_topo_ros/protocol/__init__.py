@@ -12,6 +12,7 @@ by construction.
 - :mod:`.hold_gate`: when the emulator may take its next step (controller
   hold, ``max_lead``, ``duration``, subscriber matching).
 - :mod:`.tau_queue`: a tau_exit switch queued between two steps, applied in agent order.
+- :mod:`.switch_round`: one switch of every biobot's tau_exit: requests, re-sends, give-ups.
 - :mod:`.adaptive_loop`: the adaptive controller's decision per barcode.
 - :mod:`.schedule_follower`: the schedule controller's decision per clock tick.
 

@@ -60,8 +60,9 @@ def test_a_phase_end_job_waits_for_its_end_to_be_confirmed():
 def test_keep_from_covers_the_confirming_window_and_pending_jobs():
     s = BarcodeScheduler(10.0, W40)
     table_ii(s, 2)
-    s.due(100.0)  # next periodic 110: its window [70, 110] and the confirming one [30, 70]; not before 40 is
-    # not the scheduler's concern (the estimate's t_min), the open phase II ends at 150: keep from 70
+    s.due(100.0)  # releases phase I's end job and the periodic ones up to 100 s
+    # the next periodic window [70, 110] and its confirming window [30, 70]: keep from 30 (the open phase II
+    # ends at 150 and needs only [70, 150])
     assert s.keep_from(100.0) == pytest.approx(min(110.0 - 80.0, 150.0 - 80.0) - 1e-6)
     assert BarcodeScheduler(10.0, dataclasses.replace(W40, window=None)).keep_from(100.0) is None
 
