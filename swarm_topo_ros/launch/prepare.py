@@ -28,6 +28,7 @@ from pathlib import Path
 
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.defaults import EXPLORED, ROS
+from swarm_topo_ros.fastdds_profile import ensure_profile
 from swarm_topo_ros.launch.options import LaunchOptions
 from swarm_topo_ros.launch.scenario import LaunchError, RunScenario, resolve_scenario
 
@@ -155,8 +156,13 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
 
 
 def child_env(domain_id: int, out: Path) -> dict:
-    """The children's environment: the run's domain, localhost discovery, ``OUT/ros_log``, this package first."""
+    """The children's environment: the run's domain, localhost discovery, ``OUT/ros_log``, this package first,
+    and (unless a profile file or another RMW is configured) ``OUT/fastdds_profile.xml``: the package's reader
+    limits with no local endpoint matching, which no launched process needs (each one's node reads only
+    what other processes publish) and which makes creating the biobots about 3x faster
+    (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT`` must exist."""
     env = dict(os.environ)
+    ensure_profile(env, ignore_local_endpoints=True, path=out / "fastdds_profile.xml")
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_LOG_DIR"] = str((out / "ros_log").resolve())
@@ -203,7 +209,8 @@ class RunPlan:
 
 
 def prepare(opt: LaunchOptions) -> RunPlan:
-    """Options -> :class:`RunPlan`; creates ``OUT/logs``, ``OUT/ros_log`` and (fixed schedule) ``OUT/schedule.yaml``.
+    """Options -> :class:`RunPlan`; creates ``OUT/logs``, ``OUT/ros_log``, ``OUT/fastdds_profile.xml`` (see
+    :func:`child_env`) and (fixed schedule) ``OUT/schedule.yaml``.
 
     Raises :class:`LaunchError` (message without the ``swarm-topo run:``
     prefix) for options no run can take, before anything is created.

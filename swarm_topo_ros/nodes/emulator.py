@@ -325,8 +325,15 @@ class EmulatorNode(Node):
 
 
 def main(args=None) -> int:
-    """``emulator`` console script: run the world until ``duration`` (exit 0) or SIGINT/SIGTERM."""
+    """``emulator`` console script: run the world until ``duration`` (exit 0) or SIGINT/SIGTERM.
+
+    Its process matches no endpoint of its own (:mod:`swarm_topo_ros.fastdds_profile`: the biobots are
+    created about 3x faster), unless a Fast DDS profile file is configured.
+    """
+    from swarm_topo_ros.fastdds_profile import ensure_profile
     from swarm_topo_ros.nodes.node_main import node_main
+
+    ensure_profile(ignore_local_endpoints=True)
 
     def spin(node, executor, stop) -> int:
         node.run(executor, should_stop=stop)

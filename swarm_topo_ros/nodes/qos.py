@@ -71,51 +71,17 @@ def ground_truth_arena_qos() -> QoSProfile:
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-
-
-_READER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
-<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <data_reader profile_name="swarm_topo_default_reader" is_default_profile="true">
-    <topic>
-      <resourceLimitsQos>
-        <max_samples>{n}</max_samples>
-        <max_samples_per_instance>{n}</max_samples_per_instance>
-      </resourceLimitsQos>
-    </topic>
-  </data_reader>
-</profiles>
-"""
-
-
 def ensure_reader_resource_limits(max_samples: int = ROS.tag_qos_depth) -> str | None:
     """Let Fast DDS readers of this process hold ``max_samples`` unread samples (call before ``rclpy.init``).
 
     Measured here (rmw_fastrtps_cpp 8.4, Jazzy): a reader never holds more
     than Fast DDS's default ``max_samples`` = 5000 unread samples, whatever
-    the QoS depth (10000 for the tags): in one process the rest is lost,
-    across processes the writer re-sends it slowly.  This writes a default
-    reader profile raising the limit and points ``FASTRTPS_DEFAULT_PROFILES_FILE``
-    at it, unless a profile file is already configured or another RMW is
-    chosen.  Returns the profile path (None if nothing was done).
+    the QoS depth (10000 for the tags).  Points ``FASTRTPS_DEFAULT_PROFILES_FILE``
+    at :func:`swarm_topo_ros.fastdds_profile.profile_xml`, unless a profile
+    file is already configured or another RMW is chosen.  Returns the profile
+    path (None if nothing was done).
     """
-    import os
-    import tempfile
+    from swarm_topo_ros.fastdds_profile import ensure_profile
 
-    if os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE") or os.environ.get("FASTDDS_DEFAULT_PROFILES_FILE"):
-        return None
-    if os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp") != "rmw_fastrtps_cpp":
-        return None
-    path = os.path.join(tempfile.gettempdir(), f"swarm_topo_fastdds_reader_{int(max_samples)}.xml")
-    text = _READER_PROFILE.format(n=int(max_samples))
-    try:
-        with open(path) as fh:
-            same = fh.read() == text
-    except OSError:
-        same = False
-    if not same:
-        tmp = f"{path}.{os.getpid()}"
-        with open(tmp, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = path
-    return path
+    path = ensure_profile(max_samples=max_samples)
+    return None if path is None else str(path)

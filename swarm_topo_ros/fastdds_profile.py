@@ -1,0 +1,106 @@
+"""The Fast DDS XML profile of this package's processes (no rclpy: the launcher writes it too).
+
+Two settings, each measured (``bench/README.md``, "ROS graph"):
+
+- **Reader sample cap.** A Fast DDS reader never holds more than its
+  ``max_samples`` unread samples (default 5000) whatever the QoS depth: in one
+  process the rest is lost, across processes the writer re-sends it slowly.
+  The profile raises it to ``ROS.tag_qos_depth``.
+- **No local matching** (``ignore_local_endpoints``, only where asked).  Fast
+  DDS matches every new endpoint against every endpoint of its own
+  participant, copying each one's proxy data: the cost of creating the
+  emulator's 250 biobots (14 endpoints each) grows with the square of the
+  endpoints.  The property ``fastdds.ignore_local_endpoints`` skips that
+  pairing; the price is that a reader never matches a writer of the *same*
+  process.  That holds for every process the launcher starts (each node
+  subscribes only to topics published by other processes), and for the
+  emulator process (its biobots publish, the readers are elsewhere), not in
+  general: in-process graphs (tests, one-executor benches) need it off.
+
+:func:`ensure_profile` points ``FASTRTPS_DEFAULT_PROFILES_FILE`` at the
+profile unless a profile file is already configured (the user's wins) or
+another RMW is chosen.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import MutableMapping
+from pathlib import Path
+
+from swarm_topo_ros.defaults import ROS
+
+#: The environment variables Fast DDS reads the default profile file from (either one is the user's choice).
+PROFILE_ENV = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
+
+_PARTICIPANT = """  <participant profile_name="swarm_topo_participant" is_default_profile="true">
+    <rtps>
+      <propertiesPolicy>
+        <properties>
+          <property>
+            <name>fastdds.ignore_local_endpoints</name>
+            <value>true</value>
+          </property>
+        </properties>
+      </propertiesPolicy>
+    </rtps>
+  </participant>
+"""
+
+_READER = """  <data_reader profile_name="swarm_topo_default_reader" is_default_profile="true">
+    <topic>
+      <resourceLimitsQos>
+        <max_samples>{n}</max_samples>
+        <max_samples_per_instance>{n}</max_samples_per_instance>
+      </resourceLimitsQos>
+    </topic>
+  </data_reader>
+"""
+
+
+def profile_xml(max_samples: int = ROS.tag_qos_depth, ignore_local_endpoints: bool = False) -> str:
+    """The profile text: a default reader holding ``max_samples`` unread samples, and with
+    ``ignore_local_endpoints`` a default participant that does not match its own endpoints."""
+    body = (_PARTICIPANT if ignore_local_endpoints else "") + _READER.format(n=int(max_samples))
+    return ('<?xml version="1.0" encoding="UTF-8" ?>\n'
+            '<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">\n' + body + "</profiles>\n")
+
+
+def write_profile(path: Path | str, max_samples: int = ROS.tag_qos_depth,
+                  ignore_local_endpoints: bool = False) -> Path:
+    """Write :func:`profile_xml` to ``path`` (atomically; left alone when it already holds that text)."""
+    path = Path(path)
+    text = profile_xml(max_samples, ignore_local_endpoints)
+    try:
+        if path.read_text() == text:
+            return path
+    except OSError:
+        pass
+    tmp = path.with_name(f"{path.name}.{os.getpid()}")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+    return path
+
+
+def profile_configured(env: MutableMapping[str, str] | None = None) -> bool:
+    """True when ``env`` (default ``os.environ``) already names a profile file or chooses another RMW."""
+    env = os.environ if env is None else env
+    return any(env.get(k) for k in PROFILE_ENV) or env.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp") != "rmw_fastrtps_cpp"
+
+
+def ensure_profile(env: MutableMapping[str, str] | None = None, *, max_samples: int = ROS.tag_qos_depth,
+                   ignore_local_endpoints: bool = False, path: Path | str | None = None) -> Path | None:
+    """Point ``env`` (default ``os.environ``; before ``rclpy.init``) at this package's profile.
+
+    Nothing is done (None) when :func:`profile_configured`.  ``path``
+    defaults to one file per setting in the temp directory.  Returns the path.
+    """
+    env = os.environ if env is None else env
+    if profile_configured(env):
+        return None
+    if path is None:
+        tag = "_no_local" if ignore_local_endpoints else ""
+        path = Path(tempfile.gettempdir()) / f"swarm_topo_fastdds_{int(max_samples)}{tag}.xml"
+    written = write_profile(path, max_samples, ignore_local_endpoints)
+    env[PROFILE_ENV[0]] = str(written)
+    return written

@@ -1,0 +1,149 @@
+"""The package's Fast DDS profile: its XML, who writes it, and (in subprocesses) that Fast DDS applies it.
+
+The DDS tests show both sides of ``ignore_local_endpoints``: a reader and a
+writer of one process no longer match (the price, and the proof that the
+profile is read), and the emulator started by its ``main`` (which sets it)
+still serves every biobot's parameters and node name to another process.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+import time
+import xml.etree.ElementTree as ET
+
+import pytest
+from ros_support import next_domain_id, ros_env, stop
+
+from swarm_topo_ros.defaults import ROS, biobot_name
+from swarm_topo_ros.fastdds_profile import PROFILE_ENV, ensure_profile, profile_configured, profile_xml, write_profile
+
+NS = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+
+
+def _property(root) -> dict[str, str]:
+    return {p.findtext("f:name", namespaces=NS): p.findtext("f:value", namespaces=NS)
+            for p in root.iterfind(".//f:property", NS)}
+
+
+def test_reader_limits_only_by_default():
+    root = ET.fromstring(profile_xml(1234))
+    assert root.find("f:participant", NS) is None
+    reader = root.find("f:data_reader", NS)
+    assert reader.get("is_default_profile") == "true"
+    assert reader.findtext(".//f:max_samples", namespaces=NS) == "1234"
+    assert reader.findtext(".//f:max_samples_per_instance", namespaces=NS) == "1234"
+
+
+def test_no_local_matching_is_a_default_participant_property():
+    root = ET.fromstring(profile_xml(ROS.tag_qos_depth, ignore_local_endpoints=True))
+    part = root.find("f:participant", NS)
+    assert part is not None and part.get("is_default_profile") == "true"
+    assert _property(root) == {"fastdds.ignore_local_endpoints": "true"}
+    assert root.findtext(".//f:max_samples", namespaces=NS) == str(ROS.tag_qos_depth)
+
+
+def test_write_is_idempotent_and_replaces_other_text(tmp_path):
+    path = tmp_path / "p.xml"
+    path.write_text("old")
+    write_profile(path, 10)
+    assert path.read_text() == profile_xml(10)
+    mtime = path.stat().st_mtime_ns
+    time.sleep(0.01)
+    write_profile(path, 10)
+    assert path.stat().st_mtime_ns == mtime
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.xml"]
+
+
+@pytest.mark.parametrize("env", [{PROFILE_ENV[0]: "/x.xml"}, {PROFILE_ENV[1]: "/x.xml"},
+                                 {"RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp"}])
+def test_a_configured_profile_or_another_rmw_wins(tmp_path, env):
+    before = dict(env)
+    assert profile_configured(env)
+    assert ensure_profile(env, path=tmp_path / "p.xml") is None
+    assert env == before and not (tmp_path / "p.xml").exists()
+
+
+def test_ensure_points_the_environment_at_the_file(tmp_path):
+    env: dict[str, str] = {}
+    path = ensure_profile(env, ignore_local_endpoints=True, path=tmp_path / "p.xml")
+    assert env == {PROFILE_ENV[0]: str(path)}
+    assert path.read_text() == profile_xml(ROS.tag_qos_depth, ignore_local_endpoints=True)
+
+
+_SAME_PROCESS = textwrap.dedent("""
+    import time, rclpy
+    from std_msgs.msg import String
+    rclpy.init()
+    node = rclpy.create_node("same_process")
+    pub = node.create_publisher(String, "/same_process_topic", 10)
+    node.create_subscription(String, "/same_process_topic", lambda m: None, 10)
+    end = time.monotonic() + 3.0
+    while time.monotonic() < end and pub.get_subscription_count() == 0:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    print(pub.get_subscription_count())
+""")
+
+
+@pytest.mark.parametrize("ignore_local", [False, True])
+def test_fast_dds_reads_the_profile(tmp_path, ignore_local):
+    """A reader of the writer's own process matches, unless the profile says not to."""
+    env = ros_env(tmp_path, next_domain_id())
+    env.pop(PROFILE_ENV[1], None)
+    env[PROFILE_ENV[0]] = str(write_profile(tmp_path / "p.xml", 100, ignore_local_endpoints=ignore_local))
+    out = subprocess.run([sys.executable, "-c", _SAME_PROCESS], env=env, capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split()[-1] == ("0" if ignore_local else "1")
+
+
+def test_emulator_main_keeps_parameters_and_names_reachable(tmp_path, ros_context, executor):
+    """``emulator`` main without local matching: another process lists, describes, gets and sets a biobot's
+    parameters (the services ``ros2 param`` uses) and sees every biobot node (``ros2 node list``)."""
+    import os
+
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    from ros_support import spin_until
+
+    agents = 12
+    domain = ros_context.get_domain_id()
+    env = ros_env(tmp_path, domain)
+    for k in PROFILE_ENV:
+        env.pop(k, None)
+    env["TMPDIR"] = str(tmp_path)  # ensure_profile's file goes here
+    log = open(tmp_path / "emulator.err", "wb")
+    proc = subprocess.Popen([sys.executable, "-m", "swarm_topo_ros.nodes.emulator", "--ros-args",
+                             "-p", f"agents:={agents}", "-p", "arena:=d1", "-p", "realtime_factor:=1.0",
+                             "-p", "log_period:=1000.0"], env=env, stdout=subprocess.DEVNULL, stderr=log)
+    node = __import__("rclpy").create_node("probe", context=ros_context)
+    executor.add_node(node)
+    try:
+        name = biobot_name(agents - 1)
+
+        def all_biobots_seen() -> bool:
+            names = {n for n, _ in node.get_node_names_and_namespaces()}
+            return {biobot_name(i) for i in range(agents)} <= names
+
+        assert spin_until(executor, all_biobots_seen, timeout=60.0), (tmp_path / "emulator.err").read_text()[-2000:]
+        written = [p for p in os.listdir(tmp_path) if p.startswith("swarm_topo_fastdds") and "no_local" in p]
+        assert written, os.listdir(tmp_path)
+        client = AsyncParameterClient(node, name)
+        assert spin_until(executor, client.services_are_ready, timeout=30.0)
+
+        def call(fut):
+            assert spin_until(executor, fut.done, timeout=10.0)
+            return fut.result()
+
+        assert "tau_exit" in call(client.list_parameters()).result.names
+        assert call(client.describe_parameters(["tau_exit"])).descriptors[0].name == "tau_exit"
+        assert call(client.get_parameters(["tau_exit"])).values[0].double_value == pytest.approx(7.69)
+        assert call(client.set_parameters([Parameter("tau_exit", value=0.0)])).results[0].successful
+        assert call(client.get_parameters(["tau_exit"])).values[0].double_value == 0.0
+        refused = call(client.set_parameters([Parameter("tau_exit", value=-1.0)])).results[0]
+        assert not refused.successful and refused.reason
+    finally:
+        node.destroy_node()
+        stop(proc)
+        log.close()
