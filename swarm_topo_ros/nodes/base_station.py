@@ -26,9 +26,12 @@ subscribes to ``/encounter_tags`` (reliable, KEEP_ALL, volatile: ``qos.tag_subsc
   arrives) it publishes a ``phase_end`` barcode over
   ``[max(t_start, t_end - window), t_end]`` once that is lossless.
 
-The estimate (0.1-0.3 s) runs in a worker thread so the executor keeps
-taking tags from DDS meanwhile (a blocked executor lets the reader history
-fill, see ``bench/README.md``); barcodes are published in window order.
+The estimate (0.2-0.9 s with its confirming window) is handed by a worker
+thread to a worker process (:class:`~swarm_topo_ros.protocol.estimate_pool.EstimatePool`),
+so the executor keeps taking tags from DDS meanwhile: in a thread the
+estimate holds the GIL and the reader history fills (``bench/README.md``);
+barcodes are published in window order.  If the worker process dies, an
+error names it and the thread computes the estimates from then on.
 
 Memory is bounded: events older than what any future window needs are
 dropped (with ``window = inf`` every event is kept).  An open-ended phase
@@ -62,6 +65,7 @@ from swarm_topo_ros.protocol.barcode_schedule import (
     estimate_job,
     job_events_from,
 )
+from swarm_topo_ros.protocol.estimate_pool import EstimatePool, EstimateWorkerDied
 from swarm_topo_ros.timebase import ns_to_seconds, seconds_to_ns
 from swarm_topo_ros.topology.event_store import EventStore
 from swarm_topo_ros.topology.tag_filter import MALFORMED_REASONS, Admission, TagFilter
@@ -109,6 +113,7 @@ class BaseStationNode(Node):
         self.create_timer(5.0, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._jobs: queue.Queue = queue.Queue()
         self._worker = None
+        self._pool = EstimatePool() if self.compute_in_thread and cfg.compute_in_process else None
         if self.compute_in_thread:
             self._worker = threading.Thread(target=self._work, name="base_station_estimate", daemon=True)
             self._worker.start()
@@ -215,7 +220,7 @@ class BaseStationNode(Node):
 
     def _compute(self, job: BarcodeJob, events, counts: dict) -> None:
         tic = time.perf_counter()
-        est = estimate_job(events, job, self.topology, self.seed)
+        est = self._estimate(job, events)
         msg = estimate_to_barcode(est, phase=job.phase, motion=job.motion, phase_end=job.phase_end, **counts)
         if not publish_unless_shut_down(self, self._barcode_pub, msg):
             return  # shutting down: the barcode (and its log line) would go to a closed context
@@ -224,6 +229,15 @@ class BaseStationNode(Node):
         self.get_logger().info(
             f"barcode ({kind}) window [{est.window[0]:.1f}, {est.window[1]:.1f}] s: betti {tuple(est.betti)}, "
             f"{est.n_events_window} events, computed in {time.perf_counter() - tic:.2f} s")
+
+    def _estimate(self, job: BarcodeJob, events):
+        if self._pool is not None:
+            try:
+                return self._pool.estimate(events, job, self.topology, self.seed)
+            except EstimateWorkerDied as exc:
+                self.get_logger().error(f"{exc}; the estimates are computed in this process from now on")
+                self._pool = None
+        return estimate_job(events, job, self.topology, self.seed)
 
     def wait_idle(self, timeout: float = 10.0) -> bool:
         """Block until every queued barcode has been computed (for tests and clean shutdown)."""
@@ -265,6 +279,9 @@ class BaseStationNode(Node):
             self._jobs.put(None)
             self._worker.join(timeout=10.0)
             self._worker = None
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
         super().destroy_node()
 
 

@@ -10,6 +10,9 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
     tag_lead (double, s): stamps further ahead of the newest status are refused (default
         ``ROS.tag_lead_periods`` x barcode_period).
     compute_in_thread (bool, default true): run the estimate in a worker thread.
+    compute_in_process (bool, default true): with ``compute_in_thread``, that thread hands each estimate
+        to a worker process (``protocol/estimate_pool.py``: the estimate holds the GIL, so in a thread
+        it stops the node from taking tags); false: the thread computes it.
     seed_bag (str): a rosbag2 directory recorded so far; its tags, statuses and phases are
         preloaded (``bag/preload.py``), so a station restarted mid-run continues with the barcodes
         of an uninterrupted one ("" = none; the name is kept for compatibility: it preloads).
@@ -37,6 +40,7 @@ class BaseStationParams:
     tag_lead: float
     compute_in_thread: bool
     seed_bag: str
+    compute_in_process: bool = True
 
 
 def declare_base_station_params(node) -> BaseStationParams:
@@ -63,6 +67,8 @@ def declare_base_station_params(node) -> BaseStationParams:
                        "refuse tags stamped more than this ahead of the newest /swarm/status, s of sim time "
                        "(default ROS.tag_lead_periods x barcode_period)"))
     in_thread = bool(p("compute_in_thread", True, "run the estimate in a worker thread"))
+    in_process = bool(p("compute_in_process", True, "with compute_in_thread: that thread has each estimate "
+                                                    "computed in a worker process (off this node's GIL)"))
     seed_bag = str(p("seed_bag", "", "rosbag2 directory recorded so far: preload its tags, statuses and phases "
                                      "(restart mid-run)"))
     t = topology
@@ -71,4 +77,4 @@ def declare_base_station_params(node) -> BaseStationParams:
             and 0 <= tag_lead < math.inf):
         raise ValueError(f"bad base_station parameters: {t}, barcode_period={period}, "
                          f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0)")
-    return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag)
+    return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag, in_process)

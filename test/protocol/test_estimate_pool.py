@@ -1,0 +1,68 @@
+"""EstimatePool: the same estimate as in this process, slimmed; a dead worker is named, not hidden."""
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+
+import numpy as np
+import pytest
+
+from swarm_topo_ros.defaults import TOPOLOGY
+from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, estimate_job
+from swarm_topo_ros.protocol.estimate_pool import EstimatePool, EstimateWorkerDied, slim_estimate
+from swarm_topo_ros.topology.synthetic import random_walk_stream
+
+
+@pytest.fixture(scope="module")
+def events():
+    return random_walk_stream(n_agents=120, box=600.0, duration=120.0)
+
+
+@pytest.fixture
+def pool():
+    p = EstimatePool()
+    yield p
+    p.close()
+
+
+def test_same_estimate_as_in_this_process(events, pool):
+    job = BarcodeJob(100.0, 60.0, "", "NM", False)
+    here = estimate_job(events, job, TOPOLOGY, 3)
+    there = pool.estimate(events, job, TOPOLOGY, 3)
+    assert there.betti == here.betti and there.verdict == here.verdict
+    assert there.confidence == here.confidence and there.window == here.window
+    assert there.previous_window == here.previous_window and there.previous_betti == here.previous_betti
+    for dim in (0, 1):
+        np.testing.assert_array_equal(there.barcode.intervals(dim), here.barcode.intervals(dim))
+    np.testing.assert_array_equal(there.landmark_index, here.landmark_index)
+    assert there.witness_distances is None and here.witness_distances is not None
+    assert there.previous is not None and there.previous.witness_distances is None
+
+
+def test_slim_keeps_everything_but_the_witness_distances(events):
+    est = estimate_job(events, BarcodeJob(100.0, 60.0, "", "NM", False), TOPOLOGY, 0)
+    slim = slim_estimate(est)
+    assert slim.witness_distances is None and est.witness_distances is not None  # est itself unchanged
+    np.testing.assert_array_equal(slim.edges, est.edges)
+    assert slim.significance == est.significance
+
+
+def test_a_killed_worker_is_named_with_its_exit_code(events, pool):
+    job = BarcodeJob(100.0, 60.0, "", "NM", False)
+    pool.estimate(events, job, TOPOLOGY, 0)  # the worker is up
+    pid = pool.pid
+    assert pid is not None and pid != os.getpid()
+    os.kill(pid, signal.SIGKILL)
+    with pytest.raises(EstimateWorkerDied, match=rf"pid {pid}\) died with exit code -9"):
+        pool.estimate(events, job, TOPOLOGY, 0)
+    with pytest.raises(EstimateWorkerDied, match="closed"):
+        pool.estimate(events, job, TOPOLOGY, 0)
+    pool.close()  # idempotent
+
+
+def test_an_error_of_the_estimate_comes_back_as_itself(events, pool):
+    bad = dataclasses.replace(TOPOLOGY, nu=5)
+    with pytest.raises(ValueError, match="nu must be 0, 1 or 2"):
+        pool.estimate(events, BarcodeJob(100.0, 60.0, "", "NM", False), bad, 0)
+    assert pool.estimate(events, BarcodeJob(100.0, 60.0, "", "NM", False), TOPOLOGY, 0).betti is not None
