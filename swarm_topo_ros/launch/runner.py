@@ -77,7 +77,12 @@ __all__ = ["CONTROLLERS", "SCENARIOS", "LaunchError", "LaunchOptions", "RunScena
 
 @dataclass
 class Child:
-    """A started (or to be started) node process: its command line, log files, process and exit code."""
+    """A started (or to be started) node process: its command line, log files, process and exit code.
+
+    ``cpu_s``: user + system CPU s of the process over its whole life (its reaped children, such as the
+    base station's estimate worker, included), from ``wait4`` once it has ended (None before, or where
+    ``os.wait4`` does not exist).
+    """
 
     name: str
     cmd: list[str]
@@ -85,6 +90,7 @@ class Child:
     err_path: Path
     proc: subprocess.Popen | None = None
     code: int | None = None
+    cpu_s: float | None = None
 
     @classmethod
     def from_spec(cls, spec: ChildSpec, logs: Path) -> Child:
@@ -99,7 +105,18 @@ class Child:
 
     def poll(self) -> int | None:
         if self.proc is not None and self.code is None:
-            self.code = self.proc.poll()
+            if not hasattr(os, "wait4"):
+                self.code = self.proc.poll()
+                return self.code
+            try:
+                pid, status, usage = os.wait4(self.proc.pid, os.WNOHANG)
+            except ChildProcessError:  # reaped elsewhere
+                self.code = self.proc.poll()
+                return self.code
+            if pid:
+                self.proc.returncode = os.waitstatus_to_exitcode(status)  # Popen.poll/wait then return it
+                self.code = self.proc.returncode
+                self.cpu_s = usage.ru_utime + usage.ru_stime
         return self.code
 
     def signal(self, sig) -> None:
@@ -281,7 +298,10 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
     timing = {"startup_s": startup_summary(run.wall0, emu_timing,
                                            read_timing(out / "logs" / "controller_timing.json")),
               "step_wall_s": step_wall(emu_timing),
-              "barcode_latency_s": barcode_latency_summary(mon.barcode_latencies() if mon is not None else [])}
+              "barcode_latency_s": barcode_latency_summary(mon.barcode_latencies() if mon is not None else []),
+              # what each process used over its life (2 cores: the sum over the wall time is the load)
+              "cpu_s": {**{c.name: None if c.cpu_s is None else round(c.cpu_s, 2) for c in run.children},
+                        "launcher": round(time.process_time(), 2)}}
     summary = build_summary(opt, plan.scenario, mon, wall_time=run.wall, step_wall=step_wall_launcher,
                             status=run.status, problems=run.problems, domain_id=plan.domain_id,
                             max_lead=plan.max_lead, timing=timing)

@@ -153,7 +153,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
         "n_barcodes": None if mon is None else mon.n_barcodes,
         "wall_time_s": wall_time,
         "stepping_wall_time_s": step_wall,
-        # startup_s, step_wall_s, barcode_latency_s (launch/timing.py)
+        # startup_s, step_wall_s, barcode_latency_s (launch/timing.py), cpu_s (launch/runner.py)
         **(timing or {}),
         "sim_time_s": sim_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else None,

@@ -65,6 +65,13 @@ def test_two_phase_run_writes_a_consistent_summary(tmp_path):
     assert 0 < s["step_wall_s"] <= s["wall_time_s"]
     lat = s["barcode_latency_s"]
     assert lat["n"] >= 2 and 0 <= lat["median"] <= lat["max"] and lat["phase_end"]["max"] is not None
+    # CPU s of each process's whole life: every child was reaped by the launcher; the processes' imports
+    # alone take well over 0.1 s, and a process cannot use more than the 2 cores x wall time of the run
+    cpu = s["cpu_s"]
+    assert set(cpu) == {"base_station", "controller", "emulator", "launcher"}, cpu
+    assert all(0.1 < cpu[k] < (os.cpu_count() or 1) * (s["wall_time_s"] + 60) for k in cpu), cpu
+    # the children run the launcher's Fast DDS profile (no local endpoint matching)
+    assert "fastdds.ignore_local_endpoints" in (out / "fastdds_profile.xml").read_text()
     assert (out / "barcodes.png").stat().st_size > 1000
     assert (out / "schedule.yaml").exists() and (out / "logs" / "emulator.err").exists()
     assert any(line.startswith("[") and "tags published" in line for line in lines)  # progress was shown
