@@ -13,8 +13,9 @@ AdaptiveControllerNode``: from the base station's barcodes).  It does:
    (``rcl_interfaces/srv/SetParameters`` on ``<biobot>/set_parameters``) per
    biobot, the only service the controller calls (an ``AsyncParameterClient``
    made six per biobot: 1500 clients for 250 biobots, whose discovery took
-   about 11 s of each run); every client is polled with ``service_is_ready``
-   in one wall-clock tick (``TICK_S``), so all are waited for at once;
+   about 11 s of each run); all are waited for at once: each wall-clock tick
+   (``TICK_S``) polls ``service_is_ready`` in name order up to the first
+   client not ready yet (one call walks the whole graph cache);
 2. :meth:`switch` (index, phase): set ``tau_exit`` on EVERY biobot through
    its ``set_parameters`` service, all requests in
    flight at once; a request not answered within ``request_timeout`` wall s is
@@ -180,9 +181,17 @@ class SwitchingNode(Node):
         if self._startup_deadline is None:
             self._startup_deadline = now + self.startup_timeout
         if len(self._ready) < len(self.biobots):
+            # in name order, up to the first one not ready (the emulator creates them in that order; each
+            # service_is_ready walks the whole graph cache, on the cores the biobots are being created on);
+            # all of them at the deadline, so the error names exactly the missing ones
+            full = now >= self._startup_deadline
             for name, client in self._param_clients.items():
-                if name not in self._ready and client.service_is_ready():
+                if name in self._ready:
+                    continue
+                if client.service_is_ready():
                     self._ready.add(name)
+                elif not full:
+                    break
             if len(self._ready) == len(self.biobots):
                 self.timing["services_ready"] = time.monotonic()
         missing = [n for n in self.biobots if n not in self._ready]

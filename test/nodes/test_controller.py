@@ -137,6 +137,20 @@ def test_a_biobot_that_refuses_or_does_not_answer_is_counted_and_named(ctx):
     assert all(math.isinf(x) for x in swarm.tau_exit)
 
 
+def test_start_up_names_exactly_the_missing_biobots(ctx):
+    """The start-up poll stops at the first biobot not up yet; at the deadline it looks at every one, so a
+    missing biobot in the middle of the list does not make the ones after it count as missing."""
+    swarm = Swarm(load_arena("d1"), 3, seed=2)
+    bots = [BiobotNode(swarm, i, context=ctx) for i in (0, 2)]
+    names = [biobot_name(0), biobot_name(1), biobot_name(2)]  # biobot_001 does not exist
+    h = Harness(ctx, names, startup_timeout=1.0, switch_timeout=1.0, request_timeout=0.3)
+    h.add(*bots)
+    assert h.wait_phase(0, timeout=20.0)
+    assert h.ctl._ready == {biobot_name(0), biobot_name(2)}
+    res = h.ctl.results[-1]
+    assert res.switched == [biobot_name(0), biobot_name(2)] and set(res.failed) == {biobot_name(1)}
+
+
 def test_biobots_from_agents_and_a_bad_configuration(ctx):
     ctl = ControllerNode(context=ctx, phases=SCHEDULE, parameter_overrides=[Parameter("agents", value=3)])
     assert ctl.biobots == ["biobot_000", "biobot_001", "biobot_002"]
