@@ -9,26 +9,9 @@ leaves no orphan holding a DDS domain.
 from __future__ import annotations
 
 import importlib
-import os
-import signal
 import sys
 
-PR_SET_PDEATHSIG = 1
-
-
-def _die_with_parent() -> None:
-    if not sys.platform.startswith("linux"):
-        return
-    try:
-        import ctypes
-
-        libc = ctypes.CDLL(None, use_errno=True)
-        parent = os.getppid()
-        libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
-        if os.getppid() != parent or parent == 1:  # the launcher died before prctl
-            os.kill(os.getpid(), signal.SIGTERM)
-    except (OSError, AttributeError):
-        pass
+from swarm_topo_ros.parent_death import die_with_parent
 
 
 def main() -> int:
@@ -36,7 +19,7 @@ def main() -> int:
         print("usage: python -m swarm_topo_ros.launch.child MODULE [--ros-args ...]", file=sys.stderr)
         return 2
     module = sys.argv[1]
-    _die_with_parent()
+    die_with_parent()
     sys.argv = [module, *sys.argv[2:]]
     entry = importlib.import_module(module).main
     return int(entry() or 0)

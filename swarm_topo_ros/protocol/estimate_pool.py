@@ -12,8 +12,9 @@ taking tags.
 :class:`EstimatePool` is one spawned worker process (``spawn``: a fork of a
 process that runs DDS threads is unsafe) that imports the pipeline as soon as
 it is created (so the first barcode does not wait for the imports) and ignores
-SIGINT (the owner's Ctrl-C shuts it down through :meth:`EstimatePool.close`;
-if the owner dies the worker's pipe closes and it exits).  What comes back is
+SIGINT (the owner's Ctrl-C shuts it down through :meth:`EstimatePool.close`);
+if the owner dies the kernel kills it (``PR_SET_PDEATHSIG``: measured, a
+worker blocked on its pipe outlived a SIGKILLed owner).  What comes back is
 the estimate without the (n_l, n_w) landmark-to-witness distances of each
 window (4.8 MB at 200 x 3000, needed for pictures, not for a Barcode).
 No rclpy here.
@@ -28,6 +29,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from swarm_topo_ros.defaults import TopologyParams
 from swarm_topo_ros.events import Events
+from swarm_topo_ros.parent_death import die_with_parent
 from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, estimate_job
 from swarm_topo_ros.topology.pipeline import TopologyEstimate
 
@@ -46,6 +48,7 @@ def slim_estimate(est: TopologyEstimate) -> TopologyEstimate:
 
 def _worker_init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent(signal.SIGKILL)  # a worker blocked on its pipe would outlive a killed owner
 
 
 def _ready() -> bool:

@@ -4,6 +4,9 @@ from __future__ import annotations
 import dataclasses
 import os
 import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -66,3 +69,39 @@ def test_an_error_of_the_estimate_comes_back_as_itself(events, pool):
     with pytest.raises(ValueError, match="nu must be 0, 1 or 2"):
         pool.estimate(events, BarcodeJob(100.0, 60.0, "", "NM", False), bad, 0)
     assert pool.estimate(events, BarcodeJob(100.0, 60.0, "", "NM", False), TOPOLOGY, 0).betti is not None
+
+
+_OWNER = """
+import time
+from swarm_topo_ros.protocol.estimate_pool import EstimatePool
+pool = EstimatePool()
+pool._warm.result()
+print(pool.pid, flush=True)
+time.sleep(60)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux only")
+def test_the_worker_dies_with_a_killed_owner():
+    owner = subprocess.Popen([sys.executable, "-c", _OWNER], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                             text=True)
+    try:
+        worker = int(owner.stdout.readline())
+    finally:
+        owner.kill()
+        owner.wait()
+
+    def gone() -> bool:
+        try:
+            with open(f"/proc/{worker}/stat") as fh:
+                return fh.read().rsplit(") ", 1)[1].split()[0] == "Z"  # exited, not reaped yet
+        except FileNotFoundError:
+            return True
+
+    end = time.monotonic() + 10.0
+    while not gone() and time.monotonic() < end:
+        time.sleep(0.05)
+    alive = not gone()
+    if alive:
+        os.kill(worker, signal.SIGKILL)
+    assert not alive, "the estimate worker outlived its killed owner"
