@@ -1,7 +1,11 @@
 """Benchmark of the ROS graph: biobot creation, emulator speed, base-station tag ingestion.
 
 Run:  .venv/bin/python bench/bench_ros_graph.py [--duration 400] [--agents 250] [--parts A,B,C,D,E,F,G]
-          [--repeat 3] [--runs 1]
+          [--repeat 3] [--runs 1] [--no-local-endpoints]
+
+--no-local-endpoints: this process's participants match no endpoint of their own (the profile the
+launcher gives its children, ``swarm_topo_ros/fastdds_profile.py``), unless a profile file is configured;
+not with C and F (their base station reads tags from this process).
 
 A  creation of 250 biobot nodes in the emulator: as the emulator makes them (six parameter services, no type
    description service, no rosout), with rclpy's type description service too (the stock node, before
@@ -15,8 +19,8 @@ E  base-station ingestion: 250 publisher nodes in this process push M tags as fa
    tags / (wall time from the first tag to that barcode), with and without the reader profile.
 F  base-station ingestion in ONE process: 250 publisher nodes + base station in one executor.
 G  Table II through the launcher (``swarm-topo run --scenario switching``, separate processes, seed 0,
-   --runs runs): start-up stages, stepping wall time, barcode latency, wall time, real-time factor, tags
-   (the run's summary.json fields)
+   --runs runs): start-up stages, stepping wall time, barcode latency, wall time, real-time factor, tags,
+   CPU s per process (the run's summary.json fields)
 
 Prints one JSON line per measurement.
 """
@@ -285,7 +289,7 @@ def part_g(args) -> None:
             x_real_time_stepping=round(s["realtime_factor_stepping"] or 0, 1),
             tags_published=s["tags_published"], tags_received=s["tags_received"],
             barcode_latency_s={"median": lat.get("median"), "max": lat.get("max"), "n": lat.get("n")},
-            betti=[p["betti"] for p in s["phases"]])
+            cpu_s=s.get("cpu_s"), betti=[p["betti"] for p in s["phases"]])
 
 
 def main() -> None:
@@ -297,9 +301,19 @@ def main() -> None:
     ap.add_argument("--parts", default="A,B,C,D,E,F,G")
     ap.add_argument("--repeat", type=int, default=3, help="runs of A per configuration")
     ap.add_argument("--runs", type=int, default=1, help="launcher runs in G")
+    ap.add_argument("--no-local-endpoints", action="store_true",
+                    help="this process matches no endpoint of its own (not with C, F)")
     args = ap.parse_args()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    out(what="machine", cpus=os.cpu_count(), python=sys.version.split()[0], domain=DOMAIN)
+    profile = None
+    if args.no_local_endpoints:
+        if {"C", "F"} & {p.strip() for p in args.parts.split(",")}:
+            ap.error("--no-local-endpoints cannot run parts C and F (their reader is in this process)")
+        from swarm_topo_ros.fastdds_profile import ensure_profile
+
+        profile = ensure_profile(ignore_local_endpoints=True)  # before the first participant
+    out(what="machine", cpus=os.cpu_count(), python=sys.version.split()[0], domain=DOMAIN,
+        fastdds_profile=os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE"), no_local_endpoints_profile=str(profile))
     for part in args.parts.split(","):
         {"A": part_a, "B": part_b, "C": part_c, "D": part_d, "E": part_e, "F": part_f,
          "G": part_g}[part.strip()](args)

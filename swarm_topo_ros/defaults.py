@@ -378,8 +378,10 @@ class RosParams:
     #: first 1.2 s still missing after 2-4 minutes (on an idle machine, main
     #: ea53dc3, one run completed after an 80 s stall).  1000 never completed:
     #: creating the biobot nodes took 181-300 s (Fast DDS pairs each new
-    #: endpoint with every local endpoint of the other kind: quadratic), then
-    #: the same stall.  Larger swarms run offline (``swarm-topo simulate`` /
+    #: endpoint with every local endpoint of the other kind: quadratic; 51-63 s
+    #: without local matching, session 6), then the base station's reader
+    #: cannot keep up (its per-tag cost grows with the 1000 matched writers,
+    #: perf in docs/ros_graph.md).  Larger swarms run offline (``swarm-topo simulate`` /
     #: ``estimate`` / ``study``: the same core).
     max_graph_biobots: int = 250
     #: Evaluation-only ground truth: every agent's position (geometry_msgs/PoseArray,
