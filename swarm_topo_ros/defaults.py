@@ -384,6 +384,11 @@ class RosParams:
     #: perf in docs/ros_graph.md).  Larger swarms run offline (``swarm-topo simulate`` /
     #: ``estimate`` / ``study``: the same core).
     max_graph_biobots: int = 250
+    #: Worker processes of the base station's estimates (``estimate_workers``, ``protocol/estimate_pool.py``).
+    #: With 2, a barcode's window and its confirming window are computed at once; on 2 cores that did not
+    #: lower the barcode latency (Table II, two interleaved pairs: median 1.06 / 0.91 s with 2 workers,
+    #: 1.05 / 0.82 s with 1; bench/README.md), so 1; more cores may use 2.
+    estimate_workers: int = 1
     #: Evaluation-only ground truth: every agent's position (geometry_msgs/PoseArray,
     #: metres, frame ``ground_truth_frame``), published by the emulator every
     #: ``ground_truth_period`` s of sim time when asked.  The base station never

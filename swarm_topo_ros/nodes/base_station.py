@@ -27,10 +27,11 @@ subscribes to ``/encounter_tags`` (reliable, KEEP_ALL, volatile: ``qos.tag_subsc
   ``[max(t_start, t_end - window), t_end]`` once that is lossless.
 
 The estimate (0.2-0.9 s with its confirming window) is handed by a worker
-thread to a worker process (:class:`~swarm_topo_ros.protocol.estimate_pool.EstimatePool`),
+thread to a worker process (:class:`~swarm_topo_ros.protocol.estimate_pool.EstimatePool`;
+``estimate_workers`` 2: the window and its confirming window at once),
 so the executor keeps taking tags from DDS meanwhile: in a thread the
 estimate holds the GIL and the reader history fills (``bench/README.md``);
-barcodes are published in window order.  If the worker process dies, an
+barcodes are published in window order.  If a worker process dies, an
 error names it and the thread computes the estimates from then on.
 
 Memory is bounded: events older than what any future window needs are
@@ -113,7 +114,7 @@ class BaseStationNode(Node):
         self.create_timer(5.0, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._jobs: queue.Queue = queue.Queue()
         self._worker = None
-        self._pool = EstimatePool() if self.compute_in_thread and cfg.compute_in_process else None
+        self._pool = EstimatePool(cfg.estimate_workers) if self.compute_in_thread and cfg.compute_in_process else None
         if self.compute_in_thread:
             self._worker = threading.Thread(target=self._work, name="base_station_estimate", daemon=True)
             self._worker.start()

@@ -11,8 +11,10 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
         ``ROS.tag_lead_periods`` x barcode_period).
     compute_in_thread (bool, default true): run the estimate in a worker thread.
     compute_in_process (bool, default true): with ``compute_in_thread``, that thread hands each estimate
-        to a worker process (``protocol/estimate_pool.py``: the estimate holds the GIL, so in a thread
+        to worker processes (``protocol/estimate_pool.py``: the estimate holds the GIL, so in a thread
         it stops the node from taking tags); false: the thread computes it.
+    estimate_workers (int, default ``ROS.estimate_workers`` = 1): those processes; 2 computes a
+        barcode's window and its confirming window at once (no gain measured on 2 cores).
     seed_bag (str): a rosbag2 directory recorded so far; its tags, statuses and phases are
         preloaded (``bag/preload.py``), so a station restarted mid-run continues with the barcodes
         of an uninterrupted one ("" = none; the name is kept for compatibility: it preloads).
@@ -41,6 +43,7 @@ class BaseStationParams:
     compute_in_thread: bool
     seed_bag: str
     compute_in_process: bool = True
+    estimate_workers: int = ROS.estimate_workers
 
 
 def declare_base_station_params(node) -> BaseStationParams:
@@ -69,12 +72,17 @@ def declare_base_station_params(node) -> BaseStationParams:
     in_thread = bool(p("compute_in_thread", True, "run the estimate in a worker thread"))
     in_process = bool(p("compute_in_process", True, "with compute_in_thread: that thread has each estimate "
                                                     "computed in a worker process (off this node's GIL)"))
+    workers = int(p("estimate_workers", ROS.estimate_workers,
+                    "worker processes of the estimates (with compute_in_process); 2: a window and its "
+                    "confirming window at once"))
     seed_bag = str(p("seed_bag", "", "rosbag2 directory recorded so far: preload its tags, statuses and phases "
                                      "(restart mid-run)"))
     t = topology
     if not (t.n_events is not None and t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2)
             and window > 0 and period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
-            and 0 <= tag_lead < math.inf):
+            and 0 <= tag_lead < math.inf and workers >= 1):
         raise ValueError(f"bad base_station parameters: {t}, barcode_period={period}, "
-                         f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0)")
-    return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag, in_process)
+                         f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0), "
+                         f"estimate_workers={workers} (>= 1)")
+    return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag, in_process,
+                             workers)

@@ -24,7 +24,13 @@ from swarm_topo_ros.defaults import TopologyParams
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.protocol.phase_log import LoggedPhase, PhaseLog
 from swarm_topo_ros.timebase import MATCH_TOL, TIME_TOL
-from swarm_topo_ros.topology.pipeline import TopologyEstimate, estimate, events_needed_from
+from swarm_topo_ros.topology.pipeline import (
+    EstimatePlan,
+    TopologyEstimate,
+    estimate_planned,
+    events_needed_from,
+    plan_estimate,
+)
 
 __all__ = ["WINDOW_SLACK", "BarcodeJob", "BarcodeScheduler", "estimate_job", "job_events_from", "job_params",
            "periodic_window_start", "phase_start_at"]
@@ -82,13 +88,22 @@ def job_events_from(job: BarcodeJob, topology: TopologyParams) -> float:
     return events_needed_from(job.t0, job.t_end, job.t_min, topology) - WINDOW_SLACK
 
 
+def job_plan(events: Events, job: BarcodeJob, topology: TopologyParams, seed: int
+             ) -> tuple[TopologyParams, EstimatePlan]:
+    """The estimate's parameters for ``job`` and the windows it computes
+    (:func:`~swarm_topo_ros.topology.pipeline.plan_estimate`)."""
+    params = job_params(job, topology)
+    return params, plan_estimate(events, params, t_end=job.t_end, seed=seed, t_min=job.t_min,
+                                 motion=job.motion or None)
+
+
 def estimate_job(events: Events, job: BarcodeJob, topology: TopologyParams, seed: int) -> TopologyEstimate:
     """The barcode of ``job``: :func:`~swarm_topo_ros.topology.pipeline.estimate` over its window.
 
     ``events``: at least the events in ``[job_events_from(job), job.t_end]`` (more are ignored).
     """
-    return estimate(events, job_params(job, topology), t_end=job.t_end, seed=seed, t_min=job.t_min,
-                    motion=job.motion or None)
+    params, plan = job_plan(events, job, topology, seed)
+    return estimate_planned(events, params, plan)
 
 
 class BarcodeScheduler:

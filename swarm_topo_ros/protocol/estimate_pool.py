@@ -1,4 +1,4 @@
-"""Barcode estimates in a worker process, off the interpreter lock of the process that takes the tags.
+"""Barcode estimates in worker processes, off the interpreter lock of the process that takes the tags.
 
 Why (measured, ``bench/README.md`` "Estimates in a worker process"): scipy's
 Dijkstra (the maxmin landmarks) holds the GIL; ripser mostly does.  Two
@@ -9,13 +9,14 @@ fill, the emulator waits on ``max_lead``, and both cores idle half the run.
 In a process of its own the estimate uses the other core while the node keeps
 taking tags.
 
-:class:`EstimatePool` is one spawned worker process (``spawn``: a fork of a
-process that runs DDS threads is unsafe) that imports the pipeline as soon as
-it is created (so the first barcode does not wait for the imports) and ignores
-SIGINT (the owner's Ctrl-C shuts it down through :meth:`EstimatePool.close`);
-if the owner dies the kernel kills it (``PR_SET_PDEATHSIG``: measured, a
+:class:`EstimatePool` is spawned worker processes (``spawn``: a fork of a
+process that runs DDS threads is unsafe; with two, a window and its
+confirming window, independent, are computed at once) that import the
+pipeline as soon as they are created (so the first barcode does not wait for
+the imports) and ignore SIGINT (the owner's Ctrl-C shuts it down through :meth:`EstimatePool.close`);
+if the owner dies the kernel kills them (``PR_SET_PDEATHSIG``: measured, a
 worker blocked on its pipe outlived a SIGKILLed owner).  What comes back is
-the estimate without the (n_l, n_w) landmark-to-witness distances of each
+each window's estimate without the (n_l, n_w) landmark-to-witness distances of each
 window (4.8 MB at 200 x 3000, needed for pictures, not for a Barcode).
 No rclpy here.
 """
@@ -27,11 +28,11 @@ import signal
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
-from swarm_topo_ros.defaults import TopologyParams
+from swarm_topo_ros.defaults import ROS, TopologyParams
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.parent_death import die_with_parent
-from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, estimate_job
-from swarm_topo_ros.topology.pipeline import TopologyEstimate
+from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, job_plan
+from swarm_topo_ros.topology.pipeline import EstimatePlan, TopologyEstimate, combine_estimate, estimate_window
 
 __all__ = ["EstimatePool", "EstimateWorkerDied", "slim_estimate"]
 
@@ -55,31 +56,39 @@ def _ready() -> bool:
     return True
 
 
-def _estimate(events: Events, job: BarcodeJob, topology: TopologyParams, seed: int) -> TopologyEstimate:
-    return slim_estimate(estimate_job(events, job, topology, seed))
+def _window(events: Events, params: TopologyParams, plan: EstimatePlan, previous: bool) -> TopologyEstimate:
+    return slim_estimate(estimate_window(events, params, plan, previous))
 
 
 class EstimatePool:
-    """One worker process computing :func:`~swarm_topo_ros.protocol.barcode_schedule.estimate_job`.
+    """Worker processes computing :func:`~swarm_topo_ros.protocol.barcode_schedule.estimate_job`.
+
+    Args:
+        workers: processes (default ``ROS.estimate_workers``, 1).  The window and its confirming window
+            are independent (:func:`~swarm_topo_ros.topology.pipeline.plan_estimate`): with 2 they are
+            computed at once, a barcode taking about one window's time when two cores are free; 1 computes
+            them in turn.
 
     Calls come from one thread at a time (the base station's estimate thread);
     each blocks until its estimate is back, releasing the GIL meanwhile.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, workers: int = ROS.estimate_workers) -> None:
+        if workers < 1:
+            raise ValueError(f"workers must be >= 1, got {workers}")
         self._pool: ProcessPoolExecutor | None = ProcessPoolExecutor(
-            max_workers=1, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init)
-        self._warm = self._pool.submit(_ready)  # start the process and its imports now
+            max_workers=int(workers), mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init)
+        # start the processes and their imports now
+        self._warm = [self._pool.submit(_ready) for _ in range(int(workers))]
 
-    def _process(self) -> multiprocessing.process.BaseProcess | None:
+    def _processes(self) -> list[multiprocessing.process.BaseProcess]:
         procs = getattr(self._pool, "_processes", None) or {}  # ProcessPoolExecutor's {pid: Process}
-        return next(iter(procs.values()), None)
+        return list(procs.values())
 
     @property
-    def pid(self) -> int | None:
-        """The worker's process id (None before it started or after :meth:`close`)."""
-        proc = self._process()
-        return None if proc is None else proc.pid
+    def pids(self) -> list[int]:
+        """The workers' process ids (empty before they started or after :meth:`close`)."""
+        return [p.pid for p in self._processes() if p.pid is not None]
 
     def estimate(self, events: Events, job: BarcodeJob, topology: TopologyParams, seed: int) -> TopologyEstimate:
         """The estimate of ``job`` over ``events``, computed in the worker (same result as in this process).
@@ -89,16 +98,23 @@ class EstimatePool:
         """
         if self._pool is None:
             raise EstimateWorkerDied("the estimate worker process was closed")
-        proc = self._process()
+        procs = self._processes()
+        params, plan = job_plan(events, job, topology, seed)
         try:
-            return self._pool.submit(_estimate, events, job, topology, seed).result()
+            futures = [self._pool.submit(_window, events, params, plan, False)]
+            if plan.previous is not None:
+                futures.append(self._pool.submit(_window, events, params, plan, True))
+            results = [f.result() for f in futures]
         except BrokenProcessPool as exc:
             self.close()
-            if proc is None:
-                raise EstimateWorkerDied("the estimate worker process died") from exc
-            proc.join(timeout=1.0)
-            raise EstimateWorkerDied(f"the estimate worker process (pid {proc.pid}) died with exit code "
-                                     f"{proc.exitcode}") from exc
+            for p in procs:
+                p.join(timeout=1.0)
+            ended = [p for p in procs if p.exitcode is not None]
+            # the executor terminates the other workers (SIGTERM) once one is gone: name the one that died first
+            culprits = [p for p in ended if p.exitcode != -signal.SIGTERM] or ended
+            dead = ", ".join(f"pid {p.pid} exit code {p.exitcode}" for p in culprits) or "unknown"
+            raise EstimateWorkerDied(f"an estimate worker process died ({dead})") from exc
+        return combine_estimate(plan, results[0], results[1] if len(results) > 1 else None)
 
     def close(self) -> None:
         """Stop the worker (an estimate in progress is abandoned); idempotent."""

@@ -37,8 +37,10 @@ from .persistence import Barcode, component_persistence, describe, flag_persiste
 from .significance import CONFIDENT, ComponentBars, Significance, confirm, judge
 from .witness import lazy_witness_edges
 
-__all__ = ["TopologyEstimate", "estimate", "component_filter", "agent_event_time", "data_window",
-           "events_needed_from", "to_jsonable", "from_jsonable"]
+__all__ = ["EstimatePlan", "TopologyEstimate", "estimate", "plan_estimate", "estimate_window", "combine_estimate",
+           "estimate_planned",
+           "component_filter", "agent_event_time", "data_window", "events_needed_from", "to_jsonable",
+           "from_jsonable"]
 
 STAGES = ("graph", "maxmin", "witness", "persistence")
 #: Tolerance of window boundaries, s (events are on a 0.1 s grid).
@@ -362,6 +364,69 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
     )
 
 
+@dataclass(frozen=True)
+class EstimatePlan:
+    """The windows :func:`estimate` computes (s), chosen from the events before any of them is computed.
+
+    ``window`` = (t0, t1) with ``seed``; ``previous`` the confirming window
+    (None: confirmation off or no room for it) with ``seed + 1``;
+    ``boundary``: the wall-following rule applies; ``choose_s``: wall s spent
+    choosing (added to the ``graph`` timing).
+    """
+
+    window: tuple[float, float]
+    previous: tuple[float, float] | None
+    seed: int
+    boundary: bool
+    confirm: bool
+    choose_s: float = 0.0
+
+
+def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: float | None = None, seed: int = 0,
+                  *, t_min: float | None = None, motion: str | None = None) -> EstimatePlan:
+    """The windows of ``estimate(events, params, t_end, seed, t_min=..., motion=...)`` (same arguments)."""
+    if params.nu not in (0, 1, 2):
+        raise ValueError(f"nu must be 0, 1 or 2, got {params.nu}")
+    lo, t1 = _window(events, params, t_end)
+    first = float(events.t.min()) if len(events) else t1
+    earliest = first if t_min is None else max(float(t_min), min(first, t1))
+    lo = min(t1, max(lo, earliest))  # no window starts before the first event or the phase
+    tic = time.perf_counter()
+    full = motion is not None and motion in params.full_window_motions
+    t0 = lo if full else data_window(events, params, lo, t1)
+    choose_s = time.perf_counter() - tic
+    boundary = motion is not None and motion in params.boundary_motions
+    w = t1 - t0
+    room = params.confirm_previous_window and w > 0 and t0 - w >= earliest - TIME_TOL
+    return EstimatePlan((t0, t1), (t0 - w, t0) if room else None, int(seed), boundary,
+                        bool(params.confirm_previous_window), choose_s)
+
+
+def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, previous: bool = False
+                    ) -> TopologyEstimate:
+    """One window of ``plan`` (the confirming one with ``previous``), judged but not confirmed."""
+    window = plan.previous if previous else plan.window
+    if window is None:
+        raise ValueError("the plan has no confirming window")
+    return _estimate_window(events, params, window[0], window[1], plan.seed + int(previous), plan.boundary)
+
+
+def combine_estimate(plan: EstimatePlan, est: TopologyEstimate, prev: TopologyEstimate | None) -> TopologyEstimate:
+    """The estimate of ``plan`` from its windows' estimates (``prev``: the confirming one, or None)."""
+    est.timings["graph"] += plan.choose_s
+    if not plan.confirm:
+        return est
+    if prev is not None:
+        est.timings["confirm"] = sum(prev.timings.values())
+        est.previous_window = prev.window
+        est.previous_betti = prev.betti
+        est.previous = prev
+    assert est.significance is not None  # _estimate_window always judges
+    sig = confirm(est.significance, None if prev is None else prev.significance)
+    est.verdict, est.confidence, est.reasons, est.significance = sig.verdict, sig.confidence, list(sig.reasons), sig
+    return est
+
+
 def estimate(
     events: Events,
     params: TopologyParams = TOPOLOGY,
@@ -381,6 +446,8 @@ def estimate(
     ``params.confirm_previous_window``, confirmed on the disjoint window of the
     same length just before (:func:`.significance.confirm`; seed + 1 there),
     which must start at or after ``t_min`` (the phase start; None: the first event).
+    The steps are :func:`plan_estimate`, :func:`estimate_window` for each
+    window (independent: they may run in parallel) and :func:`combine_estimate`.
 
     Args:
         events: all encounter events (times in s).
@@ -395,30 +462,12 @@ def estimate(
         and verdict undetermined; fewer distinct events than ``n_landmarks``
         uses them all as landmarks.
     """
-    if params.nu not in (0, 1, 2):
-        raise ValueError(f"nu must be 0, 1 or 2, got {params.nu}")
-    lo, t1 = _window(events, params, t_end)
-    first = float(events.t.min()) if len(events) else t1
-    earliest = first if t_min is None else max(float(t_min), min(first, t1))
-    lo = min(t1, max(lo, earliest))  # no window starts before the first event or the phase
-    tic = time.perf_counter()
-    full = motion is not None and motion in params.full_window_motions
-    t0 = lo if full else data_window(events, params, lo, t1)
-    choose_s = time.perf_counter() - tic
-    boundary = motion is not None and motion in params.boundary_motions
-    est = _estimate_window(events, params, t0, t1, seed, boundary)
-    est.timings["graph"] += choose_s
-    if not params.confirm_previous_window:
-        return est
-    w = t1 - t0
-    prev = None
-    if w > 0 and t0 - w >= earliest - TIME_TOL:
-        prev = _estimate_window(events, params, t0 - w, t0, seed + 1, boundary)
-        est.timings["confirm"] = sum(prev.timings.values())
-        est.previous_window = prev.window
-        est.previous_betti = prev.betti
-        est.previous = prev
-    assert est.significance is not None  # _estimate_window always judges
-    sig = confirm(est.significance, None if prev is None else prev.significance)
-    est.verdict, est.confidence, est.reasons, est.significance = sig.verdict, sig.confidence, list(sig.reasons), sig
-    return est
+    return estimate_planned(events, params, plan_estimate(events, params, t_end, seed, t_min=t_min, motion=motion))
+
+
+def estimate_planned(events: Events, params: TopologyParams, plan: EstimatePlan) -> TopologyEstimate:
+    """:func:`estimate` of ``plan`` (from :func:`plan_estimate` with the same ``params``), one window after
+    the other."""
+    est = estimate_window(events, params, plan)
+    prev = estimate_window(events, params, plan, previous=True) if plan.previous is not None else None
+    return combine_estimate(plan, est, prev)

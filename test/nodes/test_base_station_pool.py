@@ -63,12 +63,12 @@ def test_a_dead_worker_is_reported_and_the_node_computes_on(ros_context, monkeyp
     try:
         _fill(bs)
         bs._compute(JOB, bs.store.events(0.0, JOB.t_end), {})
-        pid = bs._pool.pid
+        pid = bs._pool.pids[0]
         os.kill(pid, signal.SIGKILL)
         bs._compute(JOB, bs.store.events(0.0, JOB.t_end), {})
         assert len(bs.barcodes) == 2 and list(bs.barcodes[0].betti) == list(bs.barcodes[1].betti)
         assert bs._pool is None
-        assert len(errors) == 1 and f"pid {pid}) died with exit code -9" in errors[0]
+        assert len(errors) == 1 and f"died (pid {pid} exit code -9)" in errors[0]
         assert "computed in this process from now on" in errors[0]
     finally:
         bs.destroy_node()

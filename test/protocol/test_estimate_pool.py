@@ -24,15 +24,20 @@ def events():
 
 @pytest.fixture
 def pool():
-    p = EstimatePool()
+    p = EstimatePool(2)
     yield p
     p.close()
 
 
-def test_same_estimate_as_in_this_process(events, pool):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_same_estimate_as_in_this_process(events, workers):
     job = BarcodeJob(100.0, 60.0, "", "NM", False)
     here = estimate_job(events, job, TOPOLOGY, 3)
-    there = pool.estimate(events, job, TOPOLOGY, 3)
+    pool = EstimatePool(workers)
+    try:
+        there = pool.estimate(events, job, TOPOLOGY, 3)
+    finally:
+        pool.close()
     assert there.betti == here.betti and there.verdict == here.verdict
     assert there.confidence == here.confidence and there.window == here.window
     assert there.previous_window == here.previous_window and there.previous_betti == here.previous_betti
@@ -53,11 +58,11 @@ def test_slim_keeps_everything_but_the_witness_distances(events):
 
 def test_a_killed_worker_is_named_with_its_exit_code(events, pool):
     job = BarcodeJob(100.0, 60.0, "", "NM", False)
-    pool.estimate(events, job, TOPOLOGY, 0)  # the worker is up
-    pid = pool.pid
-    assert pid is not None and pid != os.getpid()
-    os.kill(pid, signal.SIGKILL)
-    with pytest.raises(EstimateWorkerDied, match=rf"pid {pid}\) died with exit code -9"):
+    pool.estimate(events, job, TOPOLOGY, 0)  # the workers are up
+    pids = pool.pids
+    assert len(pids) == 2 and os.getpid() not in pids
+    os.kill(pids[1], signal.SIGKILL)
+    with pytest.raises(EstimateWorkerDied, match=rf"died \(pid {pids[1]} exit code -9\)"):
         pool.estimate(events, job, TOPOLOGY, 0)
     with pytest.raises(EstimateWorkerDied, match="closed"):
         pool.estimate(events, job, TOPOLOGY, 0)
@@ -74,9 +79,9 @@ def test_an_error_of_the_estimate_comes_back_as_itself(events, pool):
 _OWNER = """
 import time
 from swarm_topo_ros.protocol.estimate_pool import EstimatePool
-pool = EstimatePool()
-pool._warm.result()
-print(pool.pid, flush=True)
+pool = EstimatePool(2)
+[w.result() for w in pool._warm]
+print(*pool.pids, flush=True)
 time.sleep(60)
 """
 
@@ -86,22 +91,23 @@ def test_the_worker_dies_with_a_killed_owner():
     owner = subprocess.Popen([sys.executable, "-c", _OWNER], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                              text=True)
     try:
-        worker = int(owner.stdout.readline())
+        workers = [int(x) for x in owner.stdout.readline().split()]
     finally:
         owner.kill()
         owner.wait()
+    assert len(workers) == 2
 
-    def gone() -> bool:
+    def gone(pid: int) -> bool:
         try:
-            with open(f"/proc/{worker}/stat") as fh:
+            with open(f"/proc/{pid}/stat") as fh:
                 return fh.read().rsplit(") ", 1)[1].split()[0] == "Z"  # exited, not reaped yet
         except FileNotFoundError:
             return True
 
     end = time.monotonic() + 10.0
-    while not gone() and time.monotonic() < end:
+    while not all(map(gone, workers)) and time.monotonic() < end:
         time.sleep(0.05)
-    alive = not gone()
-    if alive:
-        os.kill(worker, signal.SIGKILL)
-    assert not alive, "the estimate worker outlived its killed owner"
+    alive = [pid for pid in workers if not gone(pid)]
+    for pid in alive:
+        os.kill(pid, signal.SIGKILL)
+    assert not alive, "an estimate worker outlived its killed owner"

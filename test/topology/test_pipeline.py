@@ -9,7 +9,13 @@ from swarm_topo_ros.defaults import TOPOLOGY
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.topology.event_graph import build_event_graph
 from swarm_topo_ros.topology.mds import classical_mds
-from swarm_topo_ros.topology.pipeline import TopologyEstimate, estimate
+from swarm_topo_ros.topology.pipeline import (
+    TopologyEstimate,
+    combine_estimate,
+    estimate,
+    estimate_window,
+    plan_estimate,
+)
 from swarm_topo_ros.topology.synthetic import circle_stream, random_walk_stream
 
 # 96 agents on a circle of radius 200 mm at 10 mm/s, half counter-clockwise (paper Fig. 4),
@@ -141,3 +147,28 @@ def test_component_filter_drops_small_event_components():
     est_0 = estimate(ev, dataclasses.replace(TOPOLOGY, window=None, min_component_fraction=0.0))
     assert est_f.betti[0] == est_0.betti[0] - (k0 - 1) and est_f.n_components_kept == 1
     assert est_f.n_events_kept == len(ev) - 3
+
+
+def test_plan_windows_then_combine_is_the_estimate():
+    """plan_estimate picks the two windows before either is computed (they may run in parallel, as the base
+    station's workers do); computing them in either order and combining gives estimate() exactly."""
+    ev = random_walk_stream(n_agents=100, box=500.0, duration=120.0)
+    params = dataclasses.replace(TOPOLOGY, window=40.0)
+    plan = plan_estimate(ev, params, t_end=110.0, seed=4, t_min=20.0, motion="RW")
+    (t0, t1), prev = plan.window, plan.previous
+    assert t1 == 110.0 and prev is not None and prev[1] == t0 and prev[1] - prev[0] == pytest.approx(t1 - t0)
+    older = estimate_window(ev, params, plan, previous=True)  # the confirming window first
+    newer = estimate_window(ev, params, plan)
+    got = combine_estimate(plan, newer, older)
+    want = estimate(ev, params, t_end=110.0, seed=4, t_min=20.0, motion="RW")
+    assert (got.betti, got.verdict, got.confidence, got.reasons) == (want.betti, want.verdict, want.confidence,
+                                                                      want.reasons)
+    assert got.window == want.window and got.previous_window == want.previous_window == prev
+    np.testing.assert_array_equal(got.edges, want.edges)
+
+    no_room = plan_estimate(ev, params, t_end=110.0, seed=4, t_min=100.0, motion="RW")
+    assert no_room.previous is None
+    with pytest.raises(ValueError, match="no confirming window"):
+        estimate_window(ev, params, no_room, previous=True)
+    off = plan_estimate(ev, dataclasses.replace(params, confirm_previous_window=False), t_end=110.0)
+    assert off.previous is None and not off.confirm
