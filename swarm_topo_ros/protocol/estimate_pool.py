@@ -1,23 +1,23 @@
 """Barcode estimates in worker processes, off the interpreter lock of the process that takes the tags.
 
-Why (measured, ``bench/README.md`` "Estimates in a worker process"): scipy's
-Dijkstra (the maxmin landmarks) holds the GIL; ripser mostly does.  Two
-threads doing maxmin take 2.3 s where one takes 1.06 s, so an estimate in a
-*thread* of the base station (0.4-0.9 s, twice with the confirming window)
-stops its executor from taking tags for most of that time; the tag readers
-fill, the emulator waits on ``max_lead``, and both cores idle half the run.
-In a process of its own the estimate uses the other core while the node keeps
-taking tags.
+Why (measured, ``bench/README.md`` "No local matching, estimates in a worker
+process"): scipy's Dijkstra (the maxmin landmarks) holds the GIL; ripser
+mostly does.  Two threads doing maxmin take 2.3 s where one takes 1.06 s, so
+an estimate in a *thread* of the base station (0.4-0.9 s with the confirming
+window) stops its executor from taking tags for most of that time; the tag
+readers fill and the emulator waits on ``max_lead``.  In a process of its own
+the estimate uses the other core while the node keeps taking tags.
 
 :class:`EstimatePool` is spawned worker processes (``spawn``: a fork of a
 process that runs DDS threads is unsafe; with two, a window and its
 confirming window, independent, are computed at once) that import the
 pipeline as soon as they are created (so the first barcode does not wait for
-the imports) and ignore SIGINT (the owner's Ctrl-C shuts it down through :meth:`EstimatePool.close`);
-if the owner dies the kernel kills them (``PR_SET_PDEATHSIG``: measured, a
-worker blocked on its pipe outlived a SIGKILLed owner).  What comes back is
-each window's estimate without the (n_l, n_w) landmark-to-witness distances of each
-window (4.8 MB at 200 x 3000, needed for pictures, not for a Barcode).
+the imports) and ignore SIGINT (the owner's Ctrl-C shuts them down through
+:meth:`EstimatePool.close`); if the owner dies the kernel kills them
+(``PR_SET_PDEATHSIG``: measured, a worker blocked on its pipe outlived a
+SIGKILLed owner).  What comes back is each window's estimate without its
+(n_l, n_w) landmark-to-witness distances (4.8 MB at 200 x 3000, needed for
+pictures, not for a Barcode).
 No rclpy here.
 """
 from __future__ import annotations
@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import multiprocessing
 import signal
+import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
@@ -38,7 +39,7 @@ __all__ = ["EstimatePool", "EstimateWorkerDied", "slim_estimate"]
 
 
 class EstimateWorkerDied(RuntimeError):
-    """The worker process ended while (or before) computing an estimate; the message names its exit code."""
+    """A worker process ended while (or before) computing an estimate; the message names its pid and exit code."""
 
 
 def slim_estimate(est: TopologyEstimate) -> TopologyEstimate:
@@ -107,8 +108,11 @@ class EstimatePool:
             results = [f.result() for f in futures]
         except BrokenProcessPool as exc:
             self.close()
-            for p in procs:
-                p.join(timeout=1.0)
+            # the executor's own thread reaps the workers too: wait until it has recorded their exit codes
+            deadline = time.monotonic() + 2.0
+            while any(p.exitcode is None for p in procs) and time.monotonic() < deadline:
+                for p in procs:
+                    p.join(timeout=0.05)
             ended = [p for p in procs if p.exitcode is not None]
             # the executor terminates the other workers (SIGTERM) once one is gone: name the one that died first
             culprits = [p for p in ended if p.exitcode != -signal.SIGTERM] or ended
@@ -117,7 +121,7 @@ class EstimatePool:
         return combine_estimate(plan, results[0], results[1] if len(results) > 1 else None)
 
     def close(self) -> None:
-        """Stop the worker (an estimate in progress is abandoned); idempotent."""
+        """Stop the workers (an estimate in progress is abandoned); idempotent."""
         pool, self._pool = self._pool, None
         if pool is not None:
             pool.shutdown(wait=False, cancel_futures=True)
