@@ -42,6 +42,7 @@ from rclpy.parameter import Parameter
 
 from swarm_topo_msgs.msg import Barcode, EncounterTag, SwarmStatus
 from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.fastdds_profile import NO_PROFILE_ENV
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.emulator import EmulatorNode
 from swarm_topo_ros.nodes.qos import barcode_qos, status_qos, tag_qos
@@ -180,7 +181,7 @@ def part_e(args) -> None:
     m = args.ingest_tags - args.ingest_tags % 2
     env_profile = os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE")
     for profile in ((env_profile,) if env_profile else (True, False)):
-        proc = base_station_process({} if profile else {"SWARM_TOPO_NO_READER_PROFILE": "1"},
+        proc = base_station_process({} if profile else {NO_PROFILE_ENV: "1"},
                                     barcode_period=10.0, window=0.5)
         ctx = new_context()
         nodes = [Node(f"pub_{i:03d}", context=ctx, enable_rosout=False, start_parameter_services=False)

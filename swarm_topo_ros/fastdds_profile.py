@@ -18,8 +18,9 @@ Two settings, each measured (``bench/README.md``, "ROS graph"):
   general: in-process graphs (tests, one-executor benches) need it off.
 
 :func:`ensure_profile` points ``FASTRTPS_DEFAULT_PROFILES_FILE`` at the
-profile unless a profile file is already configured (the user's wins) or
-another RMW is chosen.
+profile unless a profile file is already configured (the user's wins),
+another RMW is chosen, or ``SWARM_TOPO_NO_READER_PROFILE`` is set (Fast DDS's
+own defaults, for benchmarks and tests that measure them).
 """
 from __future__ import annotations
 
@@ -32,6 +33,8 @@ from swarm_topo_ros.defaults import ROS
 
 #: The environment variables Fast DDS reads the default profile file from (either one is the user's choice).
 PROFILE_ENV = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
+#: Set (to anything non-empty): this package writes no profile, Fast DDS keeps its defaults.
+NO_PROFILE_ENV = "SWARM_TOPO_NO_READER_PROFILE"
 
 _PARTICIPANT = """  <participant profile_name="swarm_topo_participant" is_default_profile="true">
     <rtps>
@@ -92,11 +95,11 @@ def ensure_profile(env: MutableMapping[str, str] | None = None, *, max_samples: 
                    ignore_local_endpoints: bool = False, path: Path | str | None = None) -> Path | None:
     """Point ``env`` (default ``os.environ``; before ``rclpy.init``) at this package's profile.
 
-    Nothing is done (None) when :func:`profile_configured`.  ``path``
+    Nothing is done (None) when :func:`profile_configured` or ``NO_PROFILE_ENV`` is set.  ``path``
     defaults to one file per setting in the temp directory.  Returns the path.
     """
     env = os.environ if env is None else env
-    if profile_configured(env):
+    if profile_configured(env) or env.get(NO_PROFILE_ENV):
         return None
     if path is None:
         tag = "_no_local" if ignore_local_endpoints else ""

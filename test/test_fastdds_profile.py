@@ -17,7 +17,14 @@ import pytest
 from ros_support import next_domain_id, ros_env, stop
 
 from swarm_topo_ros.defaults import ROS, biobot_name
-from swarm_topo_ros.fastdds_profile import PROFILE_ENV, ensure_profile, profile_configured, profile_xml, write_profile
+from swarm_topo_ros.fastdds_profile import (
+    NO_PROFILE_ENV,
+    PROFILE_ENV,
+    ensure_profile,
+    profile_configured,
+    profile_xml,
+    write_profile,
+)
 
 NS = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 
@@ -65,6 +72,12 @@ def test_a_configured_profile_or_another_rmw_wins(tmp_path, env):
     assert env == before and not (tmp_path / "p.xml").exists()
 
 
+def test_the_opt_out_leaves_fast_dds_defaults(tmp_path):
+    env = {NO_PROFILE_ENV: "1"}
+    assert ensure_profile(env, path=tmp_path / "p.xml") is None
+    assert env == {NO_PROFILE_ENV: "1"} and not (tmp_path / "p.xml").exists()
+
+
 def test_ensure_points_the_environment_at_the_file(tmp_path):
     env: dict[str, str] = {}
     path = ensure_profile(env, ignore_local_endpoints=True, path=tmp_path / "p.xml")
@@ -110,7 +123,7 @@ def test_emulator_main_keeps_parameters_and_names_reachable(tmp_path, ros_contex
     agents = 12
     domain = ros_context.get_domain_id()
     env = ros_env(tmp_path, domain)
-    for k in PROFILE_ENV:
+    for k in (*PROFILE_ENV, NO_PROFILE_ENV):
         env.pop(k, None)
     env["TMPDIR"] = str(tmp_path)  # ensure_profile's file goes here
     log = open(tmp_path / "emulator.err", "wb")

@@ -43,7 +43,6 @@ Parameters (read-only after start): see :mod:`swarm_topo_ros.nodes.base_station_
 from __future__ import annotations
 
 import math
-import os
 import queue
 import threading
 import time
@@ -290,11 +289,10 @@ def main(args=None) -> int:
     """``base_station`` console script: spin until SIGINT/SIGTERM."""
     import rclpy
 
+    from swarm_topo_ros.fastdds_profile import ensure_profile
     from swarm_topo_ros.nodes.node_main import node_main
-    from swarm_topo_ros.nodes.qos import ensure_reader_resource_limits
 
-    if not os.environ.get("SWARM_TOPO_NO_READER_PROFILE"):
-        ensure_reader_resource_limits(ROS.tag_qos_depth)
+    ensure_profile()  # readers hold ROS.tag_qos_depth unread samples, not Fast DDS's 5000
 
     def spin(node, executor, stop) -> int:
         while not stop() and rclpy.ok(context=node.context):

@@ -69,19 +69,3 @@ def ground_truth_arena_qos() -> QoSProfile:
     reader that joins later gets it)."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def ensure_reader_resource_limits(max_samples: int = ROS.tag_qos_depth) -> str | None:
-    """Let Fast DDS readers of this process hold ``max_samples`` unread samples (call before ``rclpy.init``).
-
-    Measured here (rmw_fastrtps_cpp 8.4, Jazzy): a reader never holds more
-    than Fast DDS's default ``max_samples`` = 5000 unread samples, whatever
-    the QoS depth (10000 for the tags).  Points ``FASTRTPS_DEFAULT_PROFILES_FILE``
-    at :func:`swarm_topo_ros.fastdds_profile.profile_xml`, unless a profile
-    file is already configured or another RMW is chosen.  Returns the profile
-    path (None if nothing was done).
-    """
-    from swarm_topo_ros.fastdds_profile import ensure_profile
-
-    path = ensure_profile(max_samples=max_samples)
-    return None if path is None else str(path)

@@ -236,7 +236,6 @@ def main(args=None) -> int:
 
     Records until SIGINT/SIGTERM, then drains, closes the bag and exits 0.
     """
-    import os
     import signal
     import sys
 
@@ -246,14 +245,12 @@ def main(args=None) -> int:
     from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
 
-    from swarm_topo_ros.defaults import ROS
-    from swarm_topo_ros.nodes.qos import ensure_reader_resource_limits
+    from swarm_topo_ros.fastdds_profile import ensure_profile
 
     # like the base station: without it a reader holds at most Fast DDS's default 5000 unread
     # samples, and a recorder that fell behind under load lost tags of a Table II bag
     # (65,335 of 82,984 in a loaded test run)
-    if not os.environ.get("SWARM_TOPO_NO_READER_PROFILE"):
-        ensure_reader_resource_limits(ROS.tag_qos_depth)
+    ensure_profile()
     argv = sys.argv if args is None else args
     rest = remove_ros_args(argv)[1:]
     overrides = [Parameter("bag", Parameter.Type.STRING, rest[0])] if rest else None

@@ -38,9 +38,8 @@ from .significance import CONFIDENT, ComponentBars, Significance, confirm, judge
 from .witness import lazy_witness_edges
 
 __all__ = ["EstimatePlan", "TopologyEstimate", "estimate", "plan_estimate", "estimate_window", "combine_estimate",
-           "estimate_planned",
-           "component_filter", "agent_event_time", "data_window", "events_needed_from", "to_jsonable",
-           "from_jsonable"]
+           "estimate_planned", "component_filter", "agent_event_time", "data_window", "events_needed_from",
+           "to_jsonable", "from_jsonable"]
 
 STAGES = ("graph", "maxmin", "witness", "persistence")
 #: Tolerance of window boundaries, s (events are on a 0.1 s grid).
