@@ -49,6 +49,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Barcode.msg"
   "msg/ControllerPhase.msg"
   "msg/SwarmStatus.msg"
+  "msg/RecorderStatus.msg"
   DEPENDENCIES builtin_interfaces std_msgs
 )
 

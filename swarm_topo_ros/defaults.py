@@ -348,6 +348,20 @@ class RosParams:
     max_lead_periods: float = 1.5
     #: Depth of the reliable tag QoS history.
     tag_qos_depth: int = 10000
+    #: Topic of the recorder's progress (swarm_topo_msgs/RecorderStatus): through which sim time its bag
+    #: holds every published tag; the emulator's ``recorder_hold`` and the launcher read it.
+    recorder_status_topic: str = "/recorder/status"
+    #: With ``recorder_hold``, the emulator never has more than this many tags published and not yet in the
+    #: bag (besides never running more than ``max_lead`` s of sim time ahead of the bag).  Measured
+    #: (docs/ros_graph.md, "Recording"): a recorder whose tag reader reached its cap of ``tag_qos_depth``
+    #: unread samples (Fast DDS ``max_samples``, the package profile) while it lagged took no message
+    #: of any topic for the rest of the run; half the cap keeps it clear of that.
+    recorder_max_backlog: int = 5000
+    #: Wall s between two ``/recorder/status`` messages while the bag grows (one more when it closes).
+    recorder_status_period: float = 0.05
+    #: Wall s the emulator waits, once its run is over, for the recorder to confirm the last tags
+    #: (then it logs what the bag lacks and exits; the launcher reports the short bag).
+    recorder_end_timeout: float = 60.0
     #: How far a tag's stamp may be ahead of the newest /swarm/status stamp
     #: before the base station refuses it ("stamp ahead of the sim clock"), in
     #: barcode periods (the base station's ``tag_lead`` default, s, is this x

@@ -4,6 +4,11 @@ The facts are those of ``ros2 bag info`` (files, size, topics, types,
 counts, log-time span in ns and its duration in s) plus, when the bag has
 them, the encounter tags (count, events, sim-time span in s) and the last
 swarm status (sim time in s, ``tags_published``, agents).  Pure, no rclpy.
+
+A bag is complete when its files are intact (``Bag.complete``: closed by the
+recorder, or repaired) *and* it holds every tag its own last status counts
+(:func:`~swarm_topo_ros.bag.coverage.bag_shortfall`).  A short bag is not
+something ``bag-repair`` can fix: the tags were never written.
 """
 from __future__ import annotations
 
@@ -12,6 +17,7 @@ from pathlib import Path
 from ..defaults import ROS
 from ..timebase import ns_to_seconds, stamp_to_seconds
 from .bag import Bag
+from .coverage import bag_shortfall
 from .decode import read_events, read_statuses, read_tags
 from .open import open_bag
 from .types import STATUS_TYPE, TAG_TYPE
@@ -22,7 +28,9 @@ __all__ = ["bag_info", "format_info"]
 def bag_info(bag: Bag | str | Path) -> dict:
     """Topics, types, counts, duration (JSON-native), like ``ros2 bag info``; adds tag/status facts.
 
-    Keys: ``path``, ``files``, ``size_bytes``, ``complete``, ``problems``, ``message_count``,
+    Keys: ``path``, ``files``, ``size_bytes``, ``complete``, ``intact`` (the files: ``Bag.complete``),
+    ``tags_missing`` (tags the last status counts and the bag lacks; None without a status), ``problems``,
+    ``message_count``,
     ``start_ns``/``end_ns`` (log time, ns), ``duration_s``, ``ros_distro``, ``topics`` (list of dicts);
     ``tags`` (``count``, ``sim_start_s``, ``sim_end_s``, ``events``) if there are tags, ``last_status``
     (``stamp_s``, ``tags_published``, ``n_agents``) if there are statuses.
@@ -33,6 +41,8 @@ def bag_info(bag: Bag | str | Path) -> dict:
         "files": [str(f.name) for f in bag.storage_files],
         "size_bytes": int(sum(f.stat().st_size for f in bag.storage_files if f.exists())),
         "complete": bag.complete,
+        "intact": bag.complete,
+        "tags_missing": None,
         "problems": list(bag.problems),
         "message_count": bag.message_count,
         "start_ns": bag.start_ns,
@@ -53,6 +63,12 @@ def bag_info(bag: Bag | str | Path) -> dict:
         last = max(read_statuses(bag), key=lambda m: (m.stamp.sec, m.stamp.nanosec))
         info["last_status"] = {"stamp_s": stamp_to_seconds(last.stamp.sec, last.stamp.nanosec),
                                "tags_published": int(last.tags_published), "n_agents": int(last.n_agents)}
+    short = bag_shortfall(bag)
+    if short is not None:
+        info["tags_missing"] = short.missing
+        if short.missing:
+            info["complete"] = False
+            info["problems"].append(short.describe())
     return info
 
 
@@ -84,6 +100,6 @@ def format_info(info: dict) -> str:
     lines.append("Complete:          " + ("yes" if info["complete"] else "NO"))
     for p in info["problems"]:
         lines.append(f"  problem: {p}")
-    if not info["complete"]:
+    if not info.get("intact", info["complete"]):
         lines.append(f"  fix: swarm-topo bag-repair {info['path']}")
     return "\n".join(lines)

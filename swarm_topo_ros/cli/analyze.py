@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from swarm_topo_ros.cli import validate as v
-from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params
+from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params, warn_short_bag
 from swarm_topo_ros.defaults import ROS, TopologyParams
 from swarm_topo_ros.jsonio import write_json
 from swarm_topo_ros.protocol.barcode_schedule import BarcodeScheduler, job_params
@@ -80,7 +80,7 @@ def phase_windows(scheduler: BarcodeScheduler, t_last: float) -> list[dict]:
 
 
 def run(args) -> int:
-    from swarm_topo_ros.bag import BagError, open_bag, read_events, read_phases, read_statuses, read_tags
+    from swarm_topo_ros.bag import BagError, bag_shortfall, open_bag, read_events, read_phases, read_statuses, read_tags
 
     params = topology_params(args)
     if args.min_persistence_fraction is not None:
@@ -146,6 +146,7 @@ def run(args) -> int:
                                                                     motion=job.motion or None))})
             k += 1
 
+    short = bag_shortfall(bag)
     summary = {
         "bag": str(bag.path), "bag_complete": bag.complete, "bag_problems": bag.problems,
         "n_tags": n_tags, "n_events": len(events),
@@ -153,7 +154,8 @@ def run(args) -> int:
         "last_status": None if last_status is None else {
             "stamp": stamp_to_seconds(last_status.stamp.sec, last_status.stamp.nanosec),
             "tags_published": int(last_status.tags_published), "n_agents": int(last_status.n_agents)},
-        "lossless": None if last_status is None else n_tags >= int(last_status.tags_published),
+        "lossless": None if short is None else short.missing == 0,
+        "tags_missing": None if short is None else short.missing,
         "t_end": t_end, "seed": args.seed, "parameters": dataclasses.asdict(params),
         **compact(est),
         "phases": per_phase,
@@ -169,5 +171,7 @@ def run(args) -> int:
               f"{tuple(ph['betti'])}{'' if ph['closed'] else ' (phase not closed in the bag)'}")
     if not bag.complete:
         print(f"  note: bag incomplete ({'; '.join(bag.problems)}); 'swarm-topo bag-repair {bag.path}' fixes it")
+    if short is not None and short.missing:
+        warn_short_bag(short)
     print(f"-> {args.out}/summary.json")
     return 0

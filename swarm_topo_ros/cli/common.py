@@ -62,6 +62,12 @@ def bad_input(message: str) -> NoReturn:
     raise SystemExit(2)
 
 
+def warn_short_bag(short) -> None:
+    """Warn (stderr) that a bag lacks tags its own last status counts
+    (a :class:`~swarm_topo_ros.bag.coverage.Shortfall` with ``missing`` > 0)."""
+    print(f"warning: {short.describe()}; what is computed from it lacks those tags", file=sys.stderr)
+
+
 def arena_from_args(args) -> Arena:
     """The arena of ``--arena``; exits with the file and the cause on a bad one."""
     try:

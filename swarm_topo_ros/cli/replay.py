@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 from swarm_topo_ros.cli import validate as v
-from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params
+from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params, warn_short_bag
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.jsonio import write_json
 from swarm_topo_ros.timebase import ns_to_seconds
@@ -216,15 +216,19 @@ def _print_report(bag, r: dict, cmp: dict | None, out: Path) -> None:
 
 
 def run(args) -> int:
-    from swarm_topo_ros.bag import BagError, open_bag
+    from swarm_topo_ros.bag import BagError, bag_shortfall, open_bag
     from swarm_topo_ros.bag.compare import compare_barcodes
     from swarm_topo_ros.bag.types import TAG_TYPE
 
     try:
         bag = open_bag(args.bag)
         bag.require(ROS.tag_topic, TAG_TYPE)
+        short = bag_shortfall(bag)
     except BagError as exc:
         bad_input(str(exc))
+    if short is not None and short.missing:
+        # the replayed base station then confirms (and computes barcodes) only up to the first gap
+        warn_short_bag(short)
     params = topology_params(args)
     if args.min_persistence_fraction is not None:
         params = dataclasses.replace(params, min_persistence_fraction=args.min_persistence_fraction)
@@ -238,7 +242,7 @@ def run(args) -> int:
     cmp = compare_barcodes(recorded, r["barcodes"]) if recorded else None
     args.out.mkdir(parents=True, exist_ok=True)
     summary = {"bag": str(bag.path), "bag_complete": bag.complete, "bag_truncated": bag.truncated,
-               "bag_problems": list(bag.problems),
+               "bag_problems": list(bag.problems), "tags_missing": None if short is None else short.missing,
                "domain_id": domain, "pace": f"rate {args.rate}" if args.rate else "fast",
                "messages_published": r["sent"], "publish_wall_s": r["publish_s"], "wall_s": r["wall_s"],
                "base_station": {**r["stats"], "parameters": dataclasses.asdict(params), "seed": args.seed,

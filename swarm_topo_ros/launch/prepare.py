@@ -45,7 +45,7 @@ RECORDER = "swarm_topo_ros.nodes.recorder"
 #: ``/clock`` is ``nodes/switching.py``'s), without the ``/clock`` subscription of ``use_sim_time``.
 #: ``test/launch/test_prepare.py`` checks them against the nodes' source.
 NODE_SUBSCRIPTIONS: dict[str, frozenset[str]] = {
-    EMULATOR: frozenset({ROS.phase_topic, ROS.barcode_topic}),
+    EMULATOR: frozenset({ROS.phase_topic, ROS.barcode_topic, ROS.recorder_status_topic}),
     BASE_STATION: frozenset({ROS.tag_topic, ROS.status_topic, ROS.phase_topic}),
     CONTROLLER: frozenset({ROS.clock_topic}),
     ADAPTIVE_CONTROLLER: frozenset({ROS.clock_topic, ROS.barcode_topic}),
@@ -56,7 +56,7 @@ RECORDER_GROUND_TRUTH = frozenset({ROS.ground_truth_topic, ROS.ground_truth_mark
                                    ROS.ground_truth_arena_topic})
 #: The launcher's in-process monitor (``nodes/run_monitor.RunMonitorNode``), a reader like the children.
 RUN_MONITOR_SUBSCRIPTIONS = frozenset({ROS.status_topic, ROS.barcode_topic, ROS.phase_topic,
-                                       ROS.ground_truth_topic})
+                                       ROS.ground_truth_topic, ROS.recorder_status_topic})
 
 
 def node_subscriptions(module: str, ground_truth: bool = False) -> frozenset[str]:
@@ -146,6 +146,8 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
         ctl["barcode_period"] = float(opt.barcode_period)
         ctl.update({f"adaptive.{k}": list(v) if isinstance(v, tuple) else v for k, v in asdict(sc.adaptive).items()})
     rec: dict[str, object] = {"bag": str(Path(opt.record).resolve())} if opt.record else {}
+    if opt.record:  # the swarm never runs ahead of what the bag holds (docs/ros_graph.md, "Recording")
+        emu["recorder_hold"] = True
     if opt.ground_truth:  # evaluation only; off, the command lines are those of a run without it
         emu["publish_ground_truth"] = True
         rec["ground_truth"] = True

@@ -25,11 +25,17 @@ with ``ROS_DOMAIN_ID``, ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and
 ``OUT/logs/NAME.out`` / ``NAME.err``.  An in-process
 :class:`~swarm_topo_ros.nodes.run_monitor.RunMonitorNode` shows progress and
 collects the phase-end barcodes.  The run is complete when the controller's
-``finished`` message and a phase-end barcode for every phase have arrived.
+``finished`` message and a phase-end barcode for every phase have arrived
+(and, with ``record``, the recorder's ``/recorder/status`` says its bag
+holds every tag of the last ``/swarm/status``).
 Then (or on Ctrl-C / SIGTERM, a child that died, or the wall timeout) every
 child gets SIGINT, then SIGTERM, then SIGKILL after timeouts (the recorder
 last, so it drains what the others sent).  ``OUT/summary.json`` and
-``OUT/barcodes.png`` are written whenever a monitor was up.
+``OUT/barcodes.png`` are written whenever a monitor was up.  A recorded
+run's bag is read back once the recorder has closed it
+(:func:`~swarm_topo_ros.launch.bag_check.check_bag`): a bag short of the
+published tags (or barcodes) makes a complete run ``bag incomplete``, exit
+code 1, with the counts under ``problems`` and in ``summary.json``'s ``bag``.
 
 The emulator and the controller write their start-up times to
 ``OUT/logs/emulator_timing.json`` / ``controller_timing.json`` (their
@@ -42,8 +48,8 @@ specs, output directory, schedule; no process yet), :func:`supervise` (start
 the children and the monitor, watch them), :func:`stop_run` and
 :func:`finish` (stop the children, collect the results, write the summary).
 
-Exit code: 0 complete; 1 a child died, the run stalled or timed out; 2 bad
-options; 130 interrupted.
+Exit code: 0 complete; 1 a child died, the run stalled or timed out, or the
+bag is short; 2 bad options; 130 interrupted.
 """
 from __future__ import annotations
 
@@ -57,6 +63,7 @@ from pathlib import Path
 from typing import Any
 
 from swarm_topo_ros.jsonio import write_json
+from swarm_topo_ros.launch.bag_check import check_bag
 from swarm_topo_ros.launch.options import LaunchOptions, options_dict
 from swarm_topo_ros.launch.prepare import ChildSpec, RunPlan, child_specs, prepare, ros_args
 from swarm_topo_ros.launch.scenario import (
@@ -161,7 +168,7 @@ class RunState:
     """What :func:`supervise` started and found, for :func:`stop_run` and :func:`finish`."""
 
     children: list[Child]
-    status: str = "incomplete"  # complete, interrupted, child died, stalled, timeout
+    status: str = "incomplete"  # complete, interrupted, child died, stalled, timeout, bag incomplete
     code: int = 1  # the exit code
     problems: list[str] = field(default_factory=list)
     wall0: float | None = None  # time.monotonic() just before the children were started (None: never)
@@ -234,8 +241,10 @@ def _run_ended(plan: RunPlan, opt: LaunchOptions, run: RunState, now: float, log
     mon = run.mon
     if run.step_t0 is None and mon.sim_time:
         run.step_t0 = now
-    if mon.complete(plan.phase_names):
+    done = mon.complete(plan.phase_names)
+    if done:
         run.step_t1 = run.step_t1 or now
+    if done and (opt.record is None or mon.recorder_caught_up()):  # a recorded run: the bag has it all too
         run.status, run.code = "complete", 0
         return True
     if run.stop_signal is not None:
@@ -255,8 +264,12 @@ def _run_ended(plan: RunPlan, opt: LaunchOptions, run: RunState, now: float, log
         run.step_t1 = now
     if run.emu_done_at is not None and now - run.emu_done_at > opt.end_grace:
         missing = [p.name for p in phases_ran(plan.scenario, mon) if p.name not in mon.phase_end]
-        run.problems.append(f"emulator ended {opt.end_grace:g} s ago but no phase-end barcode for "
-                            f"{', '.join(missing) or '-'}" + ("" if mon.finished else "; controller not finished"))
+        if done:  # everything but the bag
+            run.problems.append(f"emulator ended {opt.end_grace:g} s ago but the bag is behind: "
+                                f"{mon.recorder_line()}")
+        else:
+            run.problems.append(f"emulator ended {opt.end_grace:g} s ago but no phase-end barcode for "
+                                f"{', '.join(missing) or '-'}" + ("" if mon.finished else "; controller not finished"))
         run.status = "stalled"
         return True
     if run.wall0 is not None and now - run.wall0 > plan.run_timeout:
@@ -292,6 +305,12 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
     sim and wall time, real-time factors, tag counts, start-up and latency).
     """
     out, mon = plan.out, run.mon
+    bag_counts = None
+    if opt.record is not None and run.wall0 is not None and mon is not None:
+        bag_counts, bag_problems = check_bag(opt.record, mon.tags_published, mon.n_barcodes)
+        run.problems.extend(bag_problems)
+        if bag_problems and run.status == "complete":
+            run.status, run.code = "bag incomplete", 1
     step_wall_launcher = (run.step_t1 - run.step_t0) if (run.step_t0 is not None and run.step_t1 is not None) \
         else None
     emu_timing = read_timing(out / "logs" / "emulator_timing.json")
@@ -305,6 +324,8 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
     summary = build_summary(opt, plan.scenario, mon, wall_time=run.wall, step_wall=step_wall_launcher,
                             status=run.status, problems=run.problems, domain_id=plan.domain_id,
                             max_lead=plan.max_lead, timing=timing)
+    if bag_counts is not None:
+        summary["bag"] = bag_counts
     write_json(out / "summary.json", summary)
     if opt.figures and mon is not None:
         try:

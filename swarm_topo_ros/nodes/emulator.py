@@ -12,7 +12,7 @@ per agent (same process, same executor) and, per step of ``dt`` s:
 3. publishes ``SwarmStatus(stamp=t, tags_published=cumulative, n_agents, hold_until)``.
 
 It honours the holds of ``docs/ros_graph.md`` (``controller_hold``,
-``max_lead``, ``min_tag_subscribers``, ``duration``:
+``max_lead``, ``recorder_hold``, ``min_tag_subscribers``, ``duration``:
 :mod:`swarm_topo_ros.protocol.hold_gate`), paces sim time at
 ``realtime_factor`` x wall time (0 = as fast as possible;
 :mod:`~swarm_topo_ros.nodes.step_chain`), and serves the biobots' parameter
@@ -38,15 +38,15 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, RecorderStatus, SwarmStatus
 from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, ROS
 from swarm_topo_ros.nodes.biobot import BiobotNode
-from swarm_topo_ros.nodes.convert import ns_to_time
+from swarm_topo_ros.nodes.convert import ns_to_time, time_to_seconds
 from swarm_topo_ros.nodes.emulator_params import declare_emulator_params
 from swarm_topo_ros.nodes.ground_truth import GroundTruthPublisher
 from swarm_topo_ros.nodes.ground_truth_markers import GroundTruthMarkers
 from swarm_topo_ros.nodes.params import freeze_use_sim_time
-from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos
+from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, recorder_status_qos, status_qos
 from swarm_topo_ros.nodes.step_chain import StepChain
 from swarm_topo_ros.nodes.timing_file import write_timing_file
 from swarm_topo_ros.protocol.hold_gate import HoldGate, SubscriberGate
@@ -108,7 +108,8 @@ class EmulatorNode(Node):
         self.timing["created"] = time.monotonic()
         self.tags_published = 0
         self.steps = 0
-        self.gate = HoldGate(cfg.duration, cfg.controller_hold, cfg.max_lead, t0=self.swarm.t)
+        self.gate = HoldGate(cfg.duration, cfg.controller_hold, cfg.max_lead, t0=self.swarm.t,
+                             recorder_hold=cfg.recorder_hold)
         self.subscribers = SubscriberGate(cfg.min_tag_subscribers, cfg.min_status_subscribers, cfg.match_settle)
         self._next_log = self.log_period
         pace = self.swarm.params.dt / self.realtime_factor if self.realtime_factor > 0 else None
@@ -128,11 +129,15 @@ class EmulatorNode(Node):
                 self._viewer.update(self.swarm.t, self.swarm, None, sampled)
         self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
+        if cfg.recorder_hold:
+            self.create_subscription(RecorderStatus, ROS.recorder_status_topic, self._on_recorder,
+                                     recorder_status_qos())
         freeze_use_sim_time(self)
         self.get_logger().info(
             f"{n} biobots on {self.swarm.arena.name} (seed {cfg.seed}, tau_exit {cfg.tau_exit} s, dt {cfg.dt} s) "
             f"created in {self.biobot_creation_s:.2f} s; duration {self.duration} s, realtime_factor "
             f"{self.realtime_factor}, controller_hold {cfg.controller_hold}, max_lead {cfg.max_lead} s, "
+            f"recorder_hold {cfg.recorder_hold}, "
             f"min_tag_subscribers {cfg.min_tag_subscribers}")
 
     # ------------------------------------------------------------ the holds
@@ -171,7 +176,7 @@ class EmulatorNode(Node):
             self.timing["settled"] = self.subscribers.settled_at
             if reason is not None:
                 return reason
-        return self.gate.blocked(self.swarm.t, self.swarm.params.dt)
+        return self.gate.blocked(self.swarm.t, self.swarm.params.dt, self.tags_published)
 
     # --------------------------------------------------------------- inputs
     def _on_phase(self, msg: ControllerPhase) -> None:
@@ -193,6 +198,10 @@ class EmulatorNode(Node):
     def _on_barcode(self, msg: Barcode) -> None:
         if self.gate.on_barcode(float(msg.window_end)):
             self._kick()
+
+    def _on_recorder(self, msg: RecorderStatus) -> None:
+        self.gate.on_recorder(time_to_seconds(msg.stamp), int(msg.tags_recorded))
+        self._kick()
 
     # ----------------------------------------------------------------- step
     def publish_status(self) -> None:
@@ -289,7 +298,10 @@ class EmulatorNode(Node):
 
         Every node in ``executor`` (this one, the biobots, any other) is
         served between steps.  At the end waits up to ``flush_timeout`` s for
-        the subscribers to acknowledge every tag and status.
+        the subscribers to acknowledge every tag and status, and with
+        ``recorder_hold`` up to ``ROS.recorder_end_timeout`` s for the
+        recorder to hold the last tag (a writer that exits takes the tags
+        no reader has yet with it).
         """
         self.start(executor)
         deadline = None if wall_timeout is None else time.perf_counter() + wall_timeout
@@ -305,7 +317,20 @@ class EmulatorNode(Node):
             self._log_progress()
             self.get_logger().info(f"duration {self.duration} s reached after {self.steps} steps")
             self.flush(executor, flush_timeout)
+            self.wait_for_recorder(executor, ROS.recorder_end_timeout, should_stop)
         return self.done
+
+    def wait_for_recorder(self, executor, timeout: float, should_stop=None) -> bool:
+        """With ``recorder_hold``: serve callbacks until the recorder's bag holds every published tag
+        (True), or ``timeout`` wall s (False, logged with what the bag lacks)."""
+        end = time.perf_counter() + timeout
+        while self.gate.recorder_behind(self.swarm.t, self.tags_published) is not None:
+            if time.perf_counter() > end or not self.context.ok() or (should_stop is not None and should_stop()):
+                self.get_logger().warning(f"run over, but {self.gate.recorder_behind(self.swarm.t, self.tags_published)} "
+                                          f"after {timeout:g} s")
+                return False
+            executor.spin_once(timeout_sec=0.05)
+        return True
 
     def flush(self, executor, timeout: float = 2.0) -> bool:
         """Serve callbacks until every published tag and status is acknowledged (or ``timeout`` s)."""

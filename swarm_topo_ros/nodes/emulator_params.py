@@ -12,6 +12,11 @@ Parameters (all read-only after start):
     controller_hold (bool): wait for /controller/phase and never pass its t_end (default false);
         a ``finished`` phase with a finite t_end ends the run there (as ``duration`` does).
     max_lead (double, s): never more than this ahead of the newest barcode's window_end (default inf).
+    recorder_hold (bool): the recorder is part of the holds (default false; the launcher sets it with
+        ``--record``): never more than ``max_lead`` s of sim time ahead of the sim time through which
+        the recorder's bag holds every tag, nor ``ROS.recorder_max_backlog`` tags ahead of it
+        (``/recorder/status``), and at the end wait up to ``ROS.recorder_end_timeout`` wall s for
+        the bag to hold the last tag.
     min_status_subscribers (int): wait until /swarm/status has this many matched subscriptions
         before the first step (default 0).
     min_tag_subscribers (int): wait until every biobot's tag publisher has this many matched
@@ -59,6 +64,7 @@ class EmulatorParams:
     realtime_factor: float
     controller_hold: bool
     max_lead: float
+    recorder_hold: bool
     min_tag_subscribers: int
     min_status_subscribers: int
     match_settle: float
@@ -85,6 +91,10 @@ def declare_emulator_params(node) -> EmulatorParams:
     rtf = float(p("realtime_factor", 0.0, "sim s per wall s; 0 = as fast as possible"))
     hold = bool(p("controller_hold", False, "wait for /controller/phase, never pass its t_end"))
     max_lead = float(p("max_lead", math.inf, "max sim s ahead of the newest barcode window_end"))
+    recorder_hold = p("recorder_hold", False, "hold the swarm within max_lead s and ROS.recorder_max_backlog "
+                                              "tags of the recorder's bag (/recorder/status)")
+    if not isinstance(recorder_hold, bool):
+        raise ValueError(f"bad emulator parameter: recorder_hold={recorder_hold!r} (true or false)")
     min_tag = int(p("min_tag_subscribers", 0, "matched tag subscriptions needed before stepping"))
     min_status = int(p("min_status_subscribers", 0,
                        "wait until /swarm/status has this many matched subscriptions before the first step"))
@@ -106,4 +116,4 @@ def declare_emulator_params(node) -> EmulatorParams:
                          f"{rtf} (>= 0), duration={duration} (>= 0), "
                          f"max_lead={max_lead} (>= 0), log_period={log_period} (> 0)")
     return EmulatorParams(str(arena), int(n), int(seed), duration, tau0, str(init), dt, rtf, hold, max_lead,
-                          min_tag, min_status, settle, log_period, gt_period, viewer, timing_file)
+                          recorder_hold, min_tag, min_status, settle, log_period, gt_period, viewer, timing_file)

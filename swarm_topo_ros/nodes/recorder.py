@@ -3,7 +3,7 @@
 ``RecorderNode`` ("recorder") subscribes *serialized* (``raw=True``: the CDR
 bytes go to the bag untouched, never deserialized) to
 
-- ``/encounter_tags`` - reliable, KEEP_ALL reader (the writers: keep_last ``tag_qos_depth``, as in the bag metadata);
+- ``/encounter_tags`` (the writers: keep_last ``tag_qos_depth``, as in the bag metadata);
 - ``/swarm/status``, ``/clock`` - reliable (the emulator's QoS);
 - ``/barcodes``, ``/controller/phase`` - reliable, transient local (so a
   recorder started late still gets the latest ones);
@@ -13,8 +13,21 @@ bytes go to the bag untouched, never deserialized) to
   ``/ground_truth/arena`` (std_msgs/String, GeoJSON) - reliable, transient
   local, as the emulator offers them;
 
-and appends every message to the bag as it is taken from DDS
-(:class:`swarm_topo_ros.bag.BagWriter`).  A topic enters the bag with its
+every reader KEEP_ALL (``qos.recorder_subscription_qos``: a reader that
+falls behind never replaces an unread message), and appends every message
+to the bag as it is taken from DDS (:class:`swarm_topo_ros.bag.BagWriter`).
+
+Progress, so that nothing is lost by construction (``docs/ros_graph.md``,
+"Recording"): the recorder keeps the lossless account of what it wrote
+(:class:`~swarm_topo_ros.bag.coverage.RecordingProgress`: tag and status
+stamps read from the CDR bytes) and publishes ``/recorder/status``
+(``RecorderStatus``: the sim time through which the bag holds every
+published tag, tags and statuses written; reliable, transient local, depth
+1) every ``ROS.recorder_status_period`` wall s while it changes, and once
+more, ``closed`` true, when the bag is closed.  The emulator's
+``recorder_hold`` keeps the swarm within ``max_lead`` s of sim time and
+``ROS.recorder_max_backlog`` tags of it; the launcher ends a recorded run
+only when the bag has the last status's tags.  A topic enters the bag with its
 first message, with the QoS profiles its publishers offer (as
 ``ros2 bag record`` does; identical profiles of many publishers are listed once).
 
@@ -52,7 +65,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, RecorderStatus, SwarmStatus
+from swarm_topo_ros.bag.coverage import RecordingProgress
 from swarm_topo_ros.bag.types import (
     BARCODE_TYPE,
     CLOCK_TYPE,
@@ -65,6 +79,7 @@ from swarm_topo_ros.bag.types import (
 )
 from swarm_topo_ros.bag.writer import BagWriter
 from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.nodes.convert import ns_to_time
 from swarm_topo_ros.nodes.params import read_only
 from swarm_topo_ros.nodes.qos import (
     barcode_qos,
@@ -72,9 +87,10 @@ from swarm_topo_ros.nodes.qos import (
     ground_truth_arena_qos,
     ground_truth_qos,
     phase_qos,
+    recorder_status_qos,
+    recorder_subscription_qos,
     status_qos,
     tag_qos,
-    tag_subscription_qos,
 )
 
 __all__ = ["RecorderNode", "recorded_topics", "qos_to_rosbags", "main"]
@@ -131,6 +147,8 @@ class RecorderNode(Node):
         writer: the open :class:`~swarm_topo_ros.bag.BagWriter`.
         received: messages written, per topic.
         last_receive: ``time.monotonic()`` of the latest message.
+        progress: the lossless account of the tags and statuses written
+            (:class:`~swarm_topo_ros.bag.coverage.RecordingProgress`).
     """
 
     def __init__(self, *, context=None, parameter_overrides=None) -> None:
@@ -155,16 +173,18 @@ class RecorderNode(Node):
         self.last_receive = time.monotonic()
         self._types: dict[str, tuple[str, object]] = {}
         self._closed = False
+        self.progress = RecordingProgress()
+        self._published_progress: tuple | None = None
+        self._progress_pub = self.create_publisher(RecorderStatus, ROS.recorder_status_topic, recorder_status_qos())
         for topic, cls, typ, qos in recorded_topics(depth, ground_truth):
             self._types[topic] = (typ, qos)
             self.received[topic] = 0
-            # tags: KEEP_ALL like the base station (qos.tag_subscription_qos): a KEEP_LAST reader that
-            # falls behind 250 writers replaces unread tags (a Table II bag lacked some under load);
-            # the bag's metadata keeps the writers' profile
-            sub_qos = tag_subscription_qos() if topic == ROS.tag_topic else qos
-            self.create_subscription(cls, topic, self._callback(topic), sub_qos, raw=True)
-        self._flush_timer = self.create_timer(self.flush_period, self.flush,
-                                              clock=RclClock(clock_type=ClockType.STEADY_TIME))
+            # KEEP_ALL readers; the bag's metadata keeps the writers' profiles
+            self.create_subscription(cls, topic, self._callback(topic), recorder_subscription_qos(qos), raw=True)
+        steady = RclClock(clock_type=ClockType.STEADY_TIME)
+        self._flush_timer = self.create_timer(self.flush_period, self.flush, clock=steady)
+        self._progress_timer = self.create_timer(ROS.recorder_status_period, self.publish_progress, clock=steady)
+        self.publish_progress()
         self.get_logger().info(f"recording {', '.join(self._types)} into {self.writer.path} "
                                f"(flush every {self.flush_period} s)")
 
@@ -174,6 +194,7 @@ class RecorderNode(Node):
 
     def _callback(self, topic: str):
         write = self.writer.write
+        account = {ROS.tag_topic: self.progress.add_tag, ROS.status_topic: self.progress.add_status}.get(topic)
 
         def on_message(data: bytes) -> None:
             if self._closed:
@@ -182,10 +203,24 @@ class RecorderNode(Node):
             if not self.writer.has_topic(topic):
                 self._add_topic(topic)
             write(topic, now, data)
+            if account is not None:  # counted once written: the account never runs ahead of the bag
+                account(data)
             self.received[topic] += 1
             self.last_receive = time.monotonic()
 
         return on_message
+
+    def publish_progress(self, closed: bool = False) -> None:
+        """Publish ``/recorder/status`` if it changed since the last one (always with ``closed``)."""
+        pr = self.progress
+        confirmed = pr.confirmed_ns or 0
+        key = (confirmed, pr.tags, pr.statuses, closed)
+        if key == self._published_progress and not closed:
+            return
+        self._published_progress = key
+        self._progress_pub.publish(RecorderStatus(stamp=ns_to_time(confirmed), tags_recorded=pr.tags,
+                                                  tags_published=pr.tags_published,
+                                                  statuses_recorded=pr.statuses, closed=closed))
 
     def _add_topic(self, topic: str) -> None:
         typ, own_qos = self._types[topic]
@@ -212,6 +247,15 @@ class RecorderNode(Node):
         self._closed = True
         path = self.writer.close()
         self.get_logger().info(f"closed {path}: " + ", ".join(f"{t} {n}" for t, n in self.received.items()))
+        pr = self.progress
+        if pr.tracker.last_status is not None and not pr.caught_up():
+            self.get_logger().warning(
+                f"{path} is short: {pr.tags} tags written, its last /swarm/status counts {pr.tags_published}; "
+                f"it holds every tag only through sim t {(pr.confirmed_ns or 0) / 1e9:.3f} s")
+        try:
+            self.publish_progress(closed=True)
+        except Exception:  # the context may already be shut down (a signal at teardown)
+            pass
 
     def drain(self, executor, *, max_s: float = 10.0) -> None:
         """Serve callbacks until ``drain_s`` wall s pass without a message (or ``max_s``)."""

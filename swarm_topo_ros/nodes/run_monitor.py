@@ -4,7 +4,8 @@
 listens: ``/swarm/status`` (sim time, tags published), ``/ground_truth/poses``
 (evaluation only: positions, for the explored-region truth), ``/barcodes``
 (transient local, so none published before it joined is missed while the 50
-deep history lasts) and ``/controller/phase`` (transient local, depth 1).  It
+deep history lasts), ``/controller/phase`` (transient local, depth 1) and, in a
+recorded run, ``/recorder/status`` (what the bag holds).  It
 keeps the latest status, every phase message, the latest periodic barcode and
 the ``phase_end`` barcode of each phase (by phase name), and renders a one-line
 progress report and the run's per-phase table.  No science here: Betti
@@ -27,11 +28,11 @@ import numpy as np
 from geometry_msgs.msg import PoseArray
 from rclpy.node import Node
 
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, SwarmStatus
+from swarm_topo_msgs.msg import Barcode, ControllerPhase, RecorderStatus, SwarmStatus
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions
-from swarm_topo_ros.nodes.qos import barcode_qos, ground_truth_qos, phase_qos, status_qos
+from swarm_topo_ros.nodes.qos import barcode_qos, ground_truth_qos, phase_qos, recorder_status_qos, status_qos
 from swarm_topo_ros.timebase import MATCH_TOL
 
 
@@ -52,6 +53,7 @@ class RunMonitorNode(Node):
             admission counts, the largest any barcode carried (they only grow).
         status_arrivals: (stamp s, ``time.monotonic()`` s) of the first status of each new stamp.
         barcode_arrivals: (window_end s, phase_end, ``time.monotonic()`` s) of every barcode.
+        recorder: the newest ``RecorderStatus`` (None before one, or in a run without the recorder).
     """
 
     def __init__(self, *, context=None) -> None:
@@ -71,6 +73,7 @@ class RunMonitorNode(Node):
         self.tags_rejected: dict[str, int] = {}
         self.status_arrivals: list[tuple[float, float]] = []
         self.barcode_arrivals: list[tuple[float, bool, float]] = []
+        self.recorder: RecorderStatus | None = None
         self.create_subscription(SwarmStatus, ROS.status_topic, self._on_status, status_qos())
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
         # a deeper reader history than the contract's depth 1: an adaptive controller publishes
@@ -78,6 +81,26 @@ class RunMonitorNode(Node):
         self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos(depth=20))
         self._truth: dict[float, np.ndarray] = {}  # sim time s -> (N, 2) positions mm (ground truth)
         self.create_subscription(PoseArray, ROS.ground_truth_topic, self._on_poses, ground_truth_qos())
+        self.create_subscription(RecorderStatus, ROS.recorder_status_topic, self._on_recorder, recorder_status_qos())
+
+    def _on_recorder(self, msg: RecorderStatus) -> None:
+        if self.recorder is None or msg.tags_recorded >= self.recorder.tags_recorded:
+            self.recorder = msg
+
+    def recorder_caught_up(self) -> bool:
+        """True when the recorder's bag holds every tag of the newest status seen here."""
+        r = self.recorder
+        if r is None or self.sim_time is None:
+            return False
+        return time_to_seconds(r.stamp) + MATCH_TOL >= self.sim_time and int(r.tags_recorded) >= self.tags_published
+
+    def recorder_line(self) -> str:
+        """What the recorder holds, for a progress or problem line ("-" before its first status)."""
+        r = self.recorder
+        if r is None:
+            return "recorder: no /recorder/status"
+        return (f"recorder: {r.tags_recorded} of {self.tags_published} tags, every tag through "
+                f"{time_to_seconds(r.stamp):g} s")
 
     def _on_poses(self, msg: PoseArray) -> None:
         t, xy = pose_array_to_positions(msg)

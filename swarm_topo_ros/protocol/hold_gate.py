@@ -6,6 +6,10 @@
   the current phase's ``t_end`` (the controller switches every biobot there).
 - ``max_lead``: never more than this (s) ahead of the newest barcode's
   ``window_end`` (the base station keeps up).
+- ``recorder_hold``: never more than ``max_lead`` s ahead of the sim time
+  through which the recorder's bag holds every tag, nor more than
+  ``recorder_backlog`` tags published and not yet in the bag (the recorder
+  keeps up: its reader never reaches its sample cap, so nothing is lost).
 - subscriber matching (:class:`SubscriberGate`): before the first step, every
   biobot's tag writer and the status writer must have the expected readers,
   and then ``settle`` more seconds must pass (a writer sees a match before the
@@ -19,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.timebase import TIME_TOL
 
 __all__ = ["HoldGate", "SubscriberGate"]
@@ -32,14 +37,19 @@ class HoldGate:
         controller_hold: honour ``/controller/phase``.
         max_lead: s ahead of the newest barcode's window end (inf: no limit).
         t0: the sim time the run starts at, s.
+        recorder_hold: honour the recorder's progress (:meth:`on_recorder`).
+        recorder_backlog: with ``recorder_hold``, tags that may be published and not yet recorded.
 
     Attributes:
         done: True once ``duration`` is reached (or set by the caller on an error).
         phase_hold: ``t_end`` of the current controller phase, s (inf after ``finished``; None before any).
         newest_window_end: the newest barcode window end seen, s.
+        recorded_through: sim time through which the recorder's bag holds every tag, s (t0 before any).
+        tags_recorded: tags the recorder has written (0 before any progress).
     """
 
-    def __init__(self, duration: float, controller_hold: bool, max_lead: float, t0: float = 0.0) -> None:
+    def __init__(self, duration: float, controller_hold: bool, max_lead: float, t0: float = 0.0,
+                 recorder_hold: bool = False, recorder_backlog: int = ROS.recorder_max_backlog) -> None:
         if not (duration >= 0 and max_lead >= 0):
             raise ValueError(f"duration ({duration}) and max_lead ({max_lead}) must be >= 0 s")
         self.duration = float(duration)
@@ -48,6 +58,12 @@ class HoldGate:
         self.phase_hold: float | None = None
         self.newest_window_end = float(t0)
         self.done = self.duration <= TIME_TOL
+        if recorder_backlog < 1:
+            raise ValueError(f"recorder_backlog ({recorder_backlog}) must be >= 1 tag")
+        self.recorder_hold = bool(recorder_hold)
+        self.recorder_backlog = int(recorder_backlog)
+        self.recorded_through = float(t0)
+        self.tags_recorded = 0
 
     def on_phase(self, t_end: float, finished: bool, t: float) -> None:
         """A controller phase message (its ``t_end``, s, and ``finished``) at sim time ``t`` (s)."""
@@ -64,6 +80,22 @@ class HoldGate:
         self.newest_window_end = max(self.newest_window_end, float(window_end))
         return True
 
+    def on_recorder(self, recorded_through: float, tags_recorded: int) -> None:
+        """The recorder's progress: its bag holds every tag through ``recorded_through`` (s), and
+        ``tags_recorded`` tags in all (only ever moves forward)."""
+        self.recorded_through = max(self.recorded_through, float(recorded_through))
+        self.tags_recorded = max(self.tags_recorded, int(tags_recorded))
+
+    def recorder_behind(self, t: float, tags_published: int) -> str | None:
+        """With ``recorder_hold``: what the bag still lacks of the run up to ``t`` (s) and its
+        ``tags_published`` tags (None when it holds all of it, or without the hold)."""
+        if not self.recorder_hold:
+            return None
+        if self.recorded_through + TIME_TOL >= t and self.tags_recorded >= tags_published:
+            return None
+        return (f"the recorder holds {self.tags_recorded} of {tags_published} tags, every tag only "
+                f"through {self.recorded_through:g} s")
+
     def after_step(self, t: float) -> None:
         """The world has reached sim time ``t`` (s)."""
         if self.duration - t <= TIME_TOL:
@@ -74,10 +106,14 @@ class HoldGate:
         h = math.inf
         if self.controller_hold:
             h = t if self.phase_hold is None else self.phase_hold
-        return min(h, self.newest_window_end + self.max_lead)
+        h = min(h, self.newest_window_end + self.max_lead)
+        if self.recorder_hold:
+            h = min(h, self.recorded_through + self.max_lead)
+        return h
 
-    def blocked(self, t: float, dt: float) -> str | None:
-        """Why the step from ``t`` to ``t + dt`` (s) cannot be taken now (None if it can)."""
+    def blocked(self, t: float, dt: float, tags_published: int = 0) -> str | None:
+        """Why the step from ``t`` to ``t + dt`` (s) cannot be taken now (None if it can);
+        ``tags_published``: the tags published so far (for the recorder's backlog)."""
         if self.done:
             return "duration reached"
         if self.controller_hold and self.phase_hold is None:
@@ -85,6 +121,8 @@ class HoldGate:
         hold = self.hold_until(t)
         if round(t + dt, 9) > hold + TIME_TOL:
             return f"held at {hold:g} s"
+        if self.recorder_hold and tags_published - self.tags_recorded > self.recorder_backlog:
+            return f"held: the recorder is more than {self.recorder_backlog} tags behind"
         return None
 
 

@@ -44,6 +44,9 @@ def test_table_two_through_the_graph_recorded_and_reanalysed(tmp_path):
     assert s["phases"][0]["betti"] == [1, 0]
     assert s["phases"][3]["betti"][0] == 2
     assert s["map"]["truth"] == {"regions": [{"holes": 0}, {"holes": 1}], "passages": 1}
+    # the launcher read the closed bag back: every published tag, every barcode the monitor saw
+    assert s["bag"]["/encounter_tags"] == s["tags_published"] and s["bag"]["tags_missing"] == 0
+    assert s["bag"]["/barcodes"] >= len(s["phases"]) and s["problems"] == []
 
     # the bag holds exactly what was published, and offline analysis of it
     # reproduces the phase-end barcodes the base station published

@@ -28,6 +28,35 @@ def test_max_lead_holds_until_a_barcode_releases():
     assert g.on_barcode(10.0) and g.hold_until(15.0) == 25.0
 
 
+def test_recorder_hold_keeps_the_swarm_within_max_lead_of_the_bag():
+    g = HoldGate(math.inf, False, 15.0, recorder_hold=True, recorder_backlog=100)
+    g.on_barcode(100.0)  # the base station is far ahead: only the recorder holds
+    assert g.hold_until(0.0) == 15.0 and g.blocked(15.0, 0.1) == "held at 15 s"
+    g.on_recorder(12.0, 50)
+    assert g.hold_until(15.0) == 27.0 and g.blocked(15.0, 0.1, tags_published=150) is None
+    g.on_recorder(5.0, 40)  # progress never goes back
+    assert g.recorded_through == 12.0 and g.tags_recorded == 50
+
+
+def test_recorder_hold_bounds_the_tags_not_yet_in_the_bag():
+    g = HoldGate(math.inf, False, math.inf, recorder_hold=True, recorder_backlog=100)
+    assert g.blocked(3.0, 0.1, tags_published=100) is None
+    assert g.blocked(3.0, 0.1, tags_published=101) == "held: the recorder is more than 100 tags behind"
+    g.on_recorder(2.0, 1)
+    assert g.blocked(3.0, 0.1, tags_published=101) is None
+
+
+def test_recorder_behind_says_what_the_bag_lacks_at_the_end():
+    g = HoldGate(10.0, False, math.inf, recorder_hold=True)
+    g.on_recorder(9.9, 500)
+    assert g.recorder_behind(10.0, 520) == "the recorder holds 500 of 520 tags, every tag only through 9.9 s"
+    g.on_recorder(10.0, 520)
+    assert g.recorder_behind(10.0, 520) is None
+    # without the hold nothing is asked of the recorder
+    free = HoldGate(10.0, False, math.inf)
+    assert free.recorder_behind(10.0, 520) is None and free.blocked(0.0, 0.1, tags_published=10**9) is None
+
+
 def test_duration_is_reached_after_the_step_that_gets_there():
     g = HoldGate(1.0, False, math.inf)
     g.after_step(0.9)
