@@ -301,6 +301,11 @@ class ExploredParams:
     #: ones never.  A hole between ``min_hole_diameter`` and this may be
     #: reported or not: both count as correct (:meth:`ExploredTruth.matches`).
     resolved_hole_diameter: float = 200.0
+    #: An arena is *unambiguous* (its truth settles a hole count) when every hole is at least this
+    #: many times ``resolved_hole_diameter`` (area-equivalent diameter), or it has none: clear of the
+    #: "may or may not be seen" band below the resolution and of its edge (issue 20's rule, 250 mm).
+    #: Accuracy tables report such arenas apart (:func:`swarm_topo_ros.sim.explored.arena_unambiguous`).
+    unambiguous_factor: float = 1.25
     #: A walked arc of a wall ring counts (as one component) only if at least
     #: this long, mm: four disc radii, one agent's few seconds on the wall.
     min_arc_length: float = 100.0

@@ -6,7 +6,8 @@ import math
 import sys
 from pathlib import Path
 
-from swarm_topo_ros.defaults import ARENA_GENERATOR, ARENA_SIZES
+from swarm_topo_ros.cli import validate as v
+from swarm_topo_ros.defaults import ARENA_GENERATOR, ARENA_SIZES, EXPLORED
 
 
 def _seed(text: str) -> int:
@@ -69,17 +70,26 @@ def add_parser(sub) -> None:
     gen.add_argument("--size", type=_size, default=None, metavar="MM",
                      help=f"largest extent of the arena (bounding-box side), mm, {g.size_min:g}..{g.size_max:g} "
                           "(default: random in that range, large enough for the holes)")
+    gen.add_argument("--min-hole", type=v.min_hole, default=None, metavar="MM",
+                     help=f"smallest hole width (diameter of its largest inscribed disc), mm, >= "
+                          f"{g.hole_min_size:g} (default {g.hole_min_size:g}); e.g. 250 = 1.25 x the map's "
+                          f"resolution ({EXPLORED.resolved_hole_diameter:g} mm): every hole must then be found, "
+                          "the unambiguous arenas of docs/accuracy.md")
     gen.add_argument("--out", type=Path, required=True, metavar="FILE.geojson",
                      help="output GeoJSON file (parent directories are created)")
     gen.set_defaults(func=run_generate)
 
 
 def run_generate(args) -> int:
+    import dataclasses
+
     from swarm_topo_ros.sim.arena import ArenaError
     from swarm_topo_ros.sim.arena_generator import generate_arena, save_arena_geojson
 
+    params = ARENA_GENERATOR if args.min_hole is None else dataclasses.replace(ARENA_GENERATOR,
+                                                                               hole_min_size=args.min_hole)
     try:
-        arena = generate_arena(args.seed, holes=args.holes, regions=args.regions, size=args.size)
+        arena = generate_arena(args.seed, holes=args.holes, regions=args.regions, size=args.size, params=params)
     except ArenaError as exc:
         print(f"swarm-topo: {exc}", file=sys.stderr)
         return 2

@@ -69,6 +69,9 @@ def add_parser(sub) -> None:
     p.add_argument("--arena-size", type=v.positive_finite_float, default=None, metavar="MM",
                    help=f"--scenario generated: largest extent of every arena, mm ({gen.size_min:g}..{gen.size_max:g}; "
                         "default: random per arena)")
+    p.add_argument("--min-hole", type=v.min_hole, default=None, metavar="MM",
+                   help=f"--scenario generated: smallest hole width of every arena, mm (default "
+                        f"{gen.hole_min_size:g}; 250 = 1.25 x the resolution: the unambiguous arenas)")
     p.add_argument("--duration", type=v.positive_finite_float, default=None,
                    help="simulated time, s, of --arena (default 100), of the generated arenas (default "
                         f"{ARENA_GENERATOR.duration:g}) and of the cases (default: the case's)")
@@ -143,7 +146,8 @@ def run(args) -> int:
     if "generated" in names:
         try:
             scenarios.extend(generated_scenarios(args.first_arena, args.arenas, args.holes, motion=args.motion or "RW",
-                                                 duration=args.duration, size=args.arena_size))
+                                                 duration=args.duration, size=args.arena_size,
+                                                 min_hole=args.min_hole))
         except ArenaError as exc:  # impossible generator options (e.g. 3 holes in a 400 mm arena)
             print(f"swarm-topo: {exc}", file=sys.stderr)
             return 2

@@ -21,6 +21,8 @@ The smallest sensible values, and why:
 - the time window: 0 = every event, else finite and > 0 (s);
 - the re-arm time and the realtime factor: finite, >= 0 (0 = none / as fast as possible);
 - fractions: in [0, 1];
+- the smallest hole of a generated arena: 100 mm (the generator's own
+  smallest, ~4 encounter thresholds) up to the largest arena;
 - ROS domain ids: 0..232 (Fast DDS maps a domain to UDP ports 7400 + 250 x
   id + ...; beyond 232 they pass 65535; on Linux 0..101 stay clear of the
   ephemeral port range).
@@ -102,6 +104,17 @@ def positive_finite_float(text: str) -> float:
     v = _parse_float(text)
     if v is None or not (math.isfinite(v) and v > 0):
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return v
+
+
+def min_hole(text: str) -> float:
+    """The generator's smallest hole width, mm: finite, from its default (``ARENA_GENERATOR.hole_min_size``,
+    ~4 encounter thresholds: narrower holes let agents meet across them) to the largest arena."""
+    from swarm_topo_ros.defaults import ARENA_GENERATOR as g
+
+    v = _parse_float(text)
+    if v is None or not (math.isfinite(v) and g.hole_min_size <= v <= g.size_max):
+        raise argparse.ArgumentTypeError(f"must be a number of mm in {g.hole_min_size:g}..{g.size_max:g}, got {text}")
     return v
 
 

@@ -335,10 +335,13 @@ def generate_arena(seed: int, holes: int | None = None, regions: int | None = No
         regions: rooms joined by narrow passages, 1..``max_regions`` (None: 1).
         size: the arena's largest extent (bounding-box side), mm, in
             ``size_min..size_max`` (None: random).
+        params: the generator's numbers; ``hole_min_size`` (mm) is the smallest hole width
+            (``swarm-topo arena generate --min-hole``).
 
     Returns:
         A validated :class:`Arena` named ``gen-<seed>`` with source
-        ``generator:seed=K,holes=H,regions=R,size=S`` (the resolved values:
+        ``generator:seed=K,holes=H,regions=R,size=S`` (``,min_hole=M`` when
+        ``hole_min_size`` is not the default; the resolved values:
         calling again with them gives the same geometry), centred on the
         origin, with ``truth_interior() == (1, H)`` and ``R`` regions in
         ``truth_map()`` holding the ``H`` holes.
@@ -351,6 +354,8 @@ def generate_arena(seed: int, holes: int | None = None, regions: int | None = No
     k, r, size = resolve_options(seed, holes, regions, size, p)
     rng = np.random.default_rng([int(seed), 1, k, r, int(round(size * 1000))])
     source = f"{SOURCE}:seed={int(seed)},holes={k},regions={r},size={size:.10g}"
+    if p.hole_min_size != ARENA_GENERATOR.hole_min_size:
+        source += f",min_hole={p.hole_min_size:.10g}"
     for attempt in range(p.max_tries):
         drawn = _draw(size, k, r, attempt / max(1, p.max_tries - 1), rng, p)
         if drawn is None or not drawn[0].is_valid or not isinstance(drawn[0], Polygon):

@@ -31,8 +31,8 @@ from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from swarm_topo_ros.defaults import EXPLORED, ExploredParams
 from swarm_topo_ros.sim.arena import Arena
 
-__all__ = ["ExploredTruth", "explored_truth", "explored_region", "ring_coverage", "frames_in_window",
-           "visited_regions"]
+__all__ = ["ExploredTruth", "arena_unambiguous", "explored_truth", "explored_region", "ring_coverage",
+           "frames_in_window", "hole_diameters", "visited_regions"]
 
 
 @dataclass(frozen=True)
@@ -109,6 +109,18 @@ def _polygons(geom) -> list[Polygon]:
     if isinstance(geom, MultiPolygon):
         return list(geom.geoms)
     return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
+
+
+def hole_diameters(arena: Arena) -> list[float]:
+    """Area-equivalent diameter (mm) of every hole of ``arena`` (the diameter of the disc of its area)."""
+    return [float(2.0 * np.sqrt(Polygon(r).area / np.pi)) for p in _polygons(arena.geometry) for r in p.interiors]
+
+
+def arena_unambiguous(arena: Arena, params: ExploredParams = EXPLORED) -> bool:
+    """True when every hole of ``arena`` is at least ``unambiguous_factor x resolved_hole_diameter``
+    across (area-equivalent), or it has none: its truth then settles every hole count."""
+    least = params.unambiguous_factor * params.resolved_hole_diameter
+    return all(d >= least for d in hole_diameters(arena))
 
 
 def _interior_betti(region, params: ExploredParams) -> tuple[int, int, int]:

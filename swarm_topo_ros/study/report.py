@@ -47,8 +47,9 @@ def _betti(b) -> str:
 def base_table(rows: list[dict], outcome_rows: list[dict], phase_info: dict) -> list[str]:
     """Markdown lines: P(correct) at the base setting with truth, paper and outcome counts."""
     outc = {(o["scenario"], o["phase"]): o for o in outcome_rows}
-    lines = ["| scenario | phase | motion | truth | paper | P(correct) | 95% CI | n | outcomes (betti: runs) |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| scenario | phase | motion | truth | accepted | paper | P(correct) | 95% CI | n | "
+             "outcomes (betti: runs) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["axis"] != "base":
             continue
@@ -58,7 +59,8 @@ def base_table(rows: list[dict], outcome_rows: list[dict], phase_info: dict) -> 
         ref = r["reference"]
         p = "–" if r["p"] is None else f"{r['p']:.2f}"
         lines.append(f"| {r['scenario']}{' (vs paper)' if ref == 'paper' else ''} | {r['phase']} | "
-                     f"{info.get('motion', '')} | {_betti(info.get('truth'))} | {_betti(info.get('paper'))} | "
+                     f"{info.get('motion', '')} | {_betti(info.get('truth'))} | {info.get('accepted', '')} | "
+                     f"{_betti(info.get('paper'))} | "
                      f"{p} ({r['k']}/{r['n']}) | [{r['lo']:.2f}, {r['hi']:.2f}] | {r['n']} | "
                      f"{oc if ref == 'truth' else ''} |")
     return lines
@@ -108,18 +110,35 @@ def runtime_table(tasks: list[dict]) -> list[str]:
     return lines
 
 
+def accepted(r: dict) -> str:
+    """What a record counted as correct: ``(b0, b1)``, or ``(b0, lo..hi)`` when holes under the
+    resolution may or may not be seen (``explored_b1_range``)."""
+    b0 = r.get("explored_truth", r["truth"])[0]
+    lo, hi = r.get("explored_b1_range") or (r["truth"][1], r["truth"][1])
+    return f"({b0}, {lo})" if lo == hi else f"({b0}, {lo}..{hi})"
+
+
 def phase_info(records: list[dict]) -> dict:
+    """Per (scenario, phase): motion, whole-arena truth, paper's Betti numbers, and ``accepted``: the
+    distinct answers the records counted as correct (``; ``-joined, with ``ambiguous`` for an arena with a
+    hole under 1.25 x the resolution)."""
     info: dict[tuple[str, str], dict] = {}
+    seen: dict[tuple[str, str], dict[str, None]] = defaultdict(dict)
     for r in records:
         ph = NO_PHASE if r.get("phase") is None else r["phase"]
         info.setdefault((r["scenario"], ph), {"motion": r["motion"], "truth": r["truth"],
                                               "paper": r.get("paper_betti")})
+        seen[(r["scenario"], ph)][accepted(r)] = None
+        if r.get("unambiguous") is False:
+            info[(r["scenario"], ph)]["ambiguous"] = True
+    for key, answers in seen.items():
+        info[key]["accepted"] = "; ".join(answers) + (" (ambiguous)" if info[key].get("ambiguous") else "")
     multi = defaultdict(list)
     for (sc, ph), i in sorted(info.items(), key=lambda x: x[0]):
         if ph != NO_PHASE:
             multi[sc].append(i)
     for sc in multi:
-        info[(sc, ALL_PHASES)] = {"motion": "", "truth": None, "paper": None}
+        info[(sc, ALL_PHASES)] = {"motion": "", "truth": None, "paper": None, "accepted": ""}
     return info
 
 

@@ -13,6 +13,7 @@ is one phase ``[0, duration]``; ``switching`` is the paper's Table II on d3;
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import shapely
@@ -114,7 +115,7 @@ def arena_scenario(spec: str, motion: str, duration: float, agents: int) -> Stud
 
 def generated_scenarios(first_arena: int, n_arenas: int, holes: list[int | None] | None, motion: str = "RW",
                         duration: float | None = None, density: float | None = None, regions: int | None = 1,
-                        size: float | None = None) -> list[StudyScenario]:
+                        size: float | None = None, min_hole: float | None = None) -> list[StudyScenario]:
     """One scenario per generated arena, seeds ``first_arena .. first_arena + n_arenas - 1``.
 
     Args:
@@ -127,6 +128,7 @@ def generated_scenarios(first_arena: int, n_arenas: int, holes: list[int | None]
         density: agents per mm^2 (None: the paper's density,
             ``density_reference_agents`` on the built-in ``density_reference_arena``).
         regions, size: as in :func:`~swarm_topo_ros.sim.arena_generator.generate_arena` (mm).
+        min_hole: the generator's smallest hole width, mm (None: its default).
 
     Every scenario is named ``gen<seed>-h<holes>``, has ``round(density x area)``
     agents (at least 2) and starts uniformly spread (``init_mode="uniform"``).
@@ -137,13 +139,14 @@ def generated_scenarios(first_arena: int, n_arenas: int, holes: list[int | None]
     if motion not in defaults.MOTION_TAU_EXIT:
         raise ValueError(f"unknown motion {motion!r} (choose from {', '.join(sorted(defaults.MOTION_TAU_EXIT))})")
     gen = defaults.ARENA_GENERATOR
+    params = gen if min_hole is None else dataclasses.replace(gen, hole_min_size=float(min_hole))
     if density is None:
         density = gen.density_reference_agents / builtin_arena(gen.density_reference_arena).geometry.area
     dur = float(gen.duration if duration is None else duration)
     cycle = list(holes) if holes else [None]
     out = []
     for seed in range(int(first_arena), int(first_arena) + int(n_arenas)):
-        arena = generate_arena(seed, holes=cycle[seed % len(cycle)], regions=regions, size=size)
+        arena = generate_arena(seed, holes=cycle[seed % len(cycle)], regions=regions, size=size, params=params)
         h = arena.truth_interior()[1]
         agents = max(2, round(density * arena.geometry.area))
         out.append(_from_arena(f"gen{seed}-h{h}", arena, agents, dur, [Phase("-", motion, 0.0, dur)], False, None,

@@ -190,10 +190,18 @@ def verdict_group(r: dict) -> str:
     return r["scenario"] if r.get("phase") in (None, ALL_PHASES) else f"{r['scenario']} {r['phase']}"
 
 
+#: The two groups of :func:`verdict_table` that split every record by its arena
+#: (:func:`swarm_topo_ros.sim.explored.arena_unambiguous`).
+UNAMBIGUOUS = "all, unambiguous arenas (every hole >= 1.25 x resolution, or none)"
+AMBIGUOUS = "all, ambiguous arenas (a hole under 1.25 x resolution)"
+SUBSETS = (UNAMBIGUOUS, AMBIGUOUS)
+
+
 def verdict_table(records: list[dict], base_agents: dict[str, int], base_topology: dict) -> list[dict]:
     """How trustworthy the verdicts are, at the base setting, per group and over all.
 
-    Per group (:func:`verdict_group`) and ``all``: n, confident, correct
+    Per group (:func:`verdict_group`), ``all``, and ``all`` split into
+    :data:`UNAMBIGUOUS` and :data:`AMBIGUOUS` arenas: n, confident, correct
     among the confident, correct, wrong, wrong that said undetermined, each
     proportion with its Wilson 95% interval.  Correct is against the explored
     truth (the record's ``correct``).
@@ -206,8 +214,10 @@ def verdict_table(records: list[dict], base_agents: dict[str, int], base_topolog
             continue
         groups[verdict_group(r)].append(r)
         groups["all"].append(r)
+        if "unambiguous" in r:  # judged apart: where the truth settles every hole count, and where it does not
+            groups[UNAMBIGUOUS if r["unambiguous"] else AMBIGUOUS].append(r)
     out = []
-    for g, rs in sorted(groups.items(), key=lambda kv: (kv[0] == "all", kv[0])):
+    for g, rs in sorted(groups.items(), key=lambda kv: (kv[0] in SUBSETS, kv[0] == "all", kv[0])):
         conf = [r for r in rs if r["verdict"] == "confident"]
         wrong = [r for r in rs if not r["correct"]]
         cells = {"n": (len(rs), len(rs)), "p_confident": (len(conf), len(rs)),

@@ -139,13 +139,14 @@ def run_task(task: SimTask) -> dict:
         ``{"task_id", "label", "simulate_s", "host", "pid", "records"}`` where
         each record is a JSON-native dict of one estimate.
     """
-    from swarm_topo_ros.sim.explored import explored_truth
+    from swarm_topo_ros.sim.explored import arena_unambiguous, explored_truth
     from swarm_topo_ros.sim.run import simulate
     from swarm_topo_ros.topology.pipeline import estimate
 
     sc = task.scenario
     arena = sc.arena()
     truth = sc.truth()
+    unambiguous = arena_unambiguous(arena)
     init = task.init if sc.init_mode is None else dataclasses.replace(task.init, mode=sc.init_mode)
     every = defaults.EXPLORED.sample_period
     tic = time.perf_counter()
@@ -187,6 +188,7 @@ def run_task(task: SimTask) -> dict:
                 "truth": list(truth[k]),
                 "explored_truth": list(explored.betti),
                 "explored_b1_range": list(explored.b1_range),
+                "unambiguous": unambiguous,
                 "explored_fraction": explored.explored_fraction,
                 "correct": explored.matches(betti),
                 "correct_vs_whole_arena": betti == list(truth[k]),

@@ -73,3 +73,26 @@ def test_help_explains_every_option_with_units(capsys):
     for opt in ("--seed", "--holes", "--regions", "--size", "--out"):
         assert opt in text
     assert "mm" in text and "GeoJSON" in text
+
+
+def test_min_hole_makes_every_hole_at_least_that_wide_and_is_in_the_source(tmp_path, capsys):
+    from swarm_topo_ros.sim.explored import arena_unambiguous, hole_diameters
+
+    path = tmp_path / "big_holes.geojson"
+    assert main(["arena", "generate", "--seed", "5000", "--holes", "3", "--regions", "3", "--min-hole", "250",
+                 "--out", str(path)]) == 0
+    arena = load_arena_file(path)
+    assert arena.truth_interior() == (1, 3)
+    assert len(hole_diameters(arena)) == 3 and min(hole_diameters(arena)) >= 250.0 - 1e-6
+    assert arena_unambiguous(arena)
+    assert "min_hole=250" in json.loads(path.read_text())["properties"]["source"]
+    # the default smallest hole keeps the source of before (no min_hole), the same arena as always
+    assert main(["arena", "generate", "--seed", "3", "--size", "900", "--out", str(tmp_path / "d.geojson")]) == 0
+    assert "min_hole" not in json.loads((tmp_path / "d.geojson").read_text())["properties"]["source"]
+
+
+@pytest.mark.parametrize("bad", ["50", "nan", "inf", "x", "1601"])
+def test_min_hole_outside_its_range_exits_2(bad, tmp_path, capsys):
+    with pytest.raises(SystemExit) as err:
+        main(["arena", "generate", "--seed", "1", "--min-hole", bad, "--out", str(tmp_path / "a.geojson")])
+    assert err.value.code == 2 and "argument --min-hole: must be a number of mm in 100..1600" in capsys.readouterr().err

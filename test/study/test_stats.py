@@ -148,3 +148,29 @@ def test_wilson_interval_holds_p_without_rounding_errors(n):
         lo, hi = wilson_interval(k, n)
         assert 0.0 <= lo <= k / n <= hi <= 1.0
     assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
+
+
+def test_verdicts_report_the_unambiguous_and_ambiguous_arenas_apart():
+    from swarm_topo_ros.study.stats import AMBIGUOUS, UNAMBIGUOUS, verdict_table
+
+    recs = [{**rec("gen1", s, True), "verdict": "confident", "unambiguous": True} for s in range(3)]
+    recs += [{**rec("gen2", s, s == 0), "verdict": "confident", "unambiguous": False} for s in range(2)]
+    rows = {r["group"]: r for r in verdict_table(recs, {"gen1": 150, "gen2": 150}, BASE)}
+    assert rows[UNAMBIGUOUS]["p_correct_given_confident"]["k"] == 3 and rows[UNAMBIGUOUS]["n"] == 3
+    assert rows[AMBIGUOUS]["p_correct"]["k"] == 1 and rows[AMBIGUOUS]["n"] == 2
+    assert rows["all"]["n"] == 5
+    assert [r["group"] for r in verdict_table(recs, {"gen1": 150, "gen2": 150}, BASE)][-2:] == [AMBIGUOUS, UNAMBIGUOUS]
+
+
+def test_the_base_table_prints_the_accepted_range_next_to_the_truth():
+    from swarm_topo_ros.study.report import base_table, phase_info
+
+    recs = [{**rec("gen3", 0, True), "truth": [1, 2], "explored_truth": [1, 2], "explored_b1_range": [1, 2],
+             "unambiguous": False},
+            {**rec("gen3", 1, True), "truth": [1, 2], "explored_truth": [1, 1], "explored_b1_range": [1, 1],
+             "unambiguous": False}]
+    info = phase_info(recs)
+    assert info[("gen3", "-")]["accepted"] == "(1, 1..2); (1, 1) (ambiguous)"
+    rows = aggregate(recs, {"gen3": 150}, BASE, {})
+    line = [x for x in base_table(rows, [], info) if x.startswith("| gen3")][0]
+    assert "| (1, 2) | (1, 1..2); (1, 1) (ambiguous) |" in line
