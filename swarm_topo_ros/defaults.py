@@ -182,6 +182,11 @@ class TopologyParams:
     #: of D2 (WF) is about half the metric size of the outer one, so its hole
     #: is short against the global range (0.05-0.3 vs 0.2-0.4 per component).
     per_component: bool = True
+    #: Interior (RW / NM) estimates: beta_0 may not exceed the groups of agents whose encounters over
+    #: the window and its confirming window do not join them, or the estimate is undetermined
+    #: (topology/agent_groups.py, significance.check_components: agents that met share a component of
+    #: free space).  A physical argument, no fitted number; False = the rule of before (measurements).
+    physical_components: bool = True
 
 
 @dataclass(frozen=True)

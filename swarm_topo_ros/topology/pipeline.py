@@ -31,10 +31,11 @@ import numpy as np
 
 from ..defaults import TOPOLOGY, TopologyParams
 from ..events import Events
+from .agent_groups import agent_groups
 from .event_graph import build_event_graph
 from .landmarks import maxmin_landmarks
 from .persistence import Barcode, component_persistence, describe, flag_persistence
-from .significance import CONFIDENT, ComponentBars, Significance, confirm, judge
+from .significance import CONFIDENT, ComponentBars, Significance, check_components, confirm, judge
 from .witness import lazy_witness_edges
 
 __all__ = ["EstimatePlan", "TopologyEstimate", "estimate", "plan_estimate", "estimate_window", "combine_estimate",
@@ -304,8 +305,10 @@ def component_filter(graph, min_fraction: float) -> tuple[np.ndarray, int]:
 
 
 def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: float, seed: int,
-                     boundary: bool = False) -> TopologyEstimate:
-    """The pipeline on the events of [t0, t1] (s), judged by :func:`.significance.judge` (not confirmed)."""
+                     boundary: bool = False, span: tuple[float, float] | None = None) -> TopologyEstimate:
+    """The pipeline on the events of [t0, t1] (s), judged by :func:`.significance.judge` (not confirmed);
+    an interior estimate also by :func:`.significance.check_components` with the agent groups of the
+    events in ``span`` (s; default [t0, t1])."""
     timings = {s: 0.0 for s in STAGES}
     tic = time.perf_counter()
     win = events.in_window(t0, t1)
@@ -333,6 +336,8 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
     comps = component_persistence(edges) if params.per_component else [barcode]
     sig = judge([ComponentBars.from_barcode(bc) for bc in comps], int(pool.size), int(lm.index.size), params,
                 boundary=boundary)
+    if not boundary and params.physical_components and sig.betti[0] > 1:
+        sig = check_components(sig, agent_groups(events, span or (t0, t1), (t0, t1), params.min_component_fraction))
     # threshold reported: the floor of the component with the most bars (the largest)
     main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
     threshold = params.min_persistence_fraction * main.filtration_end
@@ -407,7 +412,9 @@ def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, 
     window = plan.previous if previous else plan.window
     if window is None:
         raise ValueError("the plan has no confirming window")
-    return _estimate_window(events, params, window[0], window[1], plan.seed + int(previous), plan.boundary)
+    # the agents' encounters over both windows tell which of them share a component of free space
+    span = ((plan.previous or plan.window)[0], plan.window[1])
+    return _estimate_window(events, params, window[0], window[1], plan.seed + int(previous), plan.boundary, span)
 
 
 def combine_estimate(plan: EstimatePlan, est: TopologyEstimate, prev: TopologyEstimate | None) -> TopologyEstimate:

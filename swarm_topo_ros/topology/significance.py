@@ -38,7 +38,9 @@ events (``min_events``, ``min_events_per_landmark``) cap it at
 ``low_data_confidence``.  :func:`confirm` adds the second test of
 :mod:`.pipeline`: the same Betti numbers in the disjoint window before;
 :func:`check_boundary` a third under wall following: every component of a
-boundary is a closed curve.
+boundary is a closed curve; :func:`check_components` a fourth for the
+interior: no more components than groups of agents that have not met
+(:mod:`.agent_groups`).
 """
 from __future__ import annotations
 
@@ -49,7 +51,7 @@ import numpy as np
 
 from ..defaults import TOPOLOGY, TopologyParams
 
-__all__ = ["ComponentBars", "Significance", "judge", "confirm", "gap_cut", "check_boundary",
+__all__ = ["ComponentBars", "Significance", "judge", "confirm", "gap_cut", "check_boundary", "check_components",
            "CONFIDENT", "UNDETERMINED", "REASONS"]
 
 CONFIDENT = "confident"
@@ -62,8 +64,9 @@ REASON_NO_COMPLEX = "no landmark complex (no events)"
 REASON_UNCONFIRMED = "not confirmed by the previous window"
 REASON_NO_SECOND = "too little time for a second window"
 REASON_OPEN_BOUNDARY = "a wall not yet traced round (fewer loops than components under WF)"
+REASON_SOCIAL = "more components than groups of agents that have not met (sub-swarms not yet mixed)"
 REASONS = (REASON_FEW_EVENTS, REASON_AMBIGUOUS, REASON_NO_COMPLEX, REASON_UNCONFIRMED, REASON_NO_SECOND,
-           REASON_OPEN_BOUNDARY)
+           REASON_OPEN_BOUNDARY, REASON_SOCIAL)
 
 
 @dataclass(frozen=True)
@@ -226,3 +229,19 @@ def check_boundary(sig: Significance) -> Significance:
     return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49),
                         sig.reasons + [REASON_OPEN_BOUNDARY], sig.margin)
 
+
+
+def check_components(sig: Significance, groups: int) -> Significance:
+    """Interior (RW / NM): undetermined when beta_0 exceeds ``groups``, the groups of agents whose
+    encounters do not join them (:func:`~.agent_groups.agent_groups` over the estimate's span).
+
+    Agents that met, directly or through others, are in one component of the free space, so more
+    components than groups are sub-swarms that have not mixed inside the window: a gap in the
+    encounter metric, not a wall.  Seen as a confident (2, 0) at t = 60 s in a 1 m square with one
+    round hole (510 agents, clustered start, RW), where every agent of the window had met every other
+    through the 20 s span of the window and its confirming window.  No parameter.
+    """
+    if sig.betti[0] <= max(groups, 1):
+        return sig
+    return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49), sig.reasons + [REASON_SOCIAL],
+                        sig.margin)
