@@ -60,7 +60,7 @@ def test_a_lagging_recorder_holds_the_swarm_and_its_bag_has_every_tag(tmp_path):
 
 def test_bag_info_reports_a_bag_short_of_its_last_status(tmp_path):
     """A bag written here without a third of the tags: bag-info says 'Complete: NO', by how much, and
-    does not advise bag-repair (the tags were never written); analyze warns."""
+    does not advise bag-repair (the tags were never written); analyze and replay warn."""
     write_tag_bag(tmp_path / "short", steps=30, keep=20)
     info = bag_info(tmp_path / "short")
     assert info["intact"] and not info["complete"] and info["tags_missing"] == 20
@@ -74,3 +74,8 @@ def test_bag_info_reports_a_bag_short_of_its_last_status(tmp_path):
                          timeout=120)
     assert "warning: the bag holds 40 of the 60 tags" in ana.stderr
     assert wait_until(lambda: (tmp_path / "ana" / "summary.json").exists(), 1.0)
+    env = ros_env(tmp_path, next_domain_id())
+    rep = subprocess.run([sys.executable, "-m", "swarm_topo_ros.cli", "replay", str(tmp_path / "short"),
+                          "--timeout", "10", "--out", str(tmp_path / "rep")], capture_output=True, text=True,
+                         timeout=120, env=env)
+    assert "warning: the bag holds 40 of the 60 tags" in rep.stderr, rep.stdout + rep.stderr
