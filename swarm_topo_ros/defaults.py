@@ -300,10 +300,12 @@ class ExploredParams:
     #: sampling gaps, not places an encounter complex can resolve.
     min_hole_diameter: float = 100.0
     #: Holes at least this large (area of a disc of this diameter, mm) must
-    #: be found: the map's resolution.  Measured (docs/significance.md, one
-    #: round hole in a 600 mm room, RW, d2's density): holes of >= 200 mm
-    #: always stand clear of the noise bars, 150 mm ones sometimes, 100-125 mm
-    #: ones never.  A hole between ``min_hole_diameter`` and this may be
+    #: be found: the map's resolution.  From the resolution datasheet
+    #: (docs/resolution.md, ``bench/resolution_datasheet.py``): at the paper's
+    #: density (RW, uniform start, t = 60 s) a round hole of 200 mm is seen in
+    #: 39/40 held-out runs and every larger one in 40/40, the smallest diameter
+    #: with a Wilson lower bound >= 0.85 from it on (250 mm at half and twice
+    #: the density).  A hole between ``min_hole_diameter`` and this may be
     #: reported or not: both count as correct (:meth:`ExploredTruth.matches`).
     resolved_hole_diameter: float = 200.0
     #: An arena is *unambiguous* (its truth settles a hole count) when every hole is at least this
