@@ -28,6 +28,6 @@ from .repair import repair_bag
 from .types import BARCODE_TYPE, CLOCK_TYPE, PHASE_TYPE, STATUS_TYPE, TAG_TYPE
 from .writer import BagWriteError, BagWriter
 
-__all__ = ["Bag", "BagError", "BagTopic", "BagTopicError", "BagWriteError", "BagWriter", "Shortfall", "bag_info", "bag_shortfall",
-           "format_info", "open_bag", "read_events", "read_phases", "read_statuses", "read_tags", "repair_bag",
+__all__ = ["Bag", "BagError", "BagTopic", "BagTopicError", "BagWriteError", "BagWriter", "Shortfall", "bag_info",
+           "bag_shortfall", "format_info", "open_bag", "read_events", "read_phases", "read_statuses", "read_tags", "repair_bag",
            "BARCODE_TYPE", "CLOCK_TYPE", "PHASE_TYPE", "STATUS_TYPE", "TAG_TYPE"]

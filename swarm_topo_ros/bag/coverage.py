@@ -73,7 +73,6 @@ class RecordingProgress:
         tags: tag messages counted (every one written, malformed ones too).
         statuses: status messages counted.
         malformed: messages whose stamp could not be read (written all the same; not in the account).
-        tags_published: ``tags_published`` of the newest status (0 before one).
         tracker: the :class:`LosslessTracker` of the tags and statuses.
     """
 
@@ -82,7 +81,12 @@ class RecordingProgress:
         self.tags = 0
         self.statuses = 0
         self.malformed = 0
-        self.tags_published = 0
+
+    @property
+    def tags_published(self) -> int:
+        """``tags_published`` of the newest status (0 before one)."""
+        last = self.tracker.last_status
+        return 0 if last is None else last[1]
 
     @property
     def confirmed_ns(self) -> int | None:
@@ -107,8 +111,6 @@ class RecordingProgress:
         except CdrError:
             self.malformed += 1
             return
-        if self.tracker.last_status is None or stamp > self.tracker.last_status[0]:
-            self.tags_published = published
         self.tracker.add_status(stamp, published)
 
     def caught_up(self) -> bool:
@@ -147,15 +149,17 @@ def tag_shortfall(tag_stamps_ns: np.ndarray, status_stamp_ns: int, tags_publishe
     return Shortfall(int(status_stamp_ns), int(tags_published), upto, max(0, int(tags_published) - upto))
 
 
-def bag_shortfall(bag) -> Shortfall | None:
+def bag_shortfall(bag, tag_stamps_ns: np.ndarray | None = None, statuses: list | None = None) -> Shortfall | None:
     """:func:`tag_shortfall` of an opened :class:`~swarm_topo_ros.bag.bag.Bag` against its own newest
-    ``/swarm/status`` (None when it has no status)."""
+    ``/swarm/status`` (None when it has no status).  A caller that has already read the bag's tag stamps
+    (``read_tags(bag)[0]``) or its statuses (``read_statuses(bag)``) passes them, and they are not read again."""
     from ..timebase import stamp_to_ns
     from .decode import read_statuses, read_tags
 
-    statuses = read_statuses(bag)
+    statuses = read_statuses(bag) if statuses is None else statuses
     if not statuses:
         return None
     last = max(statuses, key=lambda m: (m.stamp.sec, m.stamp.nanosec))
-    tags = read_tags(bag)[0] if ROS.tag_topic in bag.topics else np.zeros(0, dtype=np.int64)
-    return tag_shortfall(tags, stamp_to_ns(last.stamp.sec, last.stamp.nanosec), int(last.tags_published))
+    if tag_stamps_ns is None:
+        tag_stamps_ns = read_tags(bag)[0] if ROS.tag_topic in bag.topics else np.zeros(0, dtype=np.int64)
+    return tag_shortfall(tag_stamps_ns, stamp_to_ns(last.stamp.sec, last.stamp.nanosec), int(last.tags_published))

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..defaults import ROS
 from ..timebase import ns_to_seconds, stamp_to_seconds
 from .bag import Bag
@@ -54,16 +56,18 @@ def bag_info(bag: Bag | str | Path) -> dict:
                    for t in sorted(bag.topics.values(), key=lambda t: t.name)],
     }
     tag = bag.topics.get(ROS.tag_topic)
+    t_ns = np.zeros(0, dtype=np.int64)
     if tag is not None and tag.type == TAG_TYPE and tag.count:
         t_ns, _i, _j = read_tags(bag)
         info["tags"] = {"count": int(t_ns.size), "sim_start_s": ns_to_seconds(int(t_ns.min())),
                         "sim_end_s": ns_to_seconds(int(t_ns.max())), "events": len(read_events(bag))}
     st = bag.topics.get(ROS.status_topic)
-    if st is not None and st.type == STATUS_TYPE and st.count:
-        last = max(read_statuses(bag), key=lambda m: (m.stamp.sec, m.stamp.nanosec))
+    statuses = read_statuses(bag) if st is not None and st.type == STATUS_TYPE and st.count else []
+    if statuses:
+        last = max(statuses, key=lambda m: (m.stamp.sec, m.stamp.nanosec))
         info["last_status"] = {"stamp_s": stamp_to_seconds(last.stamp.sec, last.stamp.nanosec),
                                "tags_published": int(last.tags_published), "n_agents": int(last.n_agents)}
-    short = bag_shortfall(bag)
+    short = bag_shortfall(bag, t_ns, statuses)
     if short is not None:
         info["tags_missing"] = short.missing
         if short.missing:

@@ -90,7 +90,8 @@ def run(args) -> int:
     tic = time.perf_counter()
     try:
         bag = open_bag(args.bag)
-        n_tags = int(read_tags(bag)[0].size)
+        tag_stamps = read_tags(bag)[0]
+        n_tags = int(tag_stamps.size)
         events = read_events(bag)
         statuses = read_statuses(bag)
         phases = read_phases(bag)
@@ -146,7 +147,7 @@ def run(args) -> int:
                                                                     motion=job.motion or None))})
             k += 1
 
-    short = bag_shortfall(bag)
+    short = bag_shortfall(bag, tag_stamps, statuses)
     summary = {
         "bag": str(bag.path), "bag_complete": bag.complete, "bag_problems": bag.problems,
         "n_tags": n_tags, "n_events": len(events),

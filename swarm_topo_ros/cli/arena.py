@@ -72,8 +72,10 @@ def add_parser(sub) -> None:
                           "(default: random in that range, large enough for the holes)")
     gen.add_argument("--min-hole", type=v.min_hole, default=None, metavar="MM",
                      help=f"smallest hole width (diameter of its largest inscribed disc), mm, >= "
-                          f"{g.hole_min_size:g} (default {g.hole_min_size:g}); e.g. 250 = 1.25 x the map's "
-                          f"resolution ({EXPLORED.resolved_hole_diameter:g} mm): every hole must then be found, "
+                          f"{g.hole_min_size:g} (default {g.hole_min_size:g}); e.g. "
+                          f"{EXPLORED.unambiguous_factor * EXPLORED.resolved_hole_diameter:g} = "
+                          f"{EXPLORED.unambiguous_factor:g} x the map's resolution "
+                          f"({EXPLORED.resolved_hole_diameter:g} mm): every hole must then be found, "
                           "the unambiguous arenas of docs/accuracy.md")
     gen.add_argument("--out", type=Path, required=True, metavar="FILE.geojson",
                      help="output GeoJSON file (parent directories are created)")

@@ -10,8 +10,9 @@ def add_parser(sub) -> None:
                        description="Print what a rosbag2 bag (directory with metadata.yaml and an .mcap file) "
                                    "holds, in the layout of 'ros2 bag info', plus its encounter tags and last "
                                    "swarm status. A bag left by a killed recorder is read as far as it is intact "
-                                   "and reported incomplete (exit 1); 'swarm-topo bag-repair BAG' fixes it. A bag that lacks tags its own last "
-                                   "/swarm/status counts is reported incomplete too, with how many (exit 1). A "
+                                   "and reported incomplete (exit 1); 'swarm-topo bag-repair BAG' fixes it. A bag "
+                                   "that lacks tags its own last /swarm/status counts is reported incomplete too, "
+                                   "with how many (exit 1). A "
                                    "path that is not a readable bag (no such directory, a storage file missing) "
                                    "is one line, exit 2.")
     p.add_argument("bag", type=Path, metavar="BAG", help="bag directory (or its .mcap file)")

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from swarm_topo_ros.cli import validate as v
-from swarm_topo_ros.defaults import ARENA_GENERATOR, MOTION_TAU_EXIT
+from swarm_topo_ros.defaults import ARENA_GENERATOR, EXPLORED, MOTION_TAU_EXIT
 
 AXIS_OPTIONS = {"agents": "--agents", "n_events": "--n-events", "n_landmarks": "--n-landmarks",
                 "nu": "--nu", "window": "--window"}
@@ -71,7 +71,8 @@ def add_parser(sub) -> None:
                         "default: random per arena)")
     p.add_argument("--min-hole", type=v.min_hole, default=None, metavar="MM",
                    help=f"--scenario generated: smallest hole width of every arena, mm (default "
-                        f"{gen.hole_min_size:g}; 250 = 1.25 x the resolution: the unambiguous arenas)")
+                        f"{gen.hole_min_size:g}; {EXPLORED.unambiguous_factor * EXPLORED.resolved_hole_diameter:g} = "
+                        f"{EXPLORED.unambiguous_factor:g} x the resolution: the unambiguous arenas)")
     p.add_argument("--duration", type=v.positive_finite_float, default=None,
                    help="simulated time, s, of --arena (default 100), of the generated arenas (default "
                         f"{ARENA_GENERATOR.duration:g}) and of the cases (default: the case's)")

@@ -324,10 +324,9 @@ class EmulatorNode(Node):
         """With ``recorder_hold``: serve callbacks until the recorder's bag holds every published tag
         (True), or ``timeout`` wall s (False, logged with what the bag lacks)."""
         end = time.perf_counter() + timeout
-        while self.gate.recorder_behind(self.swarm.t, self.tags_published) is not None:
+        while (behind := self.gate.recorder_behind(self.swarm.t, self.tags_published)) is not None:
             if time.perf_counter() > end or not self.context.ok() or (should_stop is not None and should_stop()):
-                self.get_logger().warning(f"run over, but {self.gate.recorder_behind(self.swarm.t, self.tags_published)} "
-                                          f"after {timeout:g} s")
+                self.get_logger().warning(f"run over, but {behind} after {timeout:g} s")
                 return False
             executor.spin_once(timeout_sec=0.05)
         return True

@@ -72,9 +72,9 @@ def ground_truth_arena_qos() -> QoSProfile:
 
 
 def recorder_status_qos() -> QoSProfile:
-    """``/recorder/status``: reliable, transient local, depth 1 (a reader that joins late gets the newest)."""
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    """``/recorder/status``: reliable, transient local, depth 1 (a reader that joins late gets the newest),
+    the profile of ``/ground_truth/arena``."""
+    return ground_truth_arena_qos()
 
 
 def recorder_subscription_qos(offered: QoSProfile) -> QoSProfile:
@@ -82,7 +82,8 @@ def recorder_subscription_qos(offered: QoSProfile) -> QoSProfile:
     durability, KEEP_ALL history (history is not part of QoS matching).
 
     A KEEP_LAST reader that falls more than its depth behind replaces unread messages: measured, a
-    recorder stalled for 8 s kept 3,651 of the run's 4,005 statuses with the contract's depth 100.
+    recorder stalled for 8 s in a Table II run kept 3,651 statuses with the contract's depth 100, where
+    one that is not stalled keeps about 4,000.
     """
     return QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=offered.reliability,
                       durability=offered.durability)

@@ -33,6 +33,7 @@ from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions
 from swarm_topo_ros.nodes.qos import barcode_qos, ground_truth_qos, phase_qos, recorder_status_qos, status_qos
+from swarm_topo_ros.protocol.hold_gate import bag_holds
 from swarm_topo_ros.timebase import MATCH_TOL
 
 
@@ -92,7 +93,7 @@ class RunMonitorNode(Node):
         r = self.recorder
         if r is None or self.sim_time is None:
             return False
-        return time_to_seconds(r.stamp) + MATCH_TOL >= self.sim_time and int(r.tags_recorded) >= self.tags_published
+        return bag_holds(time_to_seconds(r.stamp), int(r.tags_recorded), self.sim_time, self.tags_published, MATCH_TOL)
 
     def recorder_line(self) -> str:
         """What the recorder holds, for a progress or problem line ("-" before its first status)."""

@@ -26,7 +26,14 @@ from collections.abc import Callable
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.timebase import TIME_TOL
 
-__all__ = ["HoldGate", "SubscriberGate"]
+__all__ = ["HoldGate", "SubscriberGate", "bag_holds"]
+
+
+def bag_holds(recorded_through: float, tags_recorded: int, t: float, tags_published: int,
+              tol: float = TIME_TOL) -> bool:
+    """Whether a recorder whose bag holds every tag through ``recorded_through`` (s), ``tags_recorded`` in
+    all, has the whole run up to sim time ``t`` (s) and its ``tags_published`` tags."""
+    return recorded_through + tol >= t and tags_recorded >= tags_published
 
 
 class HoldGate:
@@ -89,9 +96,7 @@ class HoldGate:
     def recorder_behind(self, t: float, tags_published: int) -> str | None:
         """With ``recorder_hold``: what the bag still lacks of the run up to ``t`` (s) and its
         ``tags_published`` tags (None when it holds all of it, or without the hold)."""
-        if not self.recorder_hold:
-            return None
-        if self.recorded_through + TIME_TOL >= t and self.tags_recorded >= tags_published:
+        if not self.recorder_hold or bag_holds(self.recorded_through, self.tags_recorded, t, tags_published):
             return None
         return (f"the recorder holds {self.tags_recorded} of {tags_published} tags, every tag only "
                 f"through {self.recorded_through:g} s")

@@ -121,7 +121,7 @@ def accepted(r: dict) -> str:
 def phase_info(records: list[dict]) -> dict:
     """Per (scenario, phase): motion, whole-arena truth, paper's Betti numbers, and ``accepted``: the
     distinct answers the records counted as correct (``; ``-joined, with ``ambiguous`` for an arena with a
-    hole under 1.25 x the resolution)."""
+    hole under ``EXPLORED.unambiguous_factor`` x the resolution)."""
     info: dict[tuple[str, str], dict] = {}
     seen: dict[tuple[str, str], dict[str, None]] = defaultdict(dict)
     for r in records:

@@ -75,7 +75,7 @@ def run_trial(trial: Trial) -> dict:
     return {**dataclasses.asdict(trial), "agents": agents, "betti": betti, "verdict": est.verdict,
             "seen": (betti[0] == 1 and betti[1] >= 1) if hole else None,
             "detected": betti == [1, 1] if hole else None,
-            "false_alarm": None if hole else betti[1] >= 1 if len(betti) > 1 else False,
+            "false_alarm": None if hole else betti[1] >= 1,
             "confident": est.verdict == "confident"}
 
 

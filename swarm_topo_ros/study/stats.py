@@ -6,6 +6,8 @@ import math
 import re
 from collections import Counter, defaultdict
 
+from swarm_topo_ros.defaults import EXPLORED
+
 #: z of a two-sided 95% normal interval.
 Z95 = 1.959963984540054
 
@@ -192,8 +194,8 @@ def verdict_group(r: dict) -> str:
 
 #: The two groups of :func:`verdict_table` that split every record by its arena
 #: (:func:`swarm_topo_ros.sim.explored.arena_unambiguous`).
-UNAMBIGUOUS = "all, unambiguous arenas (every hole >= 1.25 x resolution, or none)"
-AMBIGUOUS = "all, ambiguous arenas (a hole under 1.25 x resolution)"
+UNAMBIGUOUS = f"all, unambiguous arenas (every hole >= {EXPLORED.unambiguous_factor:g} x resolution, or none)"
+AMBIGUOUS = f"all, ambiguous arenas (a hole under {EXPLORED.unambiguous_factor:g} x resolution)"
 SUBSETS = (UNAMBIGUOUS, AMBIGUOUS)
 
 

@@ -30,13 +30,11 @@ def agent_groups(events: Events, span: tuple[float, float], window: tuple[float,
                  min_fraction: float) -> int:
     """Groups of the agent graph of the events in ``span`` (s) that hold at least ``min_fraction`` of the
     events in ``window`` (s, inside ``span``); 0 without window events."""
-    in_window = (events.t >= window[0]) & (events.t <= window[1])
-    n_win = int(np.count_nonzero(in_window))
-    if n_win == 0:
+    win, spn = events.in_window(*window), events.in_window(*span)
+    if len(win) == 0:
         return 0
-    m = (events.t >= span[0]) & (events.t <= span[1])
-    n = int(max(events.a[m].max(initial=0), events.b[m].max(initial=0))) + 1
-    graph = coo_matrix((np.ones(int(m.sum())), (events.a[m], events.b[m])), shape=(n, n))
+    n = int(max(spn.b.max(initial=0), win.b.max())) + 1  # b is the larger id of each event
+    graph = coo_matrix((np.ones(len(spn)), (spn.a, spn.b)), shape=(n, n))
     _k, label = connected_components(graph, directed=False)
-    per_group = np.bincount(label[events.a[in_window]])
-    return int(np.count_nonzero(per_group >= min_fraction * n_win))
+    per_group = np.bincount(label[win.a])
+    return int(np.count_nonzero(per_group >= min_fraction * len(win)))

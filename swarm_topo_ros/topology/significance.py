@@ -237,9 +237,9 @@ def check_components(sig: Significance, groups: int) -> Significance:
 
     Agents that met, directly or through others, are in one component of the free space, so more
     components than groups are sub-swarms that have not mixed inside the window: a gap in the
-    encounter metric, not a wall.  Seen as a confident (2, 0) at t = 60 s in a 1 m square with one
-    round hole (510 agents, clustered start, RW), where every agent of the window had met every other
-    through the 20 s span of the window and its confirming window.  No parameter.
+    encounter metric, not a wall.  Issue 20 saw a confident (2, 0) at t = 60 s in a 1 m square with
+    one round hole (510 agents, clustered start, RW); on 40 held-out runs of that room every estimate
+    with beta_0 > 1 had a single agent group over its 20 s span (docs/accuracy.md).  No parameter.
     """
     if sig.betti[0] <= max(groups, 1):
         return sig

@@ -35,6 +35,23 @@ def test_more_components_than_groups_is_undetermined_and_says_why():
     assert check_components(sig, 2) is sig and check_components(Significance((1, 1), "confident", 0.9), 0).verdict == "confident"
 
 
-def test_the_rule_is_a_default_that_can_be_turned_off():
-    assert TOPOLOGY.physical_components is True
-    assert dataclasses.replace(TOPOLOGY, physical_components=False).physical_components is False
+def test_the_pipeline_names_a_social_split_and_keeps_a_physical_one():
+    """A single room from a clustered start, where the estimate splits the swarm (seed 306 of the
+    held-out runs of docs/accuracy.md), against two separate rooms from a uniform start."""
+    from shapely.geometry import MultiPolygon, Point, box
+
+    from swarm_topo_ros.defaults import INIT
+    from swarm_topo_ros.sim.arena import make_arena
+    from swarm_topo_ros.sim.run import simulate
+    from swarm_topo_ros.topology.pipeline import estimate
+
+    room = make_arena(box(-500, -500, 500, 500).difference(Point(0, 0).buffer(220, quad_segs=64)), "sq440", "test")
+    ev = simulate(room, 510, 60.0, "RW", seed=306).events
+    on = estimate(ev, TOPOLOGY, t_end=60.0, seed=306, motion="RW")
+    off = estimate(ev, dataclasses.replace(TOPOLOGY, physical_components=False), t_end=60.0, seed=306, motion="RW")
+    assert on.betti == off.betti and on.betti[0] >= 2
+    assert REASON_SOCIAL in on.reasons and REASON_SOCIAL not in off.reasons and on.verdict == "undetermined"
+    two = make_arena(MultiPolygon([box(-500, -250, -50, 250), box(50, -250, 500, 250)]), "two-rooms", "test")
+    ev2 = simulate(two, 240, 60.0, "RW", seed=1, init=dataclasses.replace(INIT, mode="uniform")).events
+    phys = estimate(ev2, TOPOLOGY, t_end=60.0, seed=1, motion="RW")
+    assert phys.betti[0] == 2 and REASON_SOCIAL not in phys.reasons
