@@ -19,6 +19,8 @@ import dataclasses
 import os
 import platform
 import resource
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -27,7 +29,7 @@ from swarm_topo_ros.defaults import TOPOLOGY
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.topology.pipeline import estimate
 
-SIZES = (3_000, 10_000, 30_000)
+SIZES = (3_000, 10_000, 30_000, 100_000)
 LANDMARKS = (100, 200)
 REPEATS = 3  # best of
 
@@ -43,7 +45,7 @@ def event_stream() -> tuple[Events, str]:
         duration = 400.0
         while True:
             res = simulate(builtin_arena("d1"), 300, duration, "NM", seed=0)
-            if len(res.events) >= max(SIZES) or duration > 3000:
+            if len(res.events) >= 2.2 * max(SIZES) or duration > 3000:
                 return res.events.canonical(), f"simulate(d1, 300 agents, NM, {duration:.0f} s)"
             duration *= 1.5
     from swarm_topo_ros.topology.synthetic import random_walk_stream
@@ -52,16 +54,36 @@ def event_stream() -> tuple[Events, str]:
     return ev, "numpy random walk, 300 agents, 800 mm box, 800 s"
 
 
+_FIRST = """
+import time
+from swarm_topo_ros.topology.pipeline import estimate
+from swarm_topo_ros.topology.synthetic import random_walk_stream
+ev = random_walk_stream(n_agents=300, box=800.0, duration=30.0)
+tic = time.perf_counter()
+estimate(ev)
+print(time.perf_counter() - tic)
+"""
+
+
+def first_estimate_s() -> float:
+    """Wall s of the first estimate in a new interpreter (after its imports), best of 3."""
+    runs = [float(subprocess.run([sys.executable, "-c", _FIRST], check=True, capture_output=True, text=True)
+                  .stdout.split()[-1]) for _ in range(3)]
+    return min(runs)
+
+
 def main() -> None:
     tic = time.perf_counter()
     stream, origin = event_stream()
     print(f"# topology benchmark ({platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"{time.strftime('%Y-%m-%d')})")
     print(f"stream: {origin}: {len(stream)} events ({time.perf_counter() - tic:.1f} s to generate)\n")
+    print(f"first estimate in a fresh process: {first_estimate_s():.2f} s after the imports "
+          "(numba's first call, the machine code cached)\n")
     print("| events | landmarks | graph s | maxmin s | witness s | persistence s | confirm s | total s | betti | "
           "verdict |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    estimate(stream.take(np.arange(0, 500)), TOPOLOGY, seed=0)  # warm up ripser's first call (~1 s)
+    estimate(stream.take(np.arange(0, 500)), TOPOLOGY, seed=0)  # warm up the first-call costs
     for n in SIZES:
         if 2 * n + n // 5 > len(stream):
             continue

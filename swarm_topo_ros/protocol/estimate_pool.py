@@ -1,7 +1,8 @@
 """Barcode estimates in worker processes, off the interpreter lock of the process that takes the tags.
 
-Why (measured, ``bench/README.md`` "No local matching, estimates in a worker
-process"): scipy's Dijkstra (the maxmin landmarks) holds the GIL; ripser
+Why (measured before the compiled kernels of ``topology/kernels.py``, which
+release the GIL, ``bench/README.md`` "No local matching, estimates in a worker
+process"): scipy's Dijkstra (the maxmin landmarks) held the GIL; ripser
 mostly does.  Two threads doing maxmin take 2.3 s where one takes 1.06 s, so
 an estimate in a *thread* of the base station (0.4-0.9 s with the confirming
 window) stops its executor from taking tags for most of that time; the tag
@@ -34,6 +35,7 @@ from swarm_topo_ros.events import Events
 from swarm_topo_ros.parent_death import die_with_parent
 from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, job_plan
 from swarm_topo_ros.topology.estimate_record import TopologyEstimate
+from swarm_topo_ros.topology.kernels import warm_up
 from swarm_topo_ros.topology.pipeline import EstimatePlan, combine_estimate, estimate_window
 
 __all__ = ["EstimatePool", "EstimateWorkerDied", "slim_estimate"]
@@ -55,6 +57,7 @@ def _worker_init() -> None:
 
 
 def _ready() -> bool:
+    warm_up()  # numba's first call, at start-up rather than in the first barcode
     return True
 
 

@@ -2,7 +2,8 @@
 
 The first landmark is a seeded uniform pick among the candidates; each next
 landmark is the candidate whose distance to the nearest landmark chosen so far
-is largest.  Each pick costs one Dijkstra on the graph (O(E log V)), so the
+is largest (the first maximum on ties).  Each pick costs one Dijkstra on the
+graph (O(E log V); one compiled loop, :func:`.kernels.maxmin_rows`), so the
 n x n distance matrix is never formed; the Dijkstra rows, restricted to the
 candidates, are the landmark-to-witness distance matrix used by the lazy
 witness complex.
@@ -17,9 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse.csgraph import dijkstra
 
 from .event_graph import EventGraph
+from .kernels import maxmin_rows
 
 __all__ = ["Landmarks", "maxmin_landmarks", "maxmin_from_matrix"]
 
@@ -76,30 +77,12 @@ def maxmin_landmarks(
     m = candidates.size
     if m == 0 or n_landmarks <= 0:
         return Landmarks(np.zeros(0, dtype=np.int64), np.zeros((0, m)), np.full(m, np.inf), np.zeros(0))
-    cand_v = graph.vertex[candidates]
-    rng = np.random.default_rng(seed)
-    first = int(rng.integers(m))
-    index = [first]
-    radius = [np.inf]
-    rows: list[np.ndarray] = []
-    mind = np.full(m, np.inf)
-    while True:
-        row = dijkstra(graph.adjacency, directed=True, indices=int(cand_v[index[-1]]))[cand_v]
-        rows.append(row)
-        np.minimum(mind, row, out=mind)
-        if len(index) >= n_landmarks:
-            break
-        nxt = int(np.argmax(mind))
-        if mind[nxt] <= 0.0:
-            break  # every candidate coincides with a landmark
-        radius.append(float(mind[nxt]))
-        index.append(nxt)
-    return Landmarks(
-        index=np.asarray(index, dtype=np.int64),
-        distances=np.vstack(rows),
-        min_distance=mind,
-        pick_radius=np.asarray(radius),
-    )
+    cand_v = np.ascontiguousarray(graph.vertex[candidates], dtype=np.int64)
+    first = int(np.random.default_rng(seed).integers(m))
+    adj = graph.adjacency
+    index, rows, mind, radius = maxmin_rows(adj.indptr, adj.indices, np.asarray(adj.data, dtype=np.float64),
+                                            cand_v, first, int(n_landmarks))
+    return Landmarks(index=index, distances=rows, min_distance=mind, pick_radius=radius)
 
 
 def maxmin_from_matrix(dist: np.ndarray, n_landmarks: int, first: int = 0) -> np.ndarray:

@@ -15,6 +15,8 @@ each component ends as a full simplex.
 """
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import gudhi
@@ -72,20 +74,32 @@ def _as_intervals(x) -> np.ndarray:
     return arr
 
 
-#: Persistence engines: ``ripser`` (ripser.py, the default: 25-30x faster
-#: than gudhi's SimplexTree on 200 landmarks, 0.02 s vs 0.6 s, with identical
-#: diagrams: test/topology/test_persistence.py checks them against each
-#: other) and ``gudhi`` (SimplexTree + expansion, the reference).
+#: Persistence engines: ``ripser`` (Bauer's Ripser, the default: 25-30x
+#: faster than gudhi's SimplexTree on 200 landmarks, with identical diagrams:
+#: test/topology/test_persistence.py checks them against each other) and
+#: ``gudhi`` (SimplexTree + expansion, the reference).
 ENGINES = ("ripser", "gudhi")
 
 
-def _ripser_barcode(edges: np.ndarray, end: float) -> Barcode:
-    from ripser import ripser
+@functools.lru_cache(maxsize=1)
+def _ripser_dense() -> Callable[[np.ndarray], list[np.ndarray]]:
+    """Ripser on a dense float32 distance matrix: gudhi's binding (``gudhi._ripser_ext``, gudhi >= 3.10, 15 ms
+    at 200 landmarks and no import cost), else ripser.py's (which imports scikit-learn: 1.4 s on the first
+    call in a process).  Both run Ripser on the matrix rounded to float32, so the diagrams are the same."""
+    try:
+        from gudhi._ripser_ext import _full
+    except ImportError:  # pragma: no cover - older gudhi
+        from ripser import ripser
 
-    d = edges.copy()
+        return lambda d: ripser(d, distance_matrix=True, maxdim=1, coeff=2)["dgms"]
+    return lambda d: [np.asarray(x, dtype=np.float64).reshape(-1, 2) for x in _full(d, 1, np.inf, 2)]
+
+
+def _ripser_barcode(edges: np.ndarray, end: float) -> Barcode:
+    d = edges.astype(np.float32)
     np.fill_diagonal(d, 0.0)  # vertices enter at 0
-    dgms = ripser(d, distance_matrix=True, maxdim=1, coeff=2)["dgms"]
-    h = [dg[dg[:, 1] > dg[:, 0]] for dg in dgms]
+    dgms = list(_ripser_dense()(d)) + [np.zeros((0, 2))] * 2  # gudhi omits dimensions with no simplex
+    h = [dg[dg[:, 1] > dg[:, 0]] for dg in dgms[:2]]
     return Barcode(h0=_as_intervals(h[0]), h1=_as_intervals(h[1]), filtration_end=end)
 
 
@@ -109,8 +123,6 @@ def flag_persistence(edges: np.ndarray, engine: str = "ripser") -> Barcode:
         return Barcode.empty()
     if edges.shape != (n, n):
         raise ValueError(f"edges must be square, got {edges.shape}")
-    st = gudhi.SimplexTree()
-    st.insert_batch(np.arange(n, dtype=np.int32).reshape(1, n), np.zeros(n))
     iu, ju = np.triu_indices(n, 1)
     vals = edges[iu, ju]
     keep = np.isfinite(vals)
@@ -119,6 +131,8 @@ def flag_persistence(edges: np.ndarray, engine: str = "ripser") -> Barcode:
     end = float(vals[keep].max()) if keep.any() else 0.0
     if engine == "ripser":
         return _ripser_barcode(edges, end)
+    st = gudhi.SimplexTree()
+    st.insert_batch(np.arange(n, dtype=np.int32).reshape(1, n), np.zeros(n))
     if keep.any():
         st.insert_batch(np.vstack([iu[keep], ju[keep]]).astype(np.int32), vals[keep])
         st.expansion(2)
@@ -174,15 +188,18 @@ def landmark_components(edges: np.ndarray) -> tuple[int, np.ndarray]:
     return int(k), lab.astype(np.int64)
 
 
-def component_persistence(edges: np.ndarray) -> list[Barcode]:
+def component_persistence(edges: np.ndarray, whole: Barcode | None = None) -> list[Barcode]:
     """One :class:`Barcode` per connected component of the complex (see :func:`landmark_components`).
 
     Each barcode has exactly one infinite H0 bar and its own ``filtration_end``
     (largest finite edge value inside that component), so a component's bars
-    can be judged against its own scale.
+    can be judged against its own scale.  ``whole``: the barcode of all of
+    ``edges`` if already computed; a complex of one component is returned as it.
     """
     edges = np.asarray(edges, dtype=np.float64)
     k, lab = landmark_components(edges)
+    if k == 1 and whole is not None:
+        return [whole]
     return [flag_persistence(edges[np.ix_(lab == c, lab == c)]) for c in range(k)]
 
 

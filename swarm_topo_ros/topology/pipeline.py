@@ -154,7 +154,7 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
 
     tic = time.perf_counter()
     barcode = flag_persistence(edges)
-    comps = component_persistence(edges) if params.per_component else [barcode]
+    comps = component_persistence(edges, barcode) if params.per_component else [barcode]
     sig = judge([ComponentBars.from_barcode(bc) for bc in comps], int(pool.size), int(lm.index.size), params,
                 boundary=boundary)
     if not boundary and params.physical_components and sig.betti[0] > 1:

@@ -19,11 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["nu_distance", "lazy_witness_edges", "lazy_witness_edges_bruteforce"]
+from .kernels import lazy_witness_minmax
 
-#: Bytes of the (n_l, chunk) float64 work buffer: witnesses are processed in
-#: column blocks of this size so memory stays O(n_l * chunk).
-_CHUNK_BYTES = 8 * 2**20
+__all__ = ["nu_distance", "lazy_witness_edges", "lazy_witness_edges_bruteforce"]
 
 
 def nu_distance(dist: np.ndarray, nu: int) -> np.ndarray:
@@ -46,13 +44,12 @@ def nu_distance(dist: np.ndarray, nu: int) -> np.ndarray:
     return np.partition(dist, nu - 1, axis=0)[nu - 1].astype(np.float64)
 
 
-def lazy_witness_edges(dist: np.ndarray, nu: int = 1, chunk: int | None = None) -> np.ndarray:
+def lazy_witness_edges(dist: np.ndarray, nu: int = 1) -> np.ndarray:
     """Entry values of the lazy witness edges.
 
     Args:
         dist: (n_l, n_w) landmark-to-witness distances, s (inf allowed).
         nu: the lazy witness parameter (0, 1, 2).
-        chunk: witnesses per vectorised block (default: an ~8 MB work buffer).
 
     Returns:
         (n_l, n_l) float64 symmetric matrix of edge filtration values, s; 0 on
@@ -74,20 +71,7 @@ def lazy_witness_edges(dist: np.ndarray, nu: int = 1, chunk: int | None = None) 
         f = dist - m[None, :]
     f[~np.isfinite(dist)] = np.inf
     f[np.isnan(f)] = np.inf
-    if chunk is None:
-        chunk = max(1, _CHUNK_BYTES // (8 * n_l))
-    buf = np.empty((n_l, min(chunk, n_w)))
-    for s in range(0, n_w, chunk):
-        x = f[:, s:s + chunk]  # (n_l, c)
-        for a in range(n_l - 1):
-            # row a against every b > a: min_w max(F[a, w], F[b, w])
-            blk = buf[: n_l - a - 1, : x.shape[1]]
-            np.maximum(x[a + 1:], x[a][None, :], out=blk)
-            vals = blk.min(axis=1)
-            row = edges[a, a + 1:]
-            np.minimum(row, vals, out=row)
-    iu = np.triu_indices(n_l, 1)
-    edges[(iu[1], iu[0])] = edges[iu]
+    edges = lazy_witness_minmax(np.ascontiguousarray(f))
     np.maximum(edges, 0.0, out=edges)
     np.fill_diagonal(edges, 0.0)
     return edges

@@ -62,7 +62,7 @@ def test_lazy_witness_matches_triple_loop(stream, nu):
     d[3, :30] = np.inf  # some witnesses do not see landmark 3
     d[5, :] = np.inf
     d[5, 70] = 1.0  # landmark 5 seen by one witness only
-    fast = lazy_witness_edges(d, nu, chunk=7)
+    fast = lazy_witness_edges(d, nu)
     slow = lazy_witness_edges_bruteforce(d, nu)
     assert np.array_equal(np.isinf(fast), np.isinf(slow))
     f = np.isfinite(slow)

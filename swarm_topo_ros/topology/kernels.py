@@ -1,0 +1,237 @@
+"""Compiled loops of the estimate (numba): maxmin with its Dijkstra rows, and the lazy witness edges.
+
+These are the two O(n_l x graph) and O(n_l^2 x n_w) loops of the pipeline.
+Written in numpy/scipy they cost 0.12 s and 0.07 s per window at n_E 3000 /
+n_l 200 (200 scipy Dijkstra calls with their per-call validation; a
+(n_l, n_w) temporary per landmark row); compiled, each is one pass over the
+data.  The results are the same numbers: Dijkstra sums the same edge weights
+along a shortest path, and the witness loop takes the same max and min of
+the same float64 values (the scipy/numpy definitions stay in the tests as the
+reference).
+
+``cache=True`` stores the machine code beside this file, or in numba's
+user-wide cache when the package directory is read-only, so a new process
+loads it instead of compiling (compiling takes a few s, once per machine).
+All distances are in s.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["sssp", "maxmin_rows", "lazy_witness_minmax", "warm_up"]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sift_up(hd: np.ndarray, hv: np.ndarray, pos: np.ndarray, i: int) -> None:
+    d, v = hd[i], hv[i]
+    while i > 0:
+        p = (i - 1) // 2
+        if hd[p] <= d:
+            break
+        hd[i], hv[i] = hd[p], hv[p]
+        pos[hv[i]] = i
+        i = p
+    hd[i], hv[i] = d, v
+    pos[v] = i
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sift_down(hd: np.ndarray, hv: np.ndarray, pos: np.ndarray, size: int) -> None:
+    i = 0
+    d, v = hd[0], hv[0]
+    while True:
+        c = 2 * i + 1
+        if c >= size:
+            break
+        if c + 1 < size and hd[c + 1] < hd[c]:
+            c += 1
+        if hd[c] >= d:
+            break
+        hd[i], hv[i] = hd[c], hv[c]
+        pos[hv[i]] = i
+        i = c
+    hd[i], hv[i] = d, v
+    pos[v] = i
+
+
+@njit(cache=True, nogil=True)
+def _sssp_into(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, src: int, dist: np.ndarray,
+               hd: np.ndarray, hv: np.ndarray, pos: np.ndarray) -> None:
+    """Dijkstra from vertex ``src`` into ``dist`` (n_v,), which holds inf on entry.
+
+    An indexed binary heap with decrease-key: ``hd``/``hv`` (n_v,) hold the keys and vertices, ``pos``
+    (n_v,) each vertex's place in the heap (-1: never queued, -2: settled)."""
+    pos[:] = -1
+    dist[src] = 0.0
+    hd[0], hv[0], pos[src] = 0.0, src, 0
+    size = 1
+    while size > 0:
+        d, u = hd[0], hv[0]
+        pos[u] = -2
+        size -= 1
+        if size > 0:
+            hd[0], hv[0] = hd[size], hv[size]
+            pos[hv[0]] = 0
+            _sift_down(hd, hv, pos, size)
+        for k in range(indptr[u], indptr[u + 1]):
+            v = indices[k]
+            nd = d + data[k]
+            if nd < dist[v]:
+                dist[v] = nd
+                i = pos[v]
+                if i == -1:
+                    i = size
+                    size += 1
+                hd[i], hv[i] = nd, v
+                _sift_up(hd, hv, pos, i)
+
+
+@njit(cache=True, nogil=True)
+def _sssp_buckets(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, src: int, dist: np.ndarray,
+                  settled: np.ndarray, head: np.ndarray, ent_v: np.ndarray, ent_next: np.ndarray,
+                  inv_width: float) -> None:
+    """Dijkstra from ``src`` into ``dist`` (inf on entry) with a circular bucket queue (Dinitz 1978).
+
+    Buckets are half the smallest edge weight wide, so a vertex taken from the lowest non-empty bucket
+    has its final distance (every relaxation from that bucket lands at least one bucket higher, float
+    rounding included) and the buckets need no order inside.  ``head`` holds a power of two > max weight /
+    width + 2 of slots (tentative distances span at most the largest weight), ``ent_v``/``ent_next`` at least
+    nnz + 1 entries (one per successful relaxation).  Each vertex's distance is the minimum over its
+    neighbours of their distance plus the weight, as in the heap version: the same floats."""
+    mask = head.size - 1  # a power of two: slot = bucket & mask
+    settled[:] = False
+    head[:] = -1
+    dist[src] = 0.0
+    ent_v[0], ent_next[0], head[0] = src, -1, 0
+    n_ent, pending, cur = 1, 1, 0
+    while pending > 0:
+        slot = cur & mask
+        e = head[slot]
+        head[slot] = -1
+        while e != -1:
+            v = ent_v[e]
+            e = ent_next[e]
+            pending -= 1
+            if settled[v]:
+                continue  # a stale entry: v was settled from a lower bucket
+            settled[v] = True
+            dv = dist[v]
+            for k in range(indptr[v], indptr[v + 1]):
+                u = indices[k]
+                nd = dv + data[k]
+                if nd < dist[u]:
+                    dist[u] = nd
+                    b = int(nd * inv_width) & mask
+                    ent_v[n_ent], ent_next[n_ent], head[b] = u, head[b], n_ent
+                    n_ent += 1
+                    pending += 1
+        cur += 1
+
+
+#: Bucket slots allowed per graph vertex before the heap is used instead: the bucket queue walks
+#: (largest distance / bucket width) slots per source, cheap when times lie on a step grid (the
+#: simulator's 0.1 s), not when two events of an agent can be nanoseconds apart.
+_SLOTS_PER_VERTEX = 4
+
+
+@njit(cache=True, nogil=True)
+def sssp(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, src: int) -> np.ndarray:
+    """(n_v,) shortest-path distances from vertex ``src`` of the CSR graph (weights > 0), inf where unreachable."""
+    n = indptr.size - 1
+    dist = np.full(n, np.inf)
+    hd, hv, pos = np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    _sssp_into(indptr, indices, data, src, dist, hd, hv, pos)
+    return dist
+
+
+@njit(cache=True, nogil=True)
+def maxmin_rows(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, cand_v: np.ndarray, first: int,
+                n_landmarks: int):
+    """Maxmin selection among candidates, with each landmark's distances to every candidate.
+
+    Args:
+        indptr, indices, data: the CSR arrays of the graph (weights > 0, s).
+        cand_v: (m,) int64 graph vertex of each candidate.
+        first: position (in ``cand_v``) of the first landmark.
+        n_landmarks: wanted count; selection stops early once every candidate is at 0 from a landmark.
+
+    Returns:
+        (index (k,) int64 positions in selection order, rows (k, m) float64 distances,
+        mind (m,) distance of each candidate to its nearest landmark, radius (k,) pick radii (inf first)).
+    """
+    n = indptr.size - 1
+    m = cand_v.size
+    index = np.empty(n_landmarks, dtype=np.int64)
+    radius = np.empty(n_landmarks)
+    rows = np.empty((n_landmarks, m))
+    mind = np.full(m, np.inf)
+    dist = np.empty(n)
+    hd, hv, pos = np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    w_min = data.min() if data.size else 1.0
+    w_max = data.max() if data.size else 1.0
+    inv_width = 2.0 / w_min
+    n_slots = 1 << int(np.ceil(np.log2(int(w_max * inv_width) + 3)))
+    buckets = n_slots <= _SLOTS_PER_VERTEX * n + 1024
+    head = np.empty(n_slots if buckets else 0, dtype=np.int64)
+    ent_v = np.empty(indices.size + 1 if buckets else 0, dtype=np.int64)
+    ent_next = np.empty(indices.size + 1 if buckets else 0, dtype=np.int64)
+    settled = np.empty(n, dtype=np.bool_)
+    index[0], radius[0] = first, np.inf
+    k = 0
+    while True:
+        dist[:] = np.inf
+        if buckets:
+            _sssp_buckets(indptr, indices, data, cand_v[index[k]], dist, settled, head, ent_v, ent_next, inv_width)
+        else:
+            _sssp_into(indptr, indices, data, cand_v[index[k]], dist, hd, hv, pos)
+        for j in range(m):
+            x = dist[cand_v[j]]
+            rows[k, j] = x
+            if x < mind[j]:
+                mind[j] = x
+        k += 1
+        if k >= n_landmarks:
+            break
+        nxt = 0  # argmax, first maximum as numpy's
+        for j in range(1, m):
+            if mind[j] > mind[nxt]:
+                nxt = j
+        if mind[nxt] <= 0.0:
+            break  # every candidate coincides with a landmark
+        index[k], radius[k] = nxt, mind[nxt]
+    return index[:k].copy(), rows[:k].copy(), mind, radius[:k].copy()
+
+
+@njit(cache=True, nogil=True)
+def lazy_witness_minmax(f: np.ndarray) -> np.ndarray:
+    """(n_l, n_l) ``E[a, b] = min_w max(f[a, w], f[b, w])`` for a != b, inf on the diagonal.
+
+    Args:
+        f: (n_l, n_w) float64, C-contiguous: witness w's distance to landmark a minus its nu-distance
+            (inf where w does not see a).
+    """
+    n_l, n_w = f.shape
+    edges = np.full((n_l, n_l), np.inf)
+    for a in range(n_l - 1):
+        fa = f[a]
+        for b in range(a + 1, n_l):
+            fb = f[b]
+            best = np.inf
+            for w in range(n_w):
+                x = fa[w] if fa[w] > fb[w] else fb[w]
+                if x < best:
+                    best = x
+            edges[a, b] = best
+            edges[b, a] = best
+    return edges
+
+
+def warm_up() -> None:
+    """Load (or compile) every kernel on a two-vertex graph: a process pays numba's first-call cost
+    (about 0.45 s with the machine code cached, a few s without) here, at start-up, not in its first
+    barcode."""
+    indptr, indices, data = np.array([0, 1, 2], np.int32), np.array([1, 0], np.int32), np.array([1.0, 1.0])
+    sssp(indptr, indices, data, 0)
+    maxmin_rows(indptr, indices, data, np.array([0, 1], np.int64), 0, 2)
+    lazy_witness_minmax(np.zeros((2, 2)))
