@@ -42,13 +42,14 @@ ADAPTIVE_CONTROLLER = "swarm_topo_ros.nodes.adaptive_controller"
 RECORDER = "swarm_topo_ros.nodes.recorder"
 
 #: The topics each launched node subscribes to (its ``create_subscription`` calls; the controllers'
-#: ``/clock`` is ``nodes/switching.py``'s), without the ``/clock`` subscription of ``use_sim_time``.
+#: ``/clock`` and, with ``clock_hold`` as launched, ``/swarm/status`` are ``nodes/sim_clock.py``'s),
+#: without the ``/clock`` subscription of ``use_sim_time``.
 #: ``test/launch/test_prepare.py`` checks them against the nodes' source.
 NODE_SUBSCRIPTIONS: dict[str, frozenset[str]] = {
     EMULATOR: frozenset({ROS.phase_topic, ROS.barcode_topic, ROS.recorder_status_topic}),
     BASE_STATION: frozenset({ROS.tag_topic, ROS.status_topic, ROS.phase_topic}),
-    CONTROLLER: frozenset({ROS.clock_topic}),
-    ADAPTIVE_CONTROLLER: frozenset({ROS.clock_topic, ROS.barcode_topic}),
+    CONTROLLER: frozenset({ROS.clock_topic, ROS.status_topic}),
+    ADAPTIVE_CONTROLLER: frozenset({ROS.clock_topic, ROS.status_topic, ROS.barcode_topic}),
     RECORDER: frozenset({ROS.tag_topic, ROS.status_topic, ROS.clock_topic, ROS.barcode_topic, ROS.phase_topic}),
 }
 #: What the recorder records in addition with its ``ground_truth`` parameter (``nodes/recorder.recorded_topics``).
@@ -138,7 +139,7 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
     base: dict[str, object] = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
     # every reader of the phases must see every phase message (the writer keeps depth 1)
     ctl: dict[str, object] = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
-           "min_phase_subscribers": readers(ROS.phase_topic),
+           "min_phase_subscribers": readers(ROS.phase_topic), "clock_hold": True,
            "timing_file": str((logs / "controller_timing.json").resolve())}
     if sc.adaptive is None:
         ctl["schedule_file"] = str(out / "schedule.yaml")

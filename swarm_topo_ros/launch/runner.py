@@ -75,7 +75,14 @@ from swarm_topo_ros.launch.scenario import (
     resolve_scenario,
 )
 from swarm_topo_ros.launch.summary import build_summary, phase_table, phases_ran, plot_phase_barcodes
-from swarm_topo_ros.launch.timing import barcode_latency_summary, format_timing, read_timing, startup_summary, step_wall
+from swarm_topo_ros.launch.timing import (
+    barcode_latency_summary,
+    clock_dropped,
+    format_timing,
+    read_timing,
+    startup_summary,
+    step_wall,
+)
 
 __all__ = ["CONTROLLERS", "SCENARIOS", "LaunchError", "LaunchOptions", "RunScenario", "adaptive_params",
            "build_children", "build_summary", "finish", "launch", "options_dict", "phase_table",
@@ -314,8 +321,12 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
     step_wall_launcher = (run.step_t1 - run.step_t0) if (run.step_t0 is not None and run.step_t1 is not None) \
         else None
     emu_timing = read_timing(out / "logs" / "emulator_timing.json")
-    timing = {"startup_s": startup_summary(run.wall0, emu_timing,
-                                           read_timing(out / "logs" / "controller_timing.json")),
+    ctl_timing = read_timing(out / "logs" / "controller_timing.json")
+    dropped = clock_dropped(ctl_timing)
+    if dropped:
+        run.problems.append(f"the controller dropped {dropped} sim-time stamps that the emulator cannot have "
+                            "sent (a foreign /clock or /swarm/status on this domain; docs/ros_graph.md)")
+    timing = {"startup_s": startup_summary(run.wall0, emu_timing, ctl_timing),
               "step_wall_s": step_wall(emu_timing),
               "barcode_latency_s": barcode_latency_summary(mon.barcode_latencies() if mon is not None else []),
               # what each process used over its life (2 cores: the sum over the wall time is the load)
@@ -324,6 +335,7 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
     summary = build_summary(opt, plan.scenario, mon, wall_time=run.wall, step_wall=step_wall_launcher,
                             status=run.status, problems=run.problems, domain_id=plan.domain_id,
                             max_lead=plan.max_lead, timing=timing)
+    summary["clock_dropped"] = (ctl_timing or {}).get("clock_dropped")
     if bag_counts is not None:
         summary["bag"] = bag_counts
     write_json(out / "summary.json", summary)

@@ -28,6 +28,12 @@ def read_timing(path: Path) -> dict | None:
         return None
 
 
+def clock_dropped(controller: dict | None) -> int:
+    """Sim-time stamps the controller dropped (its timing file's ``clock_dropped``: topic -> reason -> count)."""
+    per_topic = (controller or {}).get("clock_dropped") or {}
+    return sum(int(n) for reasons in per_topic.values() for n in reasons.values())
+
+
 def _diff(a, b) -> float | None:
     return None if a is None or b is None else round(float(a) - float(b), 4)
 

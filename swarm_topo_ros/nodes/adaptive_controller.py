@@ -165,6 +165,9 @@ class AdaptiveControllerNode(SwitchingNode):
     def on_ready(self) -> None:
         self.switch(0, self.loop.phase)
 
+    def first_phase_start(self) -> float | None:
+        return float(self.loop.phase.t_start)
+
     def on_switched(self, sw: SwitchResult) -> None:
         self.publish_phase(sw)
         self._await(sw.phase.t_end)

@@ -105,6 +105,9 @@ class ControllerNode(SwitchingNode):
     def on_clock(self) -> None:
         self._advance()
 
+    def first_phase_start(self) -> float | None:
+        return float(self.phases[0].t_start) if self.phases else None
+
     def _advance(self) -> None:
         """Start the phase the sim time has reached, or finish (only between switches)."""
         if self.current is None or self.switching or self.finished:

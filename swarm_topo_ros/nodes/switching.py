@@ -43,9 +43,14 @@ Parameters (read-only after start):
     switch_timeout (double, wall s): give up on a biobot after this long per switch (default 10).
     request_timeout (double, wall s): re-send an unanswered request after this long (default 1).
     exit_when_finished (bool): ``main`` returns once the final message is out (default false).
+    clock_hold (bool): the emulator runs with ``controller_hold`` (the launcher): a ``/clock`` past the
+        published phase's ``t_end``, or going back, is not the emulator's and is dropped, counted and
+        warned about, and the sim time acted on is confirmed by ``/swarm/status`` (default false:
+        only a clock going back is dropped; :mod:`swarm_topo_ros.nodes.sim_clock`).
     timing_file (str): write the start-up times (``time.monotonic()`` s: node created, every
-        biobot's service ready, phase readers matched, phase 0 published) as JSON to this file
-        when phase 0 is out; "" = none (default).  The launcher puts them in ``summary.json``.
+        biobot's service ready, phase readers matched, phase 0 published) and the sim-time stamps
+        dropped so far (``clock_dropped``) as JSON to this file when phase 0 is out and again when
+        the run is finished; "" = none (default).  The launcher puts them in ``summary.json``.
 """
 from __future__ import annotations
 
@@ -57,17 +62,16 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_services_default
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 
 from swarm_topo_msgs.msg import ControllerPhase
 from swarm_topo_ros.defaults import ROS, Phase, biobot_name
-from swarm_topo_ros.nodes.convert import seconds_to_time, time_to_ns
+from swarm_topo_ros.nodes.convert import seconds_to_time
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
-from swarm_topo_ros.nodes.qos import clock_qos, phase_qos
+from swarm_topo_ros.nodes.qos import phase_qos
+from swarm_topo_ros.nodes.sim_clock import SimClockInput
 from swarm_topo_ros.nodes.timing_file import write_timing_file
 from swarm_topo_ros.protocol.switch_round import SwitchResult, SwitchRound
-from swarm_topo_ros.timebase import ns_to_seconds
 
 #: Wall period of the start-up poll and of the switch timeout check, s.
 TICK_S = 0.02
@@ -86,7 +90,7 @@ class SwitchingNode(Node):
         current: index of the current phase (None before phase 0 is switched).
         finished: True once the final ``finished`` message is published.
         published: every ControllerPhase message published, in order.
-        t_sim: sim time of the latest ``/clock``, s.
+        t_sim: the sim time acted on, s (the newest admitted ``/clock``: :attr:`sim_clock`).
         error: the exception that stopped the node (None while all is well).
     """
 
@@ -108,6 +112,8 @@ class SwitchingNode(Node):
         self.min_phase_subscribers = int(p("min_phase_subscribers", 0,
                                            read_only("readers of /controller/phase to wait for before phase 0")).value)
         self.timing_file = str(p("timing_file", "", read_only("write the start-up times as JSON here ('' = none)")).value)
+        self.clock_hold = bool(p("clock_hold", False, read_only(
+            "the emulator holds at each phase end: drop sim times past it, confirm /clock by /swarm/status")).value)
         if not (self.startup_timeout >= 0 and self.switch_timeout > 0 and self.request_timeout > 0):
             raise ValueError(f"bad controller parameters: startup_timeout={self.startup_timeout} (>= 0), "
                              f"switch_timeout={self.switch_timeout} (> 0), request_timeout="
@@ -142,7 +148,7 @@ class SwitchingNode(Node):
         self._switch: SwitchResult | None = None
         self._round: SwitchRound | None = None
         self._pub = self.create_publisher(ControllerPhase, ROS.phase_topic, phase_qos())
-        self.create_subscription(Clock, ROS.clock_topic, self._on_clock, clock_qos())
+        self.sim_clock = SimClockInput(self, self.clock_hold, self.clock_limit, self._on_time)
         self._tick_timer = self.create_timer(TICK_S, self._tick, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         freeze_use_sim_time(self)
 
@@ -310,15 +316,29 @@ class SwitchingNode(Node):
             n_switched=sw.n_switched, n_failed=sw.n_failed, finished=finished)
         self._pub.publish(msg)
         self.published.append(msg)
-        if self.timing["phase0_published"] is None:
-            self.timing["phase0_published"] = time.monotonic()
-            write_timing_file(self.timing_file, self, {"biobots": len(self.biobots), **self.timing})
+        if self.timing["phase0_published"] is None or finished:
+            if self.timing["phase0_published"] is None:
+                self.timing["phase0_published"] = time.monotonic()
+            write_timing_file(self.timing_file, self, {"biobots": len(self.biobots), **self.timing,
+                                                       "clock_dropped": self.sim_clock.dropped})
         return msg
 
     # ---------------------------------------------------------------- clock
-    def _on_clock(self, msg: Clock) -> None:
+    def clock_limit(self) -> float | None:
+        """The latest sim time the emulator can have reached, s: the published phase's ``t_end`` (None before
+        the first phase, inf after the last; :mod:`~swarm_topo_ros.nodes.sim_clock`)."""
+        if not self.published:
+            return self.first_phase_start()
+        last = self.published[-1]
+        return float("inf") if last.finished else float(last.t_end)
+
+    def first_phase_start(self) -> float | None:
+        """Sim time of the first phase's start, s, if known before it is published (None: not known)."""
+        return None
+
+    def _on_time(self, t: float) -> None:
         try:
-            self.t_sim = ns_to_seconds(time_to_ns(msg.clock))
+            self.t_sim = t
             if self._started and self.error is None:
                 self.on_clock()
         except Exception as exc:

@@ -31,7 +31,8 @@ from swarm_topo_ros.launch.scenario import resolve_scenario
 NODES = Path(swarm_topo_ros.__file__).resolve().parent / "nodes"
 
 #: What launch/runner.py hard-coded before the counts were derived: record -> (tags, status, phase).
-OLD_COUNTS = {False: (1, 2, 3), True: (2, 3, 4)}
+#: tag, status and phase readers (the controller reads the status since it confirms its clock by it: +1)
+OLD_COUNTS = {False: (1, 3, 3), True: (2, 4, 4)}
 
 
 def options(tmp_path: Path, *, record=False, ground_truth=False, adaptive=False, scenario=None, **over):
@@ -127,6 +128,8 @@ def test_a_new_reader_changes_the_counts():
     assert subscriber_count(ROS.tag_topic, base) == 1
     assert subscriber_count(ROS.tag_topic, [*base, {ROS.tag_topic}]) == 2
     assert subscriber_count(ROS.status_topic, base) == 2 and subscriber_count(ROS.status_topic, base, False) == 1
+    ctl = [*base, node_subscriptions(prep.CONTROLLER)]
+    assert subscriber_count(ROS.status_topic, ctl, False) == 2  # the controller confirms its clock by the status
     assert subscriber_count(ROS.phase_topic, base) == 3
     assert subscriber_count(ROS.clock_topic, base, monitor=True) == 0
 
@@ -141,8 +144,8 @@ def _subscribed_in(path: Path) -> set[str]:
 def test_declared_subscriptions_are_the_nodes(module):
     path = NODES / f"{module.rsplit('.', 1)[1]}.py"
     got = _subscribed_in(path)
-    if "SwitchingNode" in path.read_text():  # the controllers' base class
-        got |= _subscribed_in(NODES / "switching.py")
+    if "SwitchingNode" in path.read_text():  # the controllers' base class and its sim-clock input
+        got |= _subscribed_in(NODES / "switching.py") | _subscribed_in(NODES / "sim_clock.py")
     assert NODE_SUBSCRIPTIONS[module] == got
 
 

@@ -186,3 +186,27 @@ def test_first_phase_waits_for_min_phase_subscribers(ctx):
     h.add(late)
     assert h.wait_phase(0), "phase A never published once the second reader matched"
     assert spin_until(h.ex, lambda: bool(seen), 5.0) and seen[0].index == 0
+
+
+def test_a_foreign_clock_is_dropped_and_the_phase_ends_only_when_the_status_confirms(ctx):
+    """Issue 22's probe in small: Clock(1e6) from another node must not end the schedule (``clock_hold``)."""
+    from swarm_topo_msgs.msg import SwarmStatus
+    from swarm_topo_ros.nodes.qos import status_qos
+
+    swarm = Swarm(load_arena("d1"), 3, seed=2)
+    bots = [BiobotNode(swarm, i, context=ctx) for i in range(swarm.n)]
+    h = Harness(ctx, [b.get_name() for b in bots], clock_hold=True)
+    h.add(*bots)
+    status_pub = h.probe.create_publisher(SwarmStatus, ROS.status_topic, status_qos())
+    assert h.wait_phase(0)
+    for _ in range(20):
+        h.clock(1e6)
+    spin_for(h.ex, 0.3)
+    assert h.ctl.current == 0 and not h.ctl.finished and h.ctl.t_sim == 0.0
+    assert h.ctl.sim_clock.dropped[ROS.clock_topic]["beyond the phase end"] >= 1
+    h.clock(2.0)  # phase A's end on /clock, not yet on /swarm/status
+    spin_for(h.ex, 0.3)
+    assert h.ctl.current == 0
+    status_pub.publish(SwarmStatus(stamp=seconds_to_time(2.0)))
+    assert h.wait_phase(1), "the confirmed clock did not end phase A"
+    assert h.ctl.t_sim == 2.0 and not h.ctl.finished
