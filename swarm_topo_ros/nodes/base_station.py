@@ -201,9 +201,9 @@ class BaseStationNode(Node):
                   "tags_admitted": self.tags_admitted, "tags_excess": self.admission.excess,
                   "tags_rejected": self.tags_rejected}
         if self._worker is not None:
-            self._jobs.put((job, events, counts))
+            self._jobs.put((job, events, counts, self.store.agent_labels()))
         else:
-            self._compute(job, events, counts)
+            self._compute(job, events, counts, self.store.agent_labels())
 
     # -------------------------------------------------------------- compute
     def _work(self) -> None:
@@ -218,9 +218,9 @@ class BaseStationNode(Node):
             finally:
                 self._jobs.task_done()
 
-    def _compute(self, job: BarcodeJob, events, counts: dict) -> None:
+    def _compute(self, job: BarcodeJob, events, counts: dict, labels=None) -> None:
         tic = time.perf_counter()
-        est = self._estimate(job, events)
+        est = self._estimate(job, events, labels)
         msg = estimate_to_barcode(est, phase=job.phase, motion=job.motion, phase_end=job.phase_end, **counts)
         if not publish_unless_shut_down(self, self._barcode_pub, msg):
             return  # shutting down: the barcode (and its log line) would go to a closed context
@@ -230,14 +230,14 @@ class BaseStationNode(Node):
             f"barcode ({kind}) window [{est.window[0]:.1f}, {est.window[1]:.1f}] s: betti {tuple(est.betti)}, "
             f"{est.n_events_window} events, computed in {time.perf_counter() - tic:.2f} s")
 
-    def _estimate(self, job: BarcodeJob, events):
+    def _estimate(self, job: BarcodeJob, events, labels=None):
         if self._pool is not None:
             try:
-                return self._pool.estimate(events, job, self.topology, self.seed)
+                return self._pool.estimate(events, job, self.topology, self.seed, labels)
             except EstimateWorkerDied as exc:
                 self.get_logger().error(f"{exc}; the estimates are computed in this process from now on")
                 self._pool = None
-        return estimate_job(events, job, self.topology, self.seed)
+        return estimate_job(events, job, self.topology, self.seed, labels)
 
     def wait_idle(self, timeout: float = 10.0) -> bool:
         """Block until every queued barcode has been computed (for tests and clean shutdown)."""

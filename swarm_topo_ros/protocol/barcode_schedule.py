@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from swarm_topo_ros.defaults import TopologyParams
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.protocol.phase_log import LoggedPhase, PhaseLog
@@ -88,21 +90,23 @@ def job_events_from(job: BarcodeJob, topology: TopologyParams) -> float:
     return events_needed_from(job.t0, job.t_end, job.t_min, topology) - WINDOW_SLACK
 
 
-def job_plan(events: Events, job: BarcodeJob, topology: TopologyParams, seed: int
-             ) -> tuple[TopologyParams, EstimatePlan]:
+def job_plan(events: Events, job: BarcodeJob, topology: TopologyParams, seed: int,
+             agent_labels: np.ndarray | None = None) -> tuple[TopologyParams, EstimatePlan]:
     """The estimate's parameters for ``job`` and the windows it computes
-    (:func:`~swarm_topo_ros.topology.pipeline.plan_estimate`)."""
+    (:func:`~swarm_topo_ros.topology.pipeline.plan_estimate`; ``agent_labels``: the run's agent groups)."""
     params = job_params(job, topology)
     return params, plan_estimate(events, params, t_end=job.t_end, seed=seed, t_min=job.t_min,
-                                 motion=job.motion or None)
+                                 motion=job.motion or None, agent_labels=agent_labels)
 
 
-def estimate_job(events: Events, job: BarcodeJob, topology: TopologyParams, seed: int) -> TopologyEstimate:
+def estimate_job(events: Events, job: BarcodeJob, topology: TopologyParams, seed: int,
+                 agent_labels: np.ndarray | None = None) -> TopologyEstimate:
     """The barcode of ``job``: :func:`~swarm_topo_ros.topology.pipeline.estimate` over its window.
 
-    ``events``: at least the events in ``[job_events_from(job), job.t_end]`` (more are ignored).
+    ``events``: at least the events in ``[job_events_from(job), job.t_end]`` (more are ignored);
+    ``agent_labels``: the groups of every encounter so far (:meth:`EventStore.agent_labels`).
     """
-    params, plan = job_plan(events, job, topology, seed)
+    params, plan = job_plan(events, job, topology, seed, agent_labels)
     return estimate_planned(events, params, plan)
 
 

@@ -71,7 +71,8 @@ class LoopResult:
 
 def _barcode(events: EventStore, job: BarcodeJob, topology: TopologyParams, seed: int):
     """The base station's barcode for ``job``: (estimate, events in its window, window length in s)."""
-    est = estimate_job(events.events(job_events_from(job, topology), job.t_end), job, topology, seed)
+    est = estimate_job(events.events(job_events_from(job, topology), job.t_end), job, topology, seed,
+                       events.agent_labels())
     return est, int(est.n_events_window), float(est.window[1] - est.window[0])
 
 

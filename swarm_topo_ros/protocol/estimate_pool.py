@@ -30,6 +30,8 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
+import numpy as np
+
 from swarm_topo_ros.defaults import ROS, TopologyParams
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.parent_death import die_with_parent
@@ -95,7 +97,8 @@ class EstimatePool:
         """The workers' process ids (empty before they started or after :meth:`close`)."""
         return [p.pid for p in self._processes() if p.pid is not None]
 
-    def estimate(self, events: Events, job: BarcodeJob, topology: TopologyParams, seed: int) -> TopologyEstimate:
+    def estimate(self, events: Events, job: BarcodeJob, topology: TopologyParams, seed: int,
+                 agent_labels: np.ndarray | None = None) -> TopologyEstimate:
         """The estimate of ``job`` over ``events``, computed in the worker (same result as in this process).
 
         Raises :class:`EstimateWorkerDied` (naming the pid and exit code) if the worker process is gone
@@ -104,7 +107,7 @@ class EstimatePool:
         if self._pool is None:
             raise EstimateWorkerDied("the estimate worker process was closed")
         procs = self._processes()
-        params, plan = job_plan(events, job, topology, seed)
+        params, plan = job_plan(events, job, topology, seed, agent_labels)
         try:
             futures = [self._pool.submit(_window, events, params, plan, False)]
             if plan.previous is not None:

@@ -13,6 +13,14 @@ within the window (social), not a wall (:func:`~.significance.check_components`)
 
 Only groups that hold at least ``min_fraction`` of the window's events count,
 as the event-graph components the pipeline keeps (``min_component_fraction``).
+
+The same holds over any span, the whole run included: agents that met once
+share a component for good (components of free space do not change).
+:class:`AgentUnion` keeps the groups of every encounter seen so far (a
+union-find over agent ids, fed with each event as it is stored), and
+:func:`history_groups` counts the window's groups by it.  From a clustered
+start every agent has met every other through someone within seconds, so a
+beta_0 > 1 of the interior is then never a physical component.
 Pure numpy/scipy; times in s.
 """
 from __future__ import annotations
@@ -23,7 +31,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ..events import Events
 
-__all__ = ["agent_groups"]
+__all__ = ["AgentUnion", "agent_groups", "history_groups"]
 
 
 def agent_groups(events: Events, span: tuple[float, float], window: tuple[float, float],
@@ -38,3 +46,51 @@ def agent_groups(events: Events, span: tuple[float, float], window: tuple[float,
     _k, label = connected_components(graph, directed=False)
     per_group = np.bincount(label[win.a])
     return int(np.count_nonzero(per_group >= min_fraction * len(win)))
+
+
+class AgentUnion:
+    """Groups of agents joined by any encounter so far (union-find with path halving; agent ids >= 0)."""
+
+    def __init__(self) -> None:
+        self._parent: list[int] = []
+
+    def _find(self, x: int) -> int:
+        p = self._parent
+        while p[x] != x:
+            p[x] = p[p[x]]
+            x = p[x]
+        return x
+
+    def _grow(self, n: int) -> None:
+        if n > len(self._parent):
+            self._parent.extend(range(len(self._parent), n))
+
+    def add_one(self, i: int, j: int) -> None:
+        """Agents ``i`` and ``j`` met."""
+        self._grow(max(i, j) + 1)
+        ri, rj = self._find(i), self._find(j)
+        if ri != rj:
+            self._parent[max(ri, rj)] = min(ri, rj)
+
+    def add(self, i: np.ndarray, j: np.ndarray) -> None:
+        """Many encounters: (n,) agent ids each."""
+        for a, b in zip(np.asarray(i).tolist(), np.asarray(j).tolist()):
+            self.add_one(int(a), int(b))
+
+    def labels(self) -> np.ndarray:
+        """(n_agents,) int64: one label per agent id seen (or below the largest), equal within a group."""
+        return np.asarray([self._find(x) for x in range(len(self._parent))], dtype=np.int64)
+
+
+def history_groups(labels: np.ndarray, window: Events, min_fraction: float) -> int:
+    """Groups of :class:`AgentUnion` ``labels`` (per agent id) holding at least ``min_fraction`` of the
+    events of ``window``; 0 without window events.  An agent id beyond ``labels`` is a group of its own."""
+    if len(window) == 0:
+        return 0
+    labels = np.asarray(labels, dtype=np.int64)
+    a = np.asarray(window.a, dtype=np.int64)
+    known = a < labels.size
+    lab = labels.size + a  # unknown ids: groups of their own
+    lab[known] = labels[a[known]]
+    _, per_group = np.unique(lab, return_counts=True)
+    return int(np.count_nonzero(per_group >= min_fraction * len(window)))

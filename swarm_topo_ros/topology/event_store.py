@@ -10,7 +10,10 @@ and :mod:`swarm_topo_ros.protocol.lossless_tracker`.
 Times are kept as integer nanoseconds (the resolution of a ROS stamp), so
 deduplication is exact; they leave the store as seconds in :class:`Events`.
 Memory is bounded: :meth:`EventStore.discard_before` drops events no future
-window needs, and later tags older than that are counted and ignored.
+window needs, and later tags older than that are counted and ignored.  What
+the discarded events said about which agents share a component stays:
+:meth:`EventStore.agent_labels` (:class:`~.agent_groups.AgentUnion`, fed
+with every event stored, O(agents) memory).
 """
 from __future__ import annotations
 
@@ -20,6 +23,7 @@ import numpy as np
 
 from ..events import Events
 from ..timebase import ns_to_seconds, seconds_to_ns
+from .agent_groups import AgentUnion
 
 __all__ = ["EventStore"]
 
@@ -49,6 +53,7 @@ class EventStore:
         self.n_added = 0
         self.n_duplicates = 0
         self.n_too_old = 0
+        self._agents = AgentUnion()
 
     # ------------------------------------------------------------ ingestion
     def add_one(self, t_ns: int, i: int, j: int) -> None:
@@ -57,6 +62,7 @@ class EventStore:
         if self._horizon_ns is not None and t_ns < self._horizon_ns:
             self.n_too_old += 1
             return
+        self._agents.add_one(i, j)
         if i < j:
             self._pa.append(i)
             self._pb.append(j)
@@ -81,6 +87,7 @@ class EventStore:
             old = t_ns < self._horizon_ns
             self.n_too_old += int(old.sum())
             t_ns, i, j = t_ns[~old], i[~old], j[~old]
+        self._agents.add(i, j)
         self._pt.extend(t_ns.tolist())
         self._pa.extend(np.minimum(i, j).tolist())
         self._pb.extend(np.maximum(i, j).tolist())
@@ -104,6 +111,11 @@ class EventStore:
         self.n_duplicates += n_before + n_new - self._t.size
 
     # -------------------------------------------------------------- queries
+    def agent_labels(self) -> np.ndarray:
+        """(n_agents,) int64 group label per agent id: agents joined by any event stored so far (discarded
+        ones included) share one (:class:`~.agent_groups.AgentUnion`)."""
+        return self._agents.labels()
+
     def __len__(self) -> int:
         """Distinct events held (after merging what is pending)."""
         self._compact()

@@ -29,7 +29,7 @@ import numpy as np
 from ..defaults import TOPOLOGY, TopologyParams
 from ..events import Events
 from ..timebase import TIME_TOL
-from .agent_groups import agent_groups
+from .agent_groups import agent_groups, history_groups
 from .estimate_record import TopologyEstimate
 from .event_graph import build_event_graph
 from .landmarks import maxmin_landmarks
@@ -126,10 +126,12 @@ def component_filter(graph, min_fraction: float) -> tuple[np.ndarray, int]:
 
 
 def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: float, seed: int,
-                     boundary: bool = False, span: tuple[float, float] | None = None) -> TopologyEstimate:
+                     boundary: bool = False, span: tuple[float, float] | None = None,
+                     agent_labels: np.ndarray | None = None) -> TopologyEstimate:
     """The pipeline on the events of [t0, t1] (s), judged by :func:`.significance.judge` (not confirmed);
     an interior estimate also by :func:`.significance.check_components` with the agent groups of the
-    events in ``span`` (s; default [t0, t1])."""
+    events in ``span`` (s; default [t0, t1]), or of the whole run's encounters (``agent_labels``, per
+    agent id, from :class:`.agent_groups.AgentUnion`) when given."""
     timings = {s: 0.0 for s in STAGES}
     tic = time.perf_counter()
     win = events.in_window(t0, t1)
@@ -158,7 +160,9 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
     sig = judge([ComponentBars.from_barcode(bc) for bc in comps], int(pool.size), int(lm.index.size), params,
                 boundary=boundary)
     if not boundary and params.physical_components and sig.betti[0] > 1:
-        sig = check_components(sig, agent_groups(events, span or (t0, t1), (t0, t1), params.min_component_fraction))
+        groups = (agent_groups(events, span or (t0, t1), (t0, t1), params.min_component_fraction)
+                  if agent_labels is None else history_groups(agent_labels, win, params.min_component_fraction))
+        sig = check_components(sig, groups)
     # threshold reported: the floor of the component with the most bars (the largest)
     main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
     threshold = params.min_persistence_fraction * main.filtration_end
@@ -196,7 +200,9 @@ class EstimatePlan:
     ``window`` = (t0, t1) with ``seed``; ``previous`` the confirming window
     (None: confirmation off or no room for it) with ``seed + 1``;
     ``boundary``: the wall-following rule applies; ``choose_s``: wall s spent
-    choosing (added to the ``graph`` timing).
+    choosing (added to the ``graph`` timing); ``agent_labels``: the groups of
+    every encounter so far, per agent id (:class:`.agent_groups.AgentUnion`;
+    None: only the windows' own encounters are known).
     """
 
     window: tuple[float, float]
@@ -205,11 +211,13 @@ class EstimatePlan:
     boundary: bool
     confirm: bool
     choose_s: float = 0.0
+    agent_labels: np.ndarray | None = None
 
 
 def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: float | None = None, seed: int = 0,
-                  *, t_min: float | None = None, motion: str | None = None) -> EstimatePlan:
-    """The windows of ``estimate(events, params, t_end, seed, t_min=..., motion=...)`` (same arguments)."""
+                  *, t_min: float | None = None, motion: str | None = None,
+                  agent_labels: np.ndarray | None = None) -> EstimatePlan:
+    """The windows of ``estimate(events, params, t_end, seed, t_min=..., motion=..., agent_labels=...)``."""
     if params.nu not in (0, 1, 2):
         raise ValueError(f"nu must be 0, 1 or 2, got {params.nu}")
     lo, t1 = _window(events, params, t_end)
@@ -224,7 +232,7 @@ def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: floa
     w = t1 - t0
     room = params.confirm_previous_window and w > 0 and t0 - w >= earliest - TIME_TOL
     return EstimatePlan((t0, t1), (t0 - w, t0) if room else None, int(seed), boundary,
-                        bool(params.confirm_previous_window), choose_s)
+                        bool(params.confirm_previous_window), choose_s, agent_labels)
 
 
 def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, previous: bool = False
@@ -235,7 +243,8 @@ def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, 
         raise ValueError("the plan has no confirming window")
     # the agents' encounters over both windows tell which of them share a component of free space
     span = ((plan.previous or plan.window)[0], plan.window[1])
-    return _estimate_window(events, params, window[0], window[1], plan.seed + int(previous), plan.boundary, span)
+    return _estimate_window(events, params, window[0], window[1], plan.seed + int(previous), plan.boundary, span,
+                            plan.agent_labels)
 
 
 def combine_estimate(plan: EstimatePlan, est: TopologyEstimate, prev: TopologyEstimate | None) -> TopologyEstimate:
@@ -262,6 +271,7 @@ def estimate(
     *,
     t_min: float | None = None,
     motion: str | None = None,
+    agent_labels: np.ndarray | None = None,
 ) -> TopologyEstimate:
     """Persistent topology of the encounter complex of ``events``, with its verdict and confidence.
 
@@ -283,13 +293,16 @@ def estimate(
         seed: seeds the witness subsample and the first maxmin landmark.
         t_min: earliest time any window may start, s (e.g. the controller phase's start).
         motion: the motion model of the window (``NM``/``WF``/``RW``; None: not known).
+        agent_labels: the groups of every encounter of the run so far, per agent id
+            (:meth:`.event_store.EventStore.agent_labels`); None: only the windows' own encounters.
 
     Returns:
         :class:`TopologyEstimate`.  No events in the window gives betti (0, 0)
         and verdict undetermined; fewer distinct events than ``n_landmarks``
         uses them all as landmarks.
     """
-    return estimate_planned(events, params, plan_estimate(events, params, t_end, seed, t_min=t_min, motion=motion))
+    return estimate_planned(events, params, plan_estimate(events, params, t_end, seed, t_min=t_min, motion=motion,
+                                                          agent_labels=agent_labels))
 
 
 def estimate_planned(events: Events, params: TopologyParams, plan: EstimatePlan) -> TopologyEstimate:
