@@ -21,10 +21,14 @@ The map states only what the encounter data can support (docs/mapping.md):
   connected region with h holes has h + 1 boundary circles, so the interior
   claims predict ``components + holes`` circles.  The latest confident WF
   estimate whose every component has a loop (beta_1 >= beta_0) *corroborates*
-  the interior when it traced exactly that many (``consistent`` True);
-  fewer means walls the wall followers did not reach, which are unknown, not
-  a contradiction (``consistent`` None); more contradicts the interior
-  (``consistent`` False).
+  the interior when it traced exactly that many and ran after the interior
+  estimate the claims rest on (``consistent`` True): one that ran before may
+  not have reached what the interior estimate missed.  Fewer circles means
+  walls the wall followers did not reach, which are unknown, not a
+  contradiction (``consistent`` None).  More, in any confident closed WF
+  estimate at any time, contradicts the interior (``consistent`` False):
+  walls do not move.  An undetermined closed WF estimate with more circles
+  makes the holes claim undetermined.
 - **passages**: no claim.  A narrow passage between rooms would need positive
   evidence of a bottleneck in the encounters; the one candidate measured (a
   sparse cut of the agents' encounter graph) does not tell a passage from the
@@ -134,7 +138,7 @@ def _phase_names(phases: list[PhaseBetti], idx: tuple[int, ...]) -> str:
     return ", ".join(f"{phases[i].motion} to {phases[i].t_end:g} s" for i in idx)
 
 
-def _interior_claims(phases: list[PhaseBetti], interior: list[int]) -> tuple[MapClaim, MapClaim]:
+def _interior_claims(phases: list[PhaseBetti], interior: list[int]) -> tuple[MapClaim, MapClaim, int]:
     trusted = [i for i in interior if phases[i].trusted]
     basis = trusted[-1] if trusted else interior[-1]
     b0, b1 = phases[basis].betti
@@ -154,22 +158,36 @@ def _interior_claims(phases: list[PhaseBetti], interior: list[int]) -> tuple[Map
                     "an earlier confident estimate saw fewer components" if fewer_parts else why)
     holes = MapClaim("holes", b1, ok and not more_holes, agree1, more_holes,
                      "another estimate saw more holes" if more_holes else why)
-    return comp, holes
+    return comp, holes, basis
 
 
-def _boundary_claim(phases: list[PhaseBetti], walls: list[int], expected: int) -> tuple[MapClaim, bool | None]:
+def _boundary_claim(phases: list[PhaseBetti], walls: list[int], expected: int, basis: int
+                    ) -> tuple[MapClaim, bool | None]:
     closed = [i for i in walls if phases[i].trusted and phases[i].betti[1] >= phases[i].betti[0]]
-    basis = closed[-1] if closed else walls[-1]
-    b0, b1 = phases[basis].betti
-    ok = basis in closed
-    if not ok:
-        return MapClaim("boundaries", b0, False, (basis,), (), "the walls are not traced round"), None
-    if b0 > expected:
-        return MapClaim("boundaries", b0, True, (basis,), (), f"more than the {expected} the interior implies"), False
-    if b0 == expected and b1 == b0:
-        return MapClaim("boundaries", b0, True, (basis,), (), "as the interior implies"), True
-    return (MapClaim("boundaries", b0, True, (basis,), (),
-                     f"of the {expected} the interior implies; the rest not reached"), None)
+    wall = closed[-1] if closed else walls[-1]
+    b0, b1 = phases[wall].betti
+    if not closed:
+        return MapClaim("boundaries", b0, False, (wall,), (), "the walls are not traced round"), None
+    # walls do not move: a confident estimate at any time that traced more circles contradicts the interior
+    more = tuple(i for i in closed if phases[i].betti[0] > expected)
+    if more:
+        worst = max(more, key=lambda i: phases[i].betti[0])
+        return (MapClaim("boundaries", phases[worst].betti[0], True, (worst,), (),
+                         f"more than the {expected} the interior implies"), False)
+    # only wall following after the interior estimate can vouch for it: before it, the swarm may not yet
+    # have reached what the interior estimate missed (tuning runs: a WF at 270 s with 1 circle vouched
+    # for a RW at 420 s that missed D3's hole)
+    if wall > basis and b0 == expected and b1 == b0:
+        return MapClaim("boundaries", b0, True, (wall,), (), "as the interior implies"), True
+    note = (f"of the {expected} the interior implies; the rest not reached" if wall > basis
+            else f"of the {expected} the interior implies, traced before it")
+    return MapClaim("boundaries", b0, True, (wall,), (), note), None
+
+
+def _more_circles(phases: list[PhaseBetti], walls: list[int], expected: int) -> tuple[int, ...]:
+    """Undetermined wall-following estimates that closed more circles than the interior implies."""
+    return tuple(i for i in walls if not phases[i].trusted and phases[i].betti[1] >= phases[i].betti[0]
+                 and phases[i].betti[0] > expected)
 
 
 def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:
@@ -178,11 +196,16 @@ def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:
     walls = [i for i, p in enumerate(phases) if p.motion not in INTERIOR_MOTIONS]
     if not interior:
         return TopologicalMap(text="no interior phase yet: nothing is known of the free space")
-    comp, holes = _interior_claims(phases, interior)
+    comp, holes, basis = _interior_claims(phases, interior)
+    expected = comp.value + holes.value
+    doubt = _more_circles(phases, walls, expected)
+    if doubt and holes.confident:
+        holes = MapClaim("holes", holes.value, False, holes.phases, holes.against + doubt,
+                         "a wall-following estimate closed more boundaries than the holes imply")
     claims = [comp, holes]
     consistent = None
     if walls:
-        bound, consistent = _boundary_claim(phases, walls, comp.value + holes.value)
+        bound, consistent = _boundary_claim(phases, walls, expected, basis)
         claims.append(bound)
     confident = comp.confident and holes.confident and consistent is not False
     parts = _plural(comp.value, "component", "components")

@@ -65,9 +65,19 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
     m = describe_map(phases)
     assert (m.components, m.holes, m.boundaries) == (1, 1, 2) and m.consistent and m.confident
     assert m.claim("holes").phases == (4,) and m.claim("boundaries").phases == (5,)
-    # an undetermined latest WF phase does not stand in: the latest confident closed one counts
+    # an undetermined latest WF phase does not stand in: the latest confident closed one counts, but it ran
+    # before the RW it would vouch for (so no corroboration), and the undetermined one closed more circles
+    # than the holes imply (so the holes are in doubt)
     m2 = describe_map(phases[:5] + [PhaseBetti("WF", (3, 3), 700.0, False)])
-    assert m2.claim("boundaries").phases == (3,) and m2.consistent
+    assert m2.claim("boundaries").phases == (3,) and m2.consistent is None
+    assert not m2.claim("holes").confident and m2.claim("holes").against == (5,) and not m2.confident
+    assert "traced before it" in m2.text
+    # one that traced the same circles adds no doubt; one before the RW never vouches for it
+    m3 = describe_map(phases[:5] + [PhaseBetti("WF", (2, 2), 700.0, False)])
+    assert m3.consistent is None and m3.confident
+    # a confident WF at any time with more circles contradicts: walls do not move
+    m4 = describe_map(phases[:1] + [PhaseBetti("WF", (3, 3), 200.0, True), PhaseBetti("RW", (1, 1), 300.0, True)])
+    assert m4.consistent is False and m4.boundaries == 3 and not m4.confident
     # an undetermined latest interior phase is not replaced by an earlier confident one that saw less: tuning
     # arena 7 (2 rooms, 2 holes) ended on NM (1, 0) to 40 s "confident" when it was
     later = describe_map([PhaseBetti("NM", (1, 0), 40.0, True), PhaseBetti("RW", (1, 2), 300.0, False)])
