@@ -48,8 +48,9 @@ specs, output directory, schedule; no process yet), :func:`supervise` (start
 the children and the monitor, watch them), :func:`stop_run` and
 :func:`finish` (stop the children, collect the results, write the summary).
 
-Exit code: 0 complete; 1 a child died, the run stalled or timed out, or the
-bag is short; 2 bad options; 130 interrupted.
+Exit code: 0 complete; 1 a child died, the run stalled or timed out, the
+bag is short, or tags no status accounts for were admitted (status
+"contaminated": forged pairs on the domain); 2 bad options; 130 interrupted.
 """
 from __future__ import annotations
 
@@ -318,6 +319,10 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
         run.problems.extend(bag_problems)
         if bag_problems and run.status == "complete":
             run.status, run.code = "bag incomplete", 1
+    if mon is not None and mon.tags_excess and run.status == "complete":
+        # forged two-sided pairs got past corroboration: the barcodes whose windows hold them say
+        # undetermined ("tags not accounted for by the swarm"), and the run is not a clean one
+        run.status, run.code = "contaminated", 1
     step_wall_launcher = (run.step_t1 - run.step_t0) if (run.step_t0 is not None and run.step_t1 is not None) \
         else None
     emu_timing = read_timing(out / "logs" / "emulator_timing.json")

@@ -64,6 +64,7 @@ from swarm_topo_ros.protocol.barcode_schedule import (
     BarcodeScheduler,
     estimate_job,
     job_events_from,
+    unaccounted,
 )
 from swarm_topo_ros.protocol.estimate_pool import EstimatePool, EstimateWorkerDied
 from swarm_topo_ros.protocol.tag_admission import MALFORMED_REASONS, Admission, TagFilter
@@ -200,10 +201,12 @@ class BaseStationNode(Node):
         counts = {"tags_received": self.tags_received, "tags_dropped": self.tags_dropped,
                   "tags_admitted": self.tags_admitted, "tags_excess": self.admission.excess,
                   "tags_rejected": self.tags_rejected}
+        # forged pairs: tags no status accounts for, with stamps that may lie in the windows read
+        foreign = self.admission.tracker.excess_in(job_events_from(job, self.topology), job.t_end)
         if self._worker is not None:
-            self._jobs.put((job, events, counts, self.store.agent_labels()))
+            self._jobs.put((job, events, counts, self.store.agent_labels(), foreign))
         else:
-            self._compute(job, events, counts, self.store.agent_labels())
+            self._compute(job, events, counts, self.store.agent_labels(), foreign)
 
     # -------------------------------------------------------------- compute
     def _work(self) -> None:
@@ -218,9 +221,11 @@ class BaseStationNode(Node):
             finally:
                 self._jobs.task_done()
 
-    def _compute(self, job: BarcodeJob, events, counts: dict, labels=None) -> None:
+    def _compute(self, job: BarcodeJob, events, counts: dict, labels=None, foreign: bool = False) -> None:
         tic = time.perf_counter()
         est = self._estimate(job, events, labels)
+        if foreign:
+            est = unaccounted(est)
         msg = estimate_to_barcode(est, phase=job.phase, motion=job.motion, phase_end=job.phase_end, **counts)
         if not publish_unless_shut_down(self, self._barcode_pub, msg):
             return  # shutting down: the barcode (and its log line) would go to a closed context

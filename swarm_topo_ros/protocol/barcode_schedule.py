@@ -33,8 +33,10 @@ from swarm_topo_ros.topology.pipeline import (
     events_needed_from,
     plan_estimate,
 )
+from swarm_topo_ros.topology.significance import REASON_UNACCOUNTED, UNDETERMINED
 
 __all__ = ["WINDOW_SLACK", "BarcodeJob", "BarcodeScheduler", "estimate_job", "job_events_from", "job_params",
+           "unaccounted",
            "periodic_window_start", "phase_start_at"]
 
 #: Events this much older than a window's start are read anyway (float slack on event times), s.
@@ -108,6 +110,15 @@ def estimate_job(events: Events, job: BarcodeJob, topology: TopologyParams, seed
     """
     params, plan = job_plan(events, job, topology, seed, agent_labels)
     return estimate_planned(events, params, plan)
+
+
+def unaccounted(est: TopologyEstimate) -> TopologyEstimate:
+    """``est`` undetermined because its windows hold tags no ``/swarm/status`` accounts for (forged
+    two-sided pairs: :attr:`~swarm_topo_ros.protocol.lossless_tracker.LosslessTracker.excess_spans`)."""
+    if REASON_UNACCOUNTED in est.reasons:
+        return est
+    return replace(est, verdict=UNDETERMINED, confidence=min(est.confidence, 0.49),
+                   reasons=[*est.reasons, REASON_UNACCOUNTED])
 
 
 class BarcodeScheduler:

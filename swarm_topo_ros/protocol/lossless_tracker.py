@@ -31,12 +31,17 @@ class LosslessTracker:
         excess: the most tags ever counted beyond a confirmed status's
             ``tags_published`` (0 when every counted tag was published:
             reconciliation of the totals).
+        excess_spans: the intervals ``(previous confirmed stamp, stamp]`` (ns; the first one starts at
+            None: the run's start) over which the surplus of counted over published tags grew: the
+            stamps of the tags no status accounts for lie in them.
     """
 
     def __init__(self) -> None:
         self.confirmed_ns: int | None = None
         self.received = 0
         self.excess = 0
+        self.excess_spans: list[tuple[int | None, int]] = []
+        self._surplus = 0  # counted - published at the newest confirmed status
         self._base = 0  # tags with stamp <= confirmed_ns
         self._counts: dict[int, int] = {}  # stamp ns -> tags, for stamps > confirmed_ns
         self._pending: deque[tuple[int, int]] = deque()  # (stamp ns, tags_published), increasing stamps
@@ -79,11 +84,19 @@ class LosslessTracker:
             for k in upto:
                 del self._counts[k]
             self.excess = max(self.excess, have - need)
+            if have - need > self._surplus:
+                self.excess_spans.append((self.confirmed_ns, stamp))
+            self._surplus = have - need
             self._base = have
             self.confirmed_ns = stamp
             self._pending.popleft()
             moved = True
         return moved
+
+    def excess_in(self, t0: float, t1: float) -> bool:
+        """Whether tags no status accounts for have stamps that may lie in [t0, t1] (s)."""
+        lo_ns, hi_ns = round(t0 * 1e9), round(t1 * 1e9)
+        return any((a is None or a < hi_ns) and b >= lo_ns for a, b in self.excess_spans)
 
     @property
     def pending_since(self) -> float:

@@ -65,8 +65,9 @@ REASON_UNCONFIRMED = "not confirmed by the previous window"
 REASON_NO_SECOND = "too little time for a second window"
 REASON_OPEN_BOUNDARY = "a wall not yet traced round (fewer loops than components under WF)"
 REASON_SOCIAL = "more components than groups of agents that have not met (sub-swarms not yet mixed)"
+REASON_UNACCOUNTED = "tags not accounted for by the swarm"
 REASONS = (REASON_FEW_EVENTS, REASON_AMBIGUOUS, REASON_NO_COMPLEX, REASON_UNCONFIRMED, REASON_NO_SECOND,
-           REASON_OPEN_BOUNDARY, REASON_SOCIAL)
+           REASON_OPEN_BOUNDARY, REASON_SOCIAL, REASON_UNACCOUNTED)
 
 
 @dataclass(frozen=True)

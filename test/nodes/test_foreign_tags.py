@@ -45,9 +45,11 @@ class Intruder(Node):
 
     BURST = 12
 
-    def __init__(self, context, stop_s: float) -> None:
+    def __init__(self, context, stop_s: float, pairs: tuple[float, float] | None = None) -> None:
         super().__init__("intruder", context=context)
         self.stop_ns = int(stop_s * S)
+        #: forge two-sided pairs (issue 22's probe) while the sim clock is in this span (s), nothing else
+        self.pairs = None if pairs is None else (int(pairs[0] * S), int(pairs[1] * S))
         self.rng = random.Random(7)
         self.sent: Counter = Counter()
         self.clock_ns: int | None = None
@@ -78,6 +80,13 @@ class Intruder(Node):
         if not self.active:
             return
         r, now = self.rng, self.clock_ns
+        if self.pairs is not None:
+            for _ in range(5 if self.pairs[0] <= now <= self.pairs[1] else 0):
+                i, j = r.sample(range(AGENTS), 2)
+                t = now + r.randint(1, 5) * STEP  # inside the admitted lead
+                self._send("pair", t, i, j)
+                self._send("pair", t, j, i)
+            return
         for _ in range(self.BURST):
             # observer < observed: never both directions of one pair, so nothing of its own is corroborated
             # (a two-sided forgery gets in: tag admission's limit, test/protocol/test_tag_admission.py)
@@ -95,7 +104,7 @@ class Intruder(Node):
                 self._send(kind, now + STEP, i, AGENTS + r.randint(0, 10))
 
 
-def run(tmp_path, intruder: bool):
+def run(tmp_path, intruder: bool, pairs: tuple[float, float] | None = None):
     """One short d2 run; returns (barcodes, events, station counts, intruder's sent counts, summary accounting)."""
     ctx = make_context(tmp_path / "ros_log")
     ex = EventsExecutor(context=ctx)
@@ -104,7 +113,7 @@ def run(tmp_path, intruder: bool):
         min_tag_subscribers=2 if intruder else 1).items()])
     bs = BaseStationNode(context=ctx)
     mon = RunMonitorNode(context=ctx)
-    bad = Intruder(ctx, DURATION - 1.0) if intruder else None
+    bad = Intruder(ctx, DURATION - 1.0, pairs) if intruder else None
     for n in [*emu.all_nodes(), bs, mon] + ([bad] if bad else []):
         ex.add_node(n)
     try:
@@ -120,7 +129,7 @@ def run(tmp_path, intruder: bool):
         ev = bs.store.events()
         counts = dict(received=bs.tags_received, published=emu.tags_published, admitted=bs.tags_admitted,
                       held=bs.admission.held, excess=bs.admission.excess, rejected=bs.tags_rejected,
-                      last_barcode=barcode_rejections(bs.barcodes[-1]))
+                      last_barcode=barcode_rejections(bs.barcodes[-1]), reasons=[list(b.reasons) for b in bs.barcodes])
         return bars, (ev.t, ev.a, ev.b), counts, (dict(bad.sent) if bad else {}), tag_accounting(mon)
     finally:
         for n in [*emu.all_nodes(), bs, mon] + ([bad] if bad else []):
@@ -162,3 +171,18 @@ def test_an_intruder_changes_no_barcode_and_every_foreign_tag_is_counted_by_reas
     assert acc["tags_received_exceeds_published"] is True and acc["tags_excess"] == 0
     assert acc["tags_rejected"] == got["last_barcode"]
     assert len(problems) == 1 and "tags_received" in problems[0] and tf.UNCORROBORATED in problems[0]
+
+
+def test_forged_pairs_leave_each_barcode_as_it_was_or_undetermined_with_the_reason(tmp_path):
+    """Issue 22 item 2: two-sided forgeries get past corroboration; the barcodes over them say so."""
+    from swarm_topo_ros.topology.significance import REASON_UNACCOUNTED
+
+    ref_bars, *_ = run(tmp_path / "alone", intruder=False)
+    bars, _ev, got, sent, (acc, problems) = run(tmp_path / "forged", intruder=True, pairs=(12.0, 14.0))
+    assert sent["pair"] >= 10 and got["excess"] > 0 and acc["tags_excess"] == got["excess"]
+    assert any("forged two-sided tags" in p for p in problems)
+    reasons = got["reasons"]
+    assert bars[0] == ref_bars[0]  # the window to 10 s holds no forgery
+    assert REASON_UNACCOUNTED in reasons[1]  # the one to 20 s does
+    for b, ref, why in zip(bars, ref_bars, reasons):
+        assert b == ref or (b[4] == "undetermined" and REASON_UNACCOUNTED in why)

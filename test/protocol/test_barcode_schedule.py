@@ -1,6 +1,7 @@
 """Which barcode windows are due, and which events may go (protocol/barcode_schedule.py)."""
 import dataclasses
 
+import numpy as np
 import pytest
 
 from swarm_topo_ros.defaults import TOPOLOGY
@@ -72,3 +73,19 @@ def test_job_params_set_the_window_length():
     assert job_params(job, W40).window == 10.0
     with pytest.raises(ValueError):
         BarcodeScheduler(0.0, W40)
+
+
+def test_an_estimate_over_unaccounted_tags_is_undetermined_and_says_why():
+    from swarm_topo_ros.protocol.barcode_schedule import unaccounted
+    from swarm_topo_ros.topology.estimate_record import TopologyEstimate
+    from swarm_topo_ros.topology.persistence import Barcode
+    from swarm_topo_ros.topology.significance import REASON_UNACCOUNTED
+
+    est = TopologyEstimate(betti=(1, 1), barcode=Barcode.empty(), threshold=0.0, filtration_end=0.0,
+                           window=(0.0, 10.0), n_events_window=0, n_events_used=0, n_landmarks=0, nu=1,
+                           landmark_index=np.zeros(0, np.int64), landmark_distances=np.zeros((0, 0)),
+                           edges=np.zeros((0, 0)), covering_radius=0.0, confidence=0.9)
+    bad = unaccounted(est)
+    assert bad.verdict == "undetermined" and bad.confidence == 0.49 and bad.reasons == [REASON_UNACCOUNTED]
+    assert bad.betti == est.betti and est.verdict == "confident"  # the original is untouched
+    assert unaccounted(bad).reasons == [REASON_UNACCOUNTED]

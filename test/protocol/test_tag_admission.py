@@ -149,6 +149,22 @@ def test_a_forged_pair_gets_in_and_the_totals_show_it():
     assert f.admitted == 4 and f.excess == 2
 
 
+def test_the_windows_that_hold_forged_pairs_are_known():
+    """Issue 22 item 2: the surplus grows over (0.1, 0.2] s only; later and earlier windows are clean."""
+    f = new_filter()
+    f.add_status(0, 0, N)
+    tag(f, STEP, 0, 1), tag(f, STEP, 1, 0)
+    assert f.add_status(STEP, 2, N).confirmed
+    for i, j in ((2, 3), (3, 2), (4, 5), (5, 4)):  # at 0.2 s: one real encounter and one forged
+        tag(f, 2 * STEP, i, j)
+    assert f.add_status(2 * STEP, 4, N).confirmed
+    tag(f, 3 * STEP, 0, 2), tag(f, 3 * STEP, 2, 0)
+    assert f.add_status(3 * STEP, 6, N).confirmed
+    assert f.tracker.excess_spans == [(STEP, 2 * STEP)] and f.excess == 2
+    assert f.tracker.excess_in(0.15, 0.25) and f.tracker.excess_in(0.0, 0.2)
+    assert not f.tracker.excess_in(0.0, 0.1) and not f.tracker.excess_in(0.25, 0.3)
+
+
 # ------------------------------------------------------------------ property-based
 def real_stream(steps: list[list[tuple[int, int]]], late: list[int]) -> list[tuple]:
     """Messages of an honest emulator: per step k its tags (both directions of each pair), then its status.
