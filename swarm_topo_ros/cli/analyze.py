@@ -10,8 +10,10 @@ from swarm_topo_ros.cli import validate as v
 from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params, warn_short_bag
 from swarm_topo_ros.defaults import ROS, TopologyParams
 from swarm_topo_ros.jsonio import write_json
-from swarm_topo_ros.protocol.barcode_schedule import BarcodeScheduler, job_params
+from swarm_topo_ros.protocol.barcode_schedule import BarcodeScheduler
+from swarm_topo_ros.protocol.estimator import InProcessEstimator
 from swarm_topo_ros.timebase import TIME_TOL, stamp_to_seconds
+from swarm_topo_ros.topology.agent_groups import run_labels
 
 
 def add_parser(sub) -> None:
@@ -108,7 +110,7 @@ def run(args) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
 
     tic = time.perf_counter()
-    est = estimate(events, params, t_end=t_end, seed=args.seed)
+    est = estimate(events, params, t_end=t_end, seed=args.seed, agent_labels=run_labels(events, t_end))
     overall_s = time.perf_counter() - tic
     figures = []
     if not args.no_figures:
@@ -118,13 +120,13 @@ def run(args) -> int:
         figures.append("topology.png")
 
     per_phase = []
+    estimator = InProcessEstimator()  # the base station's estimate of each job, with the run's agent groups
     scheduler = bag_scheduler(phases, args.period or ROS.barcode_period, params)
     windows = phase_windows(scheduler, t_end)
     for ph in windows:
         job = ph["job"]
         tic = time.perf_counter()
-        e = estimate(events, job_params(job, params), t_end=job.t_end, seed=args.seed, t_min=job.t_min,
-                     motion=job.motion or None)
+        e = estimator.estimate(events, job, params, args.seed, run_labels(events, job.t_end))
         entry = {"index": ph["index"], "name": ph["name"], "motion": ph["motion"], "t_start": ph["t_start"],
                  "t_end": ph["end"], "closed": ph["closed"], **compact(e), "estimate_s": time.perf_counter() - tic}
         if not args.no_figures:
@@ -142,9 +144,8 @@ def run(args) -> int:
         k = 1
         while k * args.period <= t_end + TIME_TOL:
             job = scheduler.periodic_job(round(k * args.period, 9))
-            periodic.append({"t_end": job.t_end, **compact(estimate(events, job_params(job, params), t_end=job.t_end,
-                                                                    seed=args.seed, t_min=job.t_min,
-                                                                    motion=job.motion or None))})
+            periodic.append({"t_end": job.t_end, **compact(estimator.estimate(
+                events, job, params, args.seed, run_labels(events, job.t_end)))})
             k += 1
 
     short = bag_shortfall(bag, tag_stamps, statuses)

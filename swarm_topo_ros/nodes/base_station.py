@@ -62,11 +62,11 @@ from swarm_topo_ros.protocol.barcode_schedule import (
     WINDOW_SLACK,
     BarcodeJob,
     BarcodeScheduler,
-    estimate_job,
     job_events_from,
     unaccounted,
 )
-from swarm_topo_ros.protocol.estimate_pool import EstimatePool, EstimateWorkerDied
+from swarm_topo_ros.protocol.estimate_pool import EstimateWorkerDied
+from swarm_topo_ros.protocol.estimator import Estimator, InProcessEstimator, make_estimator
 from swarm_topo_ros.protocol.tag_admission import MALFORMED_REASONS, Admission, TagFilter
 from swarm_topo_ros.timebase import ns_to_seconds, seconds_to_ns
 from swarm_topo_ros.topology.event_store import EventStore
@@ -114,7 +114,9 @@ class BaseStationNode(Node):
         self.create_timer(ROS.watchdog_period, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._jobs: queue.Queue = queue.Queue()
         self._worker = None
-        self._pool = EstimatePool(cfg.estimate_workers) if self.compute_in_thread and cfg.compute_in_process else None
+        #: what computes the barcodes: worker processes (``compute_in_process``), else this process
+        self.estimator: Estimator = make_estimator(
+            cfg.estimate_workers if self.compute_in_thread and cfg.compute_in_process else 0)
         if self.compute_in_thread:
             self._worker = threading.Thread(target=self._work, name="base_station_estimate", daemon=True)
             self._worker.start()
@@ -204,9 +206,9 @@ class BaseStationNode(Node):
         # forged pairs: tags no status accounts for, with stamps that may lie in the windows read
         foreign = self.admission.tracker.excess_in(job_events_from(job, self.topology), job.t_end)
         if self._worker is not None:
-            self._jobs.put((job, events, counts, self.store.agent_labels(), foreign))
+            self._jobs.put((job, events, counts, self.store.agent_labels(job.t_end), foreign))
         else:
-            self._compute(job, events, counts, self.store.agent_labels(), foreign)
+            self._compute(job, events, counts, self.store.agent_labels(job.t_end), foreign)
 
     # -------------------------------------------------------------- compute
     def _work(self) -> None:
@@ -236,13 +238,12 @@ class BaseStationNode(Node):
             f"{est.n_events_window} events, computed in {time.perf_counter() - tic:.2f} s")
 
     def _estimate(self, job: BarcodeJob, events, labels=None):
-        if self._pool is not None:
-            try:
-                return self._pool.estimate(events, job, self.topology, self.seed, labels)
-            except EstimateWorkerDied as exc:
-                self.get_logger().error(f"{exc}; the estimates are computed in this process from now on")
-                self._pool = None
-        return estimate_job(events, job, self.topology, self.seed, labels)
+        try:
+            return self.estimator.estimate(events, job, self.topology, self.seed, labels)
+        except EstimateWorkerDied as exc:
+            self.get_logger().error(f"{exc}; the estimates are computed in this process from now on")
+            self.estimator = InProcessEstimator()
+        return self.estimator.estimate(events, job, self.topology, self.seed, labels)
 
     def wait_idle(self, timeout: float = 10.0) -> bool:
         """Block until every queued barcode has been computed (for tests and clean shutdown)."""
@@ -284,9 +285,8 @@ class BaseStationNode(Node):
             self._jobs.put(None)
             self._worker.join(timeout=10.0)
             self._worker = None
-        if self._pool is not None:
-            self._pool.close()
-            self._pool = None
+        self.estimator.close()
+        self.estimator = InProcessEstimator()
         super().destroy_node()
 
 

@@ -32,7 +32,8 @@ from swarm_topo_ros.defaults import (
     TopologyParams,
 )
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
-from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, BarcodeScheduler, estimate_job, job_events_from
+from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, BarcodeScheduler, job_events_from
+from swarm_topo_ros.protocol.estimator import InProcessEstimator
 from swarm_topo_ros.protocol.phase_record import PhaseRecord
 from swarm_topo_ros.protocol.schedule_follower import WAIT, ScheduleFollower
 from swarm_topo_ros.sim.arena import Arena
@@ -71,8 +72,8 @@ class LoopResult:
 
 def _barcode(events: EventStore, job: BarcodeJob, topology: TopologyParams, seed: int):
     """The base station's barcode for ``job``: (estimate, events in its window, window length in s)."""
-    est = estimate_job(events.events(job_events_from(job, topology), job.t_end), job, topology, seed,
-                       events.agent_labels())
+    est = InProcessEstimator().estimate(events.events(job_events_from(job, topology), job.t_end), job, topology,
+                                        seed, events.agent_labels(job.t_end))
     return est, int(est.n_events_window), float(est.window[1] - est.window[0])
 
 

@@ -16,9 +16,10 @@ as the event-graph components the pipeline keeps (``min_component_fraction``).
 
 The same holds over any span, the whole run included: agents that met once
 share a component for good (components of free space do not change).
-:class:`AgentUnion` keeps the groups of every encounter seen so far (a
-union-find over agent ids, fed with each event as it is stored), and
-:func:`history_groups` counts the window's groups by it.  From a clustered
+:func:`run_labels` gives the groups of every encounter up to a time (the
+event store adds those of the events it has discarded, kept in an
+:class:`AgentUnion`), and :func:`history_groups` counts the window's groups by
+them.  From a clustered
 start every agent has met every other through someone within seconds, so a
 beta_0 > 1 of the interior is then never a physical component.
 Pure numpy/scipy; times in s.
@@ -31,7 +32,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ..events import Events
 
-__all__ = ["AgentUnion", "agent_groups", "history_groups"]
+__all__ = ["AgentUnion", "agent_groups", "history_groups", "run_labels"]
 
 
 def agent_groups(events: Events, span: tuple[float, float], window: tuple[float, float],
@@ -46,6 +47,24 @@ def agent_groups(events: Events, span: tuple[float, float], window: tuple[float,
     _k, label = connected_components(graph, directed=False)
     per_group = np.bincount(label[win.a])
     return int(np.count_nonzero(per_group >= min_fraction * len(win)))
+
+
+def run_labels(events: Events, t_end: float, prior: np.ndarray | None = None) -> np.ndarray:
+    """(n_agents,) int64 group label per agent id: agents joined by an event of ``events`` with t <= ``t_end``
+    (s), or by ``prior`` (labels of earlier events, e.g. :meth:`AgentUnion.labels` of discarded ones).
+
+    Only events up to ``t_end`` count, so the labels of a window do not depend on which later tags
+    happened to have arrived (a seed gives the same barcodes on any machine)."""
+    sel = events.t <= t_end
+    a, b = np.asarray(events.a)[sel], np.asarray(events.b)[sel]
+    prior = np.zeros(0, dtype=np.int64) if prior is None else np.asarray(prior, dtype=np.int64)
+    n = int(max(a.max(initial=-1), b.max(initial=-1), prior.size - 1)) + 1
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    ids = np.arange(prior.size)
+    rows, cols = np.r_[a, ids], np.r_[b, prior]
+    graph = coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+    return connected_components(graph, directed=False)[1].astype(np.int64)
 
 
 class AgentUnion:

@@ -12,8 +12,8 @@ deduplication is exact; they leave the store as seconds in :class:`Events`.
 Memory is bounded: :meth:`EventStore.discard_before` drops events no future
 window needs, and later tags older than that are counted and ignored.  What
 the discarded events said about which agents share a component stays:
-:meth:`EventStore.agent_labels` (:class:`~.agent_groups.AgentUnion`, fed
-with every event stored, O(agents) memory).
+:meth:`EventStore.agent_labels` (an :class:`~.agent_groups.AgentUnion` of
+the discarded events, O(agents) memory).
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ import numpy as np
 
 from ..events import Events
 from ..timebase import ns_to_seconds, seconds_to_ns
-from .agent_groups import AgentUnion
+from .agent_groups import AgentUnion, run_labels
 
 __all__ = ["EventStore"]
 
@@ -62,7 +62,6 @@ class EventStore:
         if self._horizon_ns is not None and t_ns < self._horizon_ns:
             self.n_too_old += 1
             return
-        self._agents.add_one(i, j)
         if i < j:
             self._pa.append(i)
             self._pb.append(j)
@@ -87,7 +86,6 @@ class EventStore:
             old = t_ns < self._horizon_ns
             self.n_too_old += int(old.sum())
             t_ns, i, j = t_ns[~old], i[~old], j[~old]
-        self._agents.add(i, j)
         self._pt.extend(t_ns.tolist())
         self._pa.extend(np.minimum(i, j).tolist())
         self._pb.extend(np.maximum(i, j).tolist())
@@ -111,10 +109,10 @@ class EventStore:
         self.n_duplicates += n_before + n_new - self._t.size
 
     # -------------------------------------------------------------- queries
-    def agent_labels(self) -> np.ndarray:
-        """(n_agents,) int64 group label per agent id: agents joined by any event stored so far (discarded
-        ones included) share one (:class:`~.agent_groups.AgentUnion`)."""
-        return self._agents.labels()
+    def agent_labels(self, t_end: float) -> np.ndarray:
+        """(n_agents,) int64 group label per agent id: agents joined by any event up to ``t_end`` (s), the
+        discarded ones included, share one (:func:`~.agent_groups.run_labels`)."""
+        return run_labels(self.events(-np.inf, t_end), t_end, self._agents.labels())
 
     def __len__(self) -> int:
         """Distinct events held (after merging what is pending)."""
@@ -159,5 +157,6 @@ class EventStore:
         self._horizon_ns = ns
         cut = int(np.searchsorted(self._t, ns, side="left"))
         if cut:
+            self._agents.add(self._a[:cut], self._b[:cut])  # what they said about who met whom stays
             self._t, self._a, self._b = self._t[cut:], self._a[cut:], self._b[cut:]
         return cut

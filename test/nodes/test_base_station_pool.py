@@ -13,6 +13,8 @@ from rclpy.parameter import Parameter
 
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob
+from swarm_topo_ros.protocol.estimate_pool import EstimatePool
+from swarm_topo_ros.protocol.estimator import InProcessEstimator
 from swarm_topo_ros.topology.synthetic import random_walk_stream
 
 JOB = BarcodeJob(100.0, 60.0, "", "NM", False)
@@ -32,7 +34,7 @@ def _station(ctx, in_process: bool) -> BaseStationNode:
 def test_worker_process_gives_the_thread_s_barcode(ros_context):
     here, there = _station(ros_context, False), _station(ros_context, True)
     try:
-        assert here._pool is None and there._pool is not None
+        assert isinstance(here.estimator, InProcessEstimator) and isinstance(there.estimator, EstimatePool)
         for bs in (here, there):
             _fill(bs)
             bs._compute(JOB, bs.store.events(0.0, JOB.t_end), {})
@@ -63,11 +65,12 @@ def test_a_dead_worker_is_reported_and_the_node_computes_on(ros_context, monkeyp
     try:
         _fill(bs)
         bs._compute(JOB, bs.store.events(0.0, JOB.t_end), {})
-        pid = bs._pool.pids[0]
+        assert isinstance(bs.estimator, EstimatePool)
+        pid = bs.estimator.pids[0]
         os.kill(pid, signal.SIGKILL)
         bs._compute(JOB, bs.store.events(0.0, JOB.t_end), {})
         assert len(bs.barcodes) == 2 and list(bs.barcodes[0].betti) == list(bs.barcodes[1].betti)
-        assert bs._pool is None
+        assert isinstance(bs.estimator, InProcessEstimator)
         assert len(errors) == 1 and f"died (pid {pid} exit code -9)" in errors[0]
         assert "computed in this process from now on" in errors[0]
     finally:

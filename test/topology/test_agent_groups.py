@@ -77,7 +77,11 @@ def test_agent_union_keeps_what_discarded_events_said():
         store.add_one(int(t * 1e9), a, b)
     store.discard_before(10.0)  # the crossing at t = 5 s is gone from the events
     assert len(store.events(0.0, 5.0)) == 0
-    assert history_groups(store.agent_labels(), store.events(10.0, 20.0), 0.05) == 1
+    assert history_groups(store.agent_labels(20.0), store.events(10.0, 20.0), 0.05) == 1
+    fresh = EventStore()
+    for t, a, b in rows + [(25, 2, 3)]:
+        fresh.add_one(int(t * 1e9), a, b)
+    assert history_groups(fresh.agent_labels(20.0), fresh.events(10.0, 20.0), 0.05) == 2  # not yet at 20 s
 
 
 def test_the_run_history_makes_a_later_split_social():
