@@ -14,8 +14,9 @@ from swarm_topo_ros.bag.writer import BagWriter
 from swarm_topo_ros.defaults import ROS
 
 
-def write_tag_bag(path: Path, steps: int = 30, keep: int | None = None) -> Path:
-    """Write the bag (see the module docstring) and return ``path``."""
+def write_tag_bag(path: Path, steps: int = 30, keep: int | None = None, flush_every: int | None = None) -> Path:
+    """Write the bag (see the module docstring) and return ``path``; ``flush_every`` steps, close the MCAP
+    chunk (one chunk per that many steps)."""
     ts = typestore()
     tag, status, time = (ts.types[k] for k in (TAG_TYPE, STATUS_TYPE, "builtin_interfaces/msg/Time"))
     keep = steps if keep is None else keep
@@ -32,5 +33,7 @@ def write_tag_bag(path: Path, steps: int = 30, keep: int | None = None) -> Path:
         w.write(ROS.status_topic, log_ns, ts.serialize_cdr(
             status(stamp=stamp, tags_published=2 * k, n_agents=6, hold_until=float("inf")), STATUS_TYPE))
         log_ns += 1000
+        if flush_every and k % flush_every == 0:
+            w.flush()
     w.close()
     return path

@@ -8,6 +8,13 @@ Chunk, MessageIndex, ...), descends into chunks (uncompressed, zstd or lz4)
 and stops at the first record that is cut off.  Everything before it is
 returned; what was lost is said in :attr:`McapScan.problems`.
 
+Checksums (CRC-32, as ``ros2 bag record``'s MCAP storage writes them and
+:mod:`.writer` now does): a chunk whose records do not match its
+``uncompressed_crc`` is named and its messages are dropped (the scan goes on
+with the next record), and a DataEnd whose ``data_section_crc`` does not
+match the bytes before it is named.  A checksum of 0 means "not written"
+(older bags of this project, rosbags' own writer) and is not checked.
+
 Record layout (MCAP spec): opcode u8, content length u64, content; little
 endian; a string is u32 length + UTF-8; a byte array u32 (or u64 in a chunk)
 length + bytes; a map u32 byte length + key/value strings.
@@ -15,10 +22,11 @@ length + bytes; a map u32 byte length + key/value strings.
 from __future__ import annotations
 
 import struct
+from binascii import crc32
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["MAGIC", "McapSchema", "McapChannel", "McapMessage", "McapScan", "McapScanError", "scan"]
+__all__ = ["MAGIC", "McapSchema", "McapChannel", "McapMessage", "McapScan", "McapScanError", "scan", "seal_checksums"]
 
 MAGIC = b"\x89MCAP0\r\n"
 OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
@@ -73,6 +81,9 @@ class McapScan:
         has_footer: True if the file ends with a Footer and the closing magic.
         problems: what stopped the scan early, if anything.
         bytes_read: bytes of the file accounted for by complete records.
+        chunks: chunk records read; ``bad_chunks`` of them failed their checksum (messages dropped).
+        checksummed: True if the file carries checksums (a chunk or the data section has a nonzero CRC).
+        damaged: True if a checksum failed (a chunk's or the data section's).
     """
 
     path: Path
@@ -85,6 +96,10 @@ class McapScan:
     has_footer: bool = False
     problems: list[str] = field(default_factory=list)
     bytes_read: int = 0
+    chunks: int = 0
+    bad_chunks: int = 0
+    checksummed: bool = False
+    damaged: bool = False
 
 
 def _string(buf: bytes, pos: int) -> tuple[str, int]:
@@ -154,10 +169,20 @@ def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple
                 meta, p = _map(rec, p)
                 scan.channels[cid] = McapChannel(cid, sid, topic, enc, meta)
             elif op == OP_CHUNK and not in_chunk:
-                _s, _e, usize, _crc = _CHUNK_HEAD.unpack_from(rec, 0)
+                t0, t1, usize, crc = _CHUNK_HEAD.unpack_from(rec, 0)
                 comp, p = _string(rec, _CHUNK_HEAD.size)
                 (n,) = _U64.unpack_from(rec, p)
+                scan.chunks += 1
                 inner = _decompress(comp, bytes(rec[p + 8:p + 8 + n]), usize)
+                scan.checksummed |= crc != 0
+                if crc and crc32(inner) != crc:
+                    scan.bad_chunks += 1
+                    scan.damaged = True
+                    scan.problems.append(
+                        f"chunk {scan.chunks} at byte {pos} (log time {t0 / 1e9:.3f}-{t1 / 1e9:.3f} s) fails its "
+                        f"checksum: its messages are dropped")
+                    pos = body + length
+                    continue
                 n_problems = len(scan.problems)
                 _records(scan, inner, 0, len(inner), True)
                 if len(scan.problems) > n_problems:
@@ -165,7 +190,16 @@ def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple
             elif op == OP_HEADER and not in_chunk:
                 scan.profile, p = _string(rec, 0)
                 scan.library, p = _string(rec, p)
-            elif op in (OP_DATA_END, OP_FOOTER) and not in_chunk:
+            elif op == OP_DATA_END and not in_chunk:
+                (crc,) = _U32.unpack_from(rec, 0) if length >= 4 else (0,)
+                scan.checksummed |= crc != 0
+                if crc and crc32(buf[:pos]) != crc:
+                    scan.damaged = True
+                    scan.problems.append(f"the data section (bytes 0-{pos}) fails its checksum: " + (
+                        "the damaged chunk above" if scan.bad_chunks else
+                        "a record outside the chunks' messages (schema, channel, index) is damaged"))
+                return body + length, True
+            elif op == OP_FOOTER and not in_chunk:
                 return body + length, True
             # other records (indexes, attachments, metadata, statistics) carry nothing we need
         except (IndexError, struct.error, UnicodeDecodeError, ValueError) as exc:
@@ -193,3 +227,37 @@ def scan(path: str | Path) -> McapScan:
     if not done and not out.problems:
         out.problems.append("the file ends without a DataEnd record (writer did not close it)")
     return out
+
+
+def _data_end_offset(buf: bytes) -> int | None:
+    """Byte offset of the top-level DataEnd record (None if the file has none)."""
+    pos = len(MAGIC)
+    while pos + 9 <= len(buf):
+        op = buf[pos]
+        (length,) = _U64.unpack_from(buf, pos + 1)
+        if op == OP_DATA_END:
+            return pos
+        pos += 9 + length
+    return None
+
+
+def seal_checksums(path: str | Path) -> bool:
+    """Write the data-section CRC of the DataEnd record and the summary CRC of the Footer of a closed MCAP
+    file in place (the chunks' CRCs are written as each chunk is, :mod:`.writer`); False if the file has no
+    DataEnd.  Per the MCAP spec: the data-section CRC covers every byte before the DataEnd record, the
+    summary CRC every byte from the summary start through the Footer's ``summary_offset_start``."""
+    path = Path(path)
+    buf = path.read_bytes()
+    at = _data_end_offset(buf)
+    if at is None:
+        return False
+    with path.open("r+b") as f:
+        f.seek(at + 9)
+        f.write(_U32.pack(crc32(buf[:at])))
+        footer = len(buf) - len(MAGIC) - 29  # opcode, length, summary_start, summary_offset_start, summary_crc
+        if footer > at and buf[footer] == OP_FOOTER:
+            (summary_start,) = _U64.unpack_from(buf, footer + 9)
+            if summary_start:
+                f.seek(footer + 25)
+                f.write(_U32.pack(crc32(buf[summary_start:footer + 25])))
+    return True

@@ -48,7 +48,8 @@ def repair_bag(path: str | Path) -> dict:
     - complete bag: nothing to do (``action = "none"``);
     - intact, closed MCAP but missing/stale ``metadata.yaml``: the metadata
       is rebuilt from the MCAP (``action = "metadata"``);
-    - MCAP cut off (recorder killed): every intact message is rewritten into
+    - MCAP cut off (recorder killed), or with a chunk or data section that fails
+      its checksum: every intact message (those of good chunks) is rewritten into
       a new, closed MCAP of the same name, the cut-off file is kept beside it
       as ``NAME.mcap.cut``, and ``metadata.yaml`` is written
       (``action = "rewrite"``).  Message order, log times, schemas, hashes
@@ -72,7 +73,7 @@ def repair_bag(path: str | Path) -> dict:
     channels = sorted(s.channels.values(), key=lambda c: c.id)
     entries = [_topic_entry(s, ch, bag.topics[ch.topic].count) for ch in channels]
     custom = dict(((bag.metadata or {}).get("rosbag2_bagfile_information", {}) or {}).get("custom_data") or {})
-    if s.complete and s.has_footer:
+    if s.complete and s.has_footer and not s.damaged:
         from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
 
         topics = [{**e, "offered_qos_profiles": [dict(d) for d in dump_qos_v9(parse_qos(e["qos_text"]))]}

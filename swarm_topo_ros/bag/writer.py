@@ -9,7 +9,10 @@ Built on ``rosbags.rosbag2.Writer(path, version=9, storage_plugin=MCAP)``
   reindex`` reads the hash from there);
 - the schema is the complete ``ros2msg`` definition built from the installed
   ``.msg`` files (:func:`~swarm_topo_ros.bag.types.message_definition`);
-- ``metadata.yaml`` says ``ros_distro: jazzy`` (``$ROS_DISTRO`` if set).
+- ``metadata.yaml`` says ``ros_distro: jazzy`` (``$ROS_DISTRO`` if set);
+- CRC-32 checksums: each chunk's ``uncompressed_crc`` as the chunk is
+  written, the data section's and the summary's when the file is closed
+  (:func:`~swarm_topo_ros.bag.mcap_scan.seal_checksums`); rosbags writes 0.
 
 :meth:`BagWriter.flush` closes the pending MCAP chunk and hands it to the
 OS: after a SIGKILL, everything up to the last flush is in the file and
@@ -18,6 +21,8 @@ OS: after a SIGKILL, everything up to the last flush is in the file and
 from __future__ import annotations
 
 import os
+import struct
+from binascii import crc32
 from collections.abc import Iterable, Sequence
 from io import BytesIO
 from pathlib import Path
@@ -29,6 +34,8 @@ from .types import message_definition, type_hash
 
 __all__ = ["BagWriter", "BagWriteError", "write_metadata", "build_metadata", "ROSBAG2_VERSION"]
 
+_U32 = struct.Struct("<I")
+
 #: rosbag2 metadata version of Jazzy.
 ROSBAG2_VERSION = 9
 
@@ -39,6 +46,8 @@ class BagWriteError(RuntimeError):
 
 def _mcap_storage_class():
     from rosbags.rosbag2.storage_mcap import Channel, McapWriter, write_channel, write_string
+
+    from .mcap_scan import seal_checksums
 
     class _McapWriter(McapWriter):
         """rosbags' MCAP writer + ``topic_type_hash`` channel metadata + explicit flush."""
@@ -53,6 +62,20 @@ def _mcap_storage_class():
                                          connection.ext.serialization_format, meta.getvalue()))
             self.channel_stats[connection.id] = 0
             write_channel(self.chunk.bio, self.channels[-1], self.schemas)
+
+        def close_chunk(self) -> None:
+            # rosbags writes the chunk's uncompressed CRC as 0 ("not computed"): put the real one in
+            crc = crc32(self.chunk.bio.getbuffer())
+            start = self.bio.tell()
+            super().close_chunk()
+            end = self.bio.tell()
+            self.bio.seek(start + 9 + 24)  # opcode, length; message start, end times, uncompressed size
+            self.bio.write(_U32.pack(crc))
+            self.bio.seek(end)
+
+        def close(self, version: int, metadata: str) -> None:
+            super().close(version, metadata)
+            seal_checksums(self.path)
 
         def flush(self) -> None:
             if self.chunk.bio.tell():
