@@ -195,7 +195,9 @@ class BaseStationNode(Node):
             if keep is not None:
                 self.store.discard_before(keep)
 
-    def _submit(self, job: BarcodeJob) -> None:
+    def _job_inputs(self, job: BarcodeJob) -> tuple:
+        """What the estimate of ``job`` needs, taken now: its events, the tag counts, the run's agent groups
+        as of its end, and whether tags no status accounts for (forged pairs) may lie in its windows."""
         events = self.store.events(job_events_from(job, self.topology), job.t_end)
         if job.t0 < self.store.horizon - WINDOW_SLACK:
             self.get_logger().warning(f"window [{job.t0:g}, {job.t_end:g}] s starts before the kept events "
@@ -203,12 +205,19 @@ class BaseStationNode(Node):
         counts = {"tags_received": self.tags_received, "tags_dropped": self.tags_dropped,
                   "tags_admitted": self.tags_admitted, "tags_excess": self.admission.excess,
                   "tags_rejected": self.tags_rejected}
-        # forged pairs: tags no status accounts for, with stamps that may lie in the windows read
         foreign = self.admission.tracker.excess_in(job_events_from(job, self.topology), job.t_end)
+        return job, events, counts, self.store.agent_labels(job.t_end), foreign
+
+    def _submit(self, job: BarcodeJob) -> None:
         if self._worker is not None:
-            self._jobs.put((job, events, counts, self.store.agent_labels(job.t_end), foreign))
+            self._jobs.put(self._job_inputs(job))
         else:
-            self._compute(job, events, counts, self.store.agent_labels(job.t_end), foreign)
+            self._compute(*self._job_inputs(job))
+
+    def compute_now(self, job: BarcodeJob) -> None:
+        """Compute and publish the barcode of ``job`` from the events held now, in the calling thread
+        (tests and tools; the node itself queues its jobs to the estimate thread)."""
+        self._compute(*self._job_inputs(job))
 
     # -------------------------------------------------------------- compute
     def _work(self) -> None:

@@ -152,6 +152,11 @@ class SwitchingNode(Node):
         self._tick_timer = self.create_timer(TICK_S, self._tick, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         freeze_use_sim_time(self)
 
+    @property
+    def ready(self) -> frozenset[str]:
+        """The biobots whose ``set_parameters`` service was found at start-up."""
+        return frozenset(self._ready)
+
     # ------------------------------------------------------------ subclass hooks
     def on_ready(self) -> None:
         """Start-up is over (every biobot found, or ``startup_timeout`` passed): switch phase 0."""

@@ -139,7 +139,7 @@ def test_parameters_come_from_the_dataclass_and_are_checked(ctx):
     ctl = AdaptiveControllerNode(context=ctx, parameter_overrides=[
         Parameter("agents", value=2), Parameter("adaptive.sequence", value=["RW", "WF"])])
     assert ctl.params.sequence == ("RW", "WF") and ctl.policy.motion() == "RW"
-    names = {n for n in ctl._parameters if n.startswith("adaptive.")}
+    names = {f"adaptive.{n}" for n in ctl.get_parameters_by_prefix("adaptive")}
     import dataclasses
     assert names == {f"adaptive.{f.name}" for f in dataclasses.fields(AdaptiveParams)}
     assert ctl.get_parameter("adaptive.min_phase").value == AdaptiveParams().min_phase

@@ -27,7 +27,7 @@ def _fill(bs: BaseStationNode) -> None:
 
 
 def _station(ctx, in_process: bool) -> BaseStationNode:
-    """A station whose estimate thread is idle: the test calls ``_compute`` itself, as that thread does."""
+    """A station whose estimate thread is idle: the test computes with ``compute_now``, as that thread does."""
     return BaseStationNode(context=ctx, parameter_overrides=[Parameter("compute_in_process", value=in_process)])
 
 
@@ -37,7 +37,7 @@ def test_worker_process_gives_the_thread_s_barcode(ros_context):
         assert isinstance(here.estimator, InProcessEstimator) and isinstance(there.estimator, EstimatePool)
         for bs in (here, there):
             _fill(bs)
-            bs._compute(JOB, bs.store.events(0.0, JOB.t_end), {})
+            bs.compute_now(JOB)
         a, b = here.barcodes[-1], there.barcodes[-1]
         assert list(a.betti) == list(b.betti) and a.verdict == b.verdict and a.confidence == b.confidence
         assert [(x.dimension, x.birth, x.death) for x in a.intervals] == \
@@ -64,11 +64,11 @@ def test_a_dead_worker_is_reported_and_the_node_computes_on(ros_context, monkeyp
     errors = log.lines["error"]
     try:
         _fill(bs)
-        bs._compute(JOB, bs.store.events(0.0, JOB.t_end), {})
+        bs.compute_now(JOB)
         assert isinstance(bs.estimator, EstimatePool)
         pid = bs.estimator.pids[0]
         os.kill(pid, signal.SIGKILL)
-        bs._compute(JOB, bs.store.events(0.0, JOB.t_end), {})
+        bs.compute_now(JOB)
         assert len(bs.barcodes) == 2 and list(bs.barcodes[0].betti) == list(bs.barcodes[1].betti)
         assert isinstance(bs.estimator, InProcessEstimator)
         assert len(errors) == 1 and f"died (pid {pid} exit code -9)" in errors[0]

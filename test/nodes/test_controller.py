@@ -146,7 +146,7 @@ def test_start_up_names_exactly_the_missing_biobots(ctx):
     h = Harness(ctx, names, startup_timeout=1.0, switch_timeout=1.0, request_timeout=0.3)
     h.add(*bots)
     assert h.wait_phase(0, timeout=20.0)
-    assert h.ctl._ready == {biobot_name(0), biobot_name(2)}
+    assert h.ctl.ready == {biobot_name(0), biobot_name(2)}
     res = h.ctl.results[-1]
     assert res.switched == [biobot_name(0), biobot_name(2)] and set(res.failed) == {biobot_name(1)}
 

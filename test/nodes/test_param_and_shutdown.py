@@ -93,10 +93,10 @@ def test_a_barcode_finished_after_shutdown_is_dropped_quietly(tmp_path):
     bs = BaseStationNode(context=ctx, parameter_overrides=[Parameter("compute_in_thread", value=False)])
     try:
         job = BarcodeJob(10.0, 0.0, "", "", False)
-        bs._compute(job, bs.store.events(0.0, 10.0), {})
+        bs.compute_now(job)
         assert len(bs.barcodes) == 1  # published while the context is up
         rclpy.try_shutdown(context=ctx)
-        bs._compute(job, bs.store.events(0.0, 10.0), {})  # raised RCLError before
+        bs.compute_now(job)  # raised RCLError before
         assert len(bs.barcodes) == 1
     finally:
         bs.destroy_node()
