@@ -93,12 +93,14 @@ def run_pipeline(events: Events, arena: Arena | None, motion: str, params: Topol
                  seed: int, out: Path, extra: dict, sim=None) -> dict:
     """The output of ``estimate`` and ``case``: estimate, print the result next to the truth, write
     ``out/summary.json`` and figures (the estimate itself is :func:`swarm_topo_ros.topology.pipeline.estimate`)."""
+    from swarm_topo_ros.topology.agent_groups import run_labels
     from swarm_topo_ros.topology.pipeline import estimate
     from swarm_topo_ros.topology.plots import plot_estimate
 
     out.mkdir(parents=True, exist_ok=True)
     tic = time.perf_counter()
-    est = estimate(events, params, t_end=t_end, seed=seed, motion=motion)
+    end = t_end if t_end is not None else (float(events.t.max()) if len(events) else 0.0)
+    est = estimate(events, params, t_end=t_end, seed=seed, motion=motion, agent_labels=run_labels(events, end))
     wall = time.perf_counter() - tic
     truth = list(arena.truth(motion)) if arena is not None else None
     plot_estimate(est, out / "topology.png")

@@ -141,6 +141,7 @@ def run_task(task: SimTask) -> dict:
     """
     from swarm_topo_ros.sim.explored import arena_unambiguous, explored_truth
     from swarm_topo_ros.sim.run import simulate
+    from swarm_topo_ros.topology.agent_groups import run_labels
     from swarm_topo_ros.topology.pipeline import estimate
 
     sc = task.scenario
@@ -164,8 +165,9 @@ def run_task(task: SimTask) -> dict:
             span = phase.t_end - phase.t_start
             eff = span if params.window is None else min(float(params.window), span)
             tic = time.perf_counter()
+            # as the base station: the run's agent groups up to the window's end
             est = estimate(events, dataclasses.replace(params, window=eff), t_end=phase.t_end, seed=task.seed,
-                           t_min=phase.t_start, motion=phase.motion)
+                           t_min=phase.t_start, motion=phase.motion, agent_labels=run_labels(events, phase.t_end))
             est_s = time.perf_counter() - tic
             betti = [int(b) for b in est.betti]
             explored = explored_truth(arena, sim.times, sim.frames, phase.motion, est.window)
