@@ -161,9 +161,14 @@ def _interior_claims(phases: list[PhaseBetti], interior: list[int]) -> tuple[Map
     return comp, holes, basis
 
 
+def _closed(p: PhaseBetti) -> bool:
+    """Whether a wall-following estimate has a loop in every component (beta_1 >= beta_0)."""
+    return p.betti[1] >= p.betti[0]
+
+
 def _boundary_claim(phases: list[PhaseBetti], walls: list[int], expected: int, basis: int
                     ) -> tuple[MapClaim, bool | None]:
-    closed = [i for i in walls if phases[i].trusted and phases[i].betti[1] >= phases[i].betti[0]]
+    closed = [i for i in walls if phases[i].trusted and _closed(phases[i])]
     wall = closed[-1] if closed else walls[-1]
     b0, b1 = phases[wall].betti
     if not closed:
@@ -175,8 +180,8 @@ def _boundary_claim(phases: list[PhaseBetti], walls: list[int], expected: int, b
         return (MapClaim("boundaries", phases[worst].betti[0], True, (worst,), (),
                          f"more than the {expected} the interior implies"), False)
     # only wall following after the interior estimate can vouch for it: before it, the swarm may not yet
-    # have reached what the interior estimate missed (tuning runs: a WF at 270 s with 1 circle vouched
-    # for a RW at 420 s that missed D3's hole)
+    # have reached what the interior estimate missed (session 8's held-out D3 runs: a WF at 270 s with
+    # 1 circle vouched for a RW at 420 s that missed D3's hole)
     if wall > basis and b0 == expected and b1 == b0:
         return MapClaim("boundaries", b0, True, (wall,), (), "as the interior implies"), True
     note = (f"of the {expected} the interior implies; the rest not reached" if wall > basis
@@ -186,8 +191,7 @@ def _boundary_claim(phases: list[PhaseBetti], walls: list[int], expected: int, b
 
 def _more_circles(phases: list[PhaseBetti], walls: list[int], expected: int) -> tuple[int, ...]:
     """Undetermined wall-following estimates that closed more circles than the interior implies."""
-    return tuple(i for i in walls if not phases[i].trusted and phases[i].betti[1] >= phases[i].betti[0]
-                 and phases[i].betti[0] > expected)
+    return tuple(i for i in walls if not phases[i].trusted and _closed(phases[i]) and phases[i].betti[0] > expected)
 
 
 def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:

@@ -60,14 +60,16 @@ class SimClockInput:
         return {ROS.clock_topic: dict(self.clock.dropped), ROS.status_topic: dict(self.status.dropped)}
 
     def _admit(self, guard: ClockGuard, topic: str, t: float) -> None:
-        if guard.admit(t, self._limit()):
+        limit = self._limit()
+        if guard.admit(t, limit):
             if self._last is None or self.t > self._last:
                 self._last = self.t
                 self._on_time(self.t)
             return
+        why = guard.last_drop[1] if guard.last_drop else ""
         self._node.get_logger().warning(
-            f"{topic}: sim time {t:g} s dropped ({guard.check(t, self._limit())}; newest accepted "
-            f"{guard.t if guard.t is not None else 'none'} s, phase end {self._limit()}): not the emulator's "
+            f"{topic}: sim time {t:g} s dropped ({why}; newest accepted "
+            f"{guard.t if guard.t is not None else 'none'} s, phase end {limit}): not the emulator's "
             f"clock; {guard.n_dropped} dropped so far", throttle_duration_sec=5.0)
 
     def _on_clock(self, msg: Clock) -> None:

@@ -34,14 +34,14 @@ class ClockGuard:
             past the ``limit`` it is given).
         t: the newest admitted stamp, s (None before any).
         dropped: per reason (``BACKWARDS``, ``BEYOND_HOLD``), the stamps refused.
-        first_drop: the first refused stamp and its reason (for the warning), or None.
+        last_drop: the latest refused stamp and its reason (for the warning), or None.
     """
 
     hold: bool = False
     tol: float = TIME_TOL
     t: float | None = None
     dropped: dict[str, int] = field(default_factory=lambda: {BACKWARDS: 0, BEYOND_HOLD: 0})
-    first_drop: tuple[float, str] | None = None
+    last_drop: tuple[float, str] | None = None
 
     def check(self, t: float, limit: float | None = None) -> str | None:
         """Why stamp ``t`` (s) is refused, or None if it is admissible; ``limit``: the current phase's
@@ -61,8 +61,7 @@ class ClockGuard:
             self.t = t if self.t is None else max(self.t, t)
             return True
         self.dropped[why] += 1
-        if self.first_drop is None:
-            self.first_drop = (t, why)
+        self.last_drop = (t, why)
         return False
 
     @property

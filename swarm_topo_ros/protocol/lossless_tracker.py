@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from ..timebase import ns_to_seconds
+from ..timebase import ns_to_seconds, seconds_to_ns
 
 __all__ = ["LosslessTracker"]
 
@@ -95,7 +95,7 @@ class LosslessTracker:
 
     def excess_in(self, t0: float, t1: float) -> bool:
         """Whether tags no status accounts for have stamps that may lie in [t0, t1] (s)."""
-        lo_ns, hi_ns = round(t0 * 1e9), round(t1 * 1e9)
+        lo_ns, hi_ns = seconds_to_ns(t0), seconds_to_ns(t1)
         return any((a is None or a < hi_ns) and b >= lo_ns for a, b in self.excess_spans)
 
     @property

@@ -17,8 +17,7 @@ as the event-graph components the pipeline keeps (``min_component_fraction``).
 The same holds over any span, the whole run included: agents that met once
 share a component for good (components of free space do not change).
 :func:`run_labels` gives the groups of every encounter up to a time (the
-event store adds those of the events it has discarded, kept in an
-:class:`AgentUnion`), and :func:`history_groups` counts the window's groups by
+event store adds those of the events it has discarded, kept as labels), and :func:`history_groups` counts the window's groups by
 them.  From a clustered
 start every agent has met every other through someone within seconds, so a
 beta_0 > 1 of the interior is then never a physical component.
@@ -32,7 +31,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ..events import Events
 
-__all__ = ["AgentUnion", "agent_groups", "history_groups", "run_labels"]
+__all__ = ["agent_groups", "history_groups", "join_labels", "run_labels"]
 
 
 def agent_groups(events: Events, span: tuple[float, float], window: tuple[float, float],
@@ -49,60 +48,32 @@ def agent_groups(events: Events, span: tuple[float, float], window: tuple[float,
     return int(np.count_nonzero(per_group >= min_fraction * len(win)))
 
 
-def run_labels(events: Events, t_end: float, prior: np.ndarray | None = None) -> np.ndarray:
-    """(n_agents,) int64 group label per agent id: agents joined by an event of ``events`` with t <= ``t_end``
-    (s), or by ``prior`` (labels of earlier events, e.g. :meth:`AgentUnion.labels` of discarded ones).
-
-    Only events up to ``t_end`` count, so the labels of a window do not depend on which later tags
-    happened to have arrived (a seed gives the same barcodes on any machine)."""
-    sel = events.t <= t_end
-    a, b = np.asarray(events.a)[sel], np.asarray(events.b)[sel]
+def join_labels(a: np.ndarray, b: np.ndarray, prior: np.ndarray | None = None) -> np.ndarray:
+    """(n_agents,) int64 group label per agent id: agents joined by an encounter ``(a[k], b[k])`` or by
+    ``prior`` (earlier labels of the same kind) share one; ids never seen are groups of their own."""
+    a = np.asarray(a, dtype=np.int64)
+    b = np.asarray(b, dtype=np.int64)
     prior = np.zeros(0, dtype=np.int64) if prior is None else np.asarray(prior, dtype=np.int64)
     n = int(max(a.max(initial=-1), b.max(initial=-1), prior.size - 1)) + 1
     if n == 0:
         return np.zeros(0, dtype=np.int64)
-    ids = np.arange(prior.size)
-    rows, cols = np.r_[a, ids], np.r_[b, prior]
+    rows, cols = np.r_[a, np.arange(prior.size)], np.r_[b, prior]
     graph = coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
     return connected_components(graph, directed=False)[1].astype(np.int64)
 
 
-class AgentUnion:
-    """Groups of agents joined by any encounter so far (union-find with path halving; agent ids >= 0)."""
+def run_labels(events: Events, t_end: float, prior: np.ndarray | None = None) -> np.ndarray:
+    """:func:`join_labels` of the events with t <= ``t_end`` (s) and ``prior`` (e.g. the labels of events
+    already discarded).
 
-    def __init__(self) -> None:
-        self._parent: list[int] = []
-
-    def _find(self, x: int) -> int:
-        p = self._parent
-        while p[x] != x:
-            p[x] = p[p[x]]
-            x = p[x]
-        return x
-
-    def _grow(self, n: int) -> None:
-        if n > len(self._parent):
-            self._parent.extend(range(len(self._parent), n))
-
-    def add_one(self, i: int, j: int) -> None:
-        """Agents ``i`` and ``j`` met."""
-        self._grow(max(i, j) + 1)
-        ri, rj = self._find(i), self._find(j)
-        if ri != rj:
-            self._parent[max(ri, rj)] = min(ri, rj)
-
-    def add(self, i: np.ndarray, j: np.ndarray) -> None:
-        """Many encounters: (n,) agent ids each."""
-        for a, b in zip(np.asarray(i).tolist(), np.asarray(j).tolist()):
-            self.add_one(int(a), int(b))
-
-    def labels(self) -> np.ndarray:
-        """(n_agents,) int64: one label per agent id seen (or below the largest), equal within a group."""
-        return np.asarray([self._find(x) for x in range(len(self._parent))], dtype=np.int64)
+    Only events up to ``t_end`` count, so the labels of a window do not depend on which later tags
+    happened to have arrived (a seed gives the same barcodes on any machine)."""
+    sel = events.t <= t_end
+    return join_labels(np.asarray(events.a)[sel], np.asarray(events.b)[sel], prior)
 
 
 def history_groups(labels: np.ndarray, window: Events, min_fraction: float) -> int:
-    """Groups of :class:`AgentUnion` ``labels`` (per agent id) holding at least ``min_fraction`` of the
+    """Groups of ``labels`` (per agent id, :func:`join_labels`) holding at least ``min_fraction`` of the
     events of ``window``; 0 without window events.  An agent id beyond ``labels`` is a group of its own."""
     if len(window) == 0:
         return 0

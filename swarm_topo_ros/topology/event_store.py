@@ -12,8 +12,8 @@ deduplication is exact; they leave the store as seconds in :class:`Events`.
 Memory is bounded: :meth:`EventStore.discard_before` drops events no future
 window needs, and later tags older than that are counted and ignored.  What
 the discarded events said about which agents share a component stays:
-:meth:`EventStore.agent_labels` (an :class:`~.agent_groups.AgentUnion` of
-the discarded events, O(agents) memory).
+:meth:`EventStore.agent_labels` (the discarded events' agent groups are
+kept as one label per agent, O(agents) memory).
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ import numpy as np
 
 from ..events import Events
 from ..timebase import ns_to_seconds, seconds_to_ns
-from .agent_groups import AgentUnion, run_labels
+from .agent_groups import join_labels, run_labels
 
 __all__ = ["EventStore"]
 
@@ -53,7 +53,7 @@ class EventStore:
         self.n_added = 0
         self.n_duplicates = 0
         self.n_too_old = 0
-        self._agents = AgentUnion()
+        self._gone_labels = np.zeros(0, dtype=np.int64)  # agent groups of the discarded events
 
     # ------------------------------------------------------------ ingestion
     def add_one(self, t_ns: int, i: int, j: int) -> None:
@@ -112,7 +112,7 @@ class EventStore:
     def agent_labels(self, t_end: float) -> np.ndarray:
         """(n_agents,) int64 group label per agent id: agents joined by any event up to ``t_end`` (s), the
         discarded ones included, share one (:func:`~.agent_groups.run_labels`)."""
-        return run_labels(self.events(-np.inf, t_end), t_end, self._agents.labels())
+        return run_labels(self.events(-np.inf, t_end), t_end, self._gone_labels)
 
     def __len__(self) -> int:
         """Distinct events held (after merging what is pending)."""
@@ -157,6 +157,7 @@ class EventStore:
         self._horizon_ns = ns
         cut = int(np.searchsorted(self._t, ns, side="left"))
         if cut:
-            self._agents.add(self._a[:cut], self._b[:cut])  # what they said about who met whom stays
+            # what they said about who met whom stays
+            self._gone_labels = join_labels(self._a[:cut], self._b[:cut], self._gone_labels)
             self._t, self._a, self._b = self._t[cut:], self._a[cut:], self._b[cut:]
         return cut

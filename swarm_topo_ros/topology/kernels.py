@@ -11,7 +11,8 @@ reference).
 
 ``cache=True`` stores the machine code beside this file, or in numba's
 user-wide cache when the package directory is read-only, so a new process
-loads it instead of compiling (compiling takes a few s, once per machine).
+loads it instead of compiling (measured: about 8 s to compile all of them, once
+per machine; 0.6 s for the first call with the code cached).
 All distances are in s.
 """
 from __future__ import annotations
@@ -136,12 +137,39 @@ _SLOTS_PER_VERTEX = 4
 
 
 @njit(cache=True, nogil=True)
-def sssp(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, src: int) -> np.ndarray:
-    """(n_v,) shortest-path distances from vertex ``src`` of the CSR graph (weights > 0), inf where unreachable."""
+def _workspace(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray):
+    """Buffers of :func:`_search` on this graph, and which queue it uses: the bucket queue (``head`` has
+    slots) when the weights allow few enough buckets, else the heap (``hd``/``hv``/``pos`` have n_v)."""
     n = indptr.size - 1
-    dist = np.full(n, np.inf)
-    hd, hv, pos = np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
-    _sssp_into(indptr, indices, data, src, dist, hd, hv, pos)
+    w_min = data.min() if data.size else 1.0
+    w_max = data.max() if data.size else 1.0
+    inv_width = 2.0 / w_min
+    n_slots = 1 << int(np.ceil(np.log2(int(w_max * inv_width) + 3)))
+    if n_slots > _SLOTS_PER_VERTEX * n + 1024:
+        n_slots = 0
+    n_ent = indices.size + 1 if n_slots else 0
+    n_heap = 0 if n_slots else n
+    return (inv_width, np.empty(n_slots, dtype=np.int64), np.empty(n_ent, dtype=np.int64),
+            np.empty(n_ent, dtype=np.int64), np.empty(n, dtype=np.bool_), np.empty(n_heap),
+            np.empty(n_heap, dtype=np.int64), np.empty(n_heap, dtype=np.int64))
+
+
+@njit(cache=True, nogil=True)
+def _search(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, src: int, dist: np.ndarray, ws) -> None:
+    """Dijkstra from ``src`` into ``dist`` (inf on entry) with the queue :func:`_workspace` chose."""
+    inv_width, head, ent_v, ent_next, settled, hd, hv, pos = ws
+    if head.size:
+        _sssp_buckets(indptr, indices, data, src, dist, settled, head, ent_v, ent_next, inv_width)
+    else:
+        _sssp_into(indptr, indices, data, src, dist, hd, hv, pos)
+
+
+@njit(cache=True, nogil=True)
+def sssp(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, src: int) -> np.ndarray:
+    """(n_v,) shortest-path distances from vertex ``src`` of the CSR graph (weights > 0), inf where unreachable
+    (the queue :func:`maxmin_rows` would use on this graph)."""
+    dist = np.full(indptr.size - 1, np.inf)
+    _search(indptr, indices, data, src, dist, _workspace(indptr, indices, data))
     return dist
 
 
@@ -160,31 +188,18 @@ def maxmin_rows(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, cand_
         (index (k,) int64 positions in selection order, rows (k, m) float64 distances,
         mind (m,) distance of each candidate to its nearest landmark, radius (k,) pick radii (inf first)).
     """
-    n = indptr.size - 1
     m = cand_v.size
     index = np.empty(n_landmarks, dtype=np.int64)
     radius = np.empty(n_landmarks)
     rows = np.empty((n_landmarks, m))
     mind = np.full(m, np.inf)
-    dist = np.empty(n)
-    hd, hv, pos = np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
-    w_min = data.min() if data.size else 1.0
-    w_max = data.max() if data.size else 1.0
-    inv_width = 2.0 / w_min
-    n_slots = 1 << int(np.ceil(np.log2(int(w_max * inv_width) + 3)))
-    buckets = n_slots <= _SLOTS_PER_VERTEX * n + 1024
-    head = np.empty(n_slots if buckets else 0, dtype=np.int64)
-    ent_v = np.empty(indices.size + 1 if buckets else 0, dtype=np.int64)
-    ent_next = np.empty(indices.size + 1 if buckets else 0, dtype=np.int64)
-    settled = np.empty(n, dtype=np.bool_)
+    dist = np.empty(indptr.size - 1)
+    ws = _workspace(indptr, indices, data)
     index[0], radius[0] = first, np.inf
     k = 0
     while True:
         dist[:] = np.inf
-        if buckets:
-            _sssp_buckets(indptr, indices, data, cand_v[index[k]], dist, settled, head, ent_v, ent_next, inv_width)
-        else:
-            _sssp_into(indptr, indices, data, cand_v[index[k]], dist, hd, hv, pos)
+        _search(indptr, indices, data, cand_v[index[k]], dist, ws)
         for j in range(m):
             x = dist[cand_v[j]]
             rows[k, j] = x
@@ -229,8 +244,7 @@ def lazy_witness_minmax(f: np.ndarray) -> np.ndarray:
 
 def warm_up() -> None:
     """Load (or compile) every kernel on a two-vertex graph: a process pays numba's first-call cost
-    (about 0.45 s with the machine code cached, a few s without) here, at start-up, not in its first
-    barcode."""
+    (about 0.6 s with the machine code cached, 8 s without) here, at start-up, not in its first barcode."""
     indptr, indices, data = np.array([0, 1, 2], np.int32), np.array([1, 0], np.int32), np.array([1.0, 1.0])
     sssp(indptr, indices, data, 0)
     maxmin_rows(indptr, indices, data, np.array([0, 1], np.int64), 0, 2)

@@ -131,7 +131,7 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
     """The pipeline on the events of [t0, t1] (s), judged by :func:`.significance.judge` (not confirmed);
     an interior estimate also by :func:`.significance.check_components` with the agent groups of the
     events in ``span`` (s; default [t0, t1]), or of the whole run's encounters (``agent_labels``, per
-    agent id, from :class:`.agent_groups.AgentUnion`) when given."""
+    agent id, from :func:`.agent_groups.run_labels`) when given."""
     timings = {s: 0.0 for s in STAGES}
     tic = time.perf_counter()
     win = events.in_window(t0, t1)
@@ -201,7 +201,7 @@ class EstimatePlan:
     (None: confirmation off or no room for it) with ``seed + 1``;
     ``boundary``: the wall-following rule applies; ``choose_s``: wall s spent
     choosing (added to the ``graph`` timing); ``agent_labels``: the groups of
-    every encounter so far, per agent id (:class:`.agent_groups.AgentUnion`;
+    every encounter so far, per agent id (:func:`.agent_groups.run_labels`;
     None: only the windows' own encounters are known).
     """
 

@@ -8,7 +8,7 @@ def test_without_hold_only_a_clock_going_back_is_dropped():
     g = ClockGuard()
     assert all(g.admit(t) for t in (0.0, 0.1, 5.0, 1e6))  # no phase bounds the clock
     assert not g.admit(4.0) and g.dropped == {BACKWARDS: 1, BEYOND_HOLD: 0}
-    assert g.t == 1e6 and g.first_drop == (4.0, BACKWARDS)
+    assert g.t == 1e6 and g.last_drop == (4.0, BACKWARDS)
     assert g.admit(1e6)  # the same stamp again is fine
 
 

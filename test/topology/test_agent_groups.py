@@ -57,19 +57,17 @@ def test_the_pipeline_names_a_social_split_and_keeps_a_physical_one():
     assert phys.betti[0] == 2 and REASON_SOCIAL not in phys.reasons
 
 
-def test_agent_union_keeps_what_discarded_events_said():
-    from swarm_topo_ros.topology.agent_groups import AgentUnion, history_groups
+def test_agent_groups_keep_what_discarded_events_said():
+    from swarm_topo_ros.topology.agent_groups import history_groups, join_labels
     from swarm_topo_ros.topology.event_store import EventStore
 
     rows = [(11, 0, 1), (12, 1, 2), (13, 0, 2), (14, 3, 4), (15, 4, 5), (16, 3, 5)]
-    u = AgentUnion()
-    u.add(np.array([0, 1, 3, 4]), np.array([1, 2, 4, 5]))
-    lab = u.labels()
-    assert lab.tolist() == [0, 0, 0, 3, 3, 3]
+    lab = join_labels(np.array([0, 1, 3, 4]), np.array([1, 2, 4, 5]))
+    assert lab.size == 6 and len(set(lab[:3])) == 1 and len(set(lab[3:])) == 1 and lab[0] != lab[3]
     assert history_groups(lab, ev(rows), 0.05) == 2
-    u.add_one(5, 2)  # one crossing, at any time, joins the groups for good
-    assert history_groups(u.labels(), ev(rows), 0.05) == 1
-    assert history_groups(u.labels(), ev(rows + [(17, 8, 9)] * 3), 0.05) == 2  # agents 8, 9: never seen
+    joined = join_labels(np.array([5]), np.array([2]), lab)  # one crossing, at any time, joins them for good
+    assert history_groups(joined, ev(rows), 0.05) == 1
+    assert history_groups(joined, ev(rows + [(17, 8, 9)] * 3), 0.05) == 2  # agents 8, 9: never seen
     assert history_groups(lab, ev(rows).in_window(100.0, 200.0), 0.05) == 0
     store = EventStore()
     store.add_one(5_000_000_000, 2, 3)
@@ -86,7 +84,7 @@ def test_agent_union_keeps_what_discarded_events_said():
 
 def test_the_run_history_makes_a_later_split_social():
     """Two groups that met before the window: the window's split alone looks physical, the history not."""
-    from swarm_topo_ros.topology.agent_groups import AgentUnion
+    from swarm_topo_ros.topology.agent_groups import run_labels
     from swarm_topo_ros.topology.pipeline import estimate
 
     rng = np.random.default_rng(0)
@@ -98,8 +96,7 @@ def test_the_run_history_makes_a_later_split_social():
     crossing = [(1.0, 0, 12)]
     events = ev(crossing + rows)
     alone = estimate(events, TOPOLOGY, t_end=60.0, seed=0, t_min=20.0, motion="RW")
-    u = AgentUnion()
-    u.add(events.a, events.b)
-    hist = estimate(events, TOPOLOGY, t_end=60.0, seed=0, t_min=20.0, motion="RW", agent_labels=u.labels())
+    hist = estimate(events, TOPOLOGY, t_end=60.0, seed=0, t_min=20.0, motion="RW",
+                    agent_labels=run_labels(events, 60.0))
     assert alone.betti[0] == 2 and REASON_SOCIAL not in alone.reasons
     assert hist.betti == alone.betti and REASON_SOCIAL in hist.reasons and hist.verdict == "undetermined"

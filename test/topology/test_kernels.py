@@ -5,7 +5,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from swarm_topo_ros.topology.event_graph import build_event_graph
-from swarm_topo_ros.topology.kernels import lazy_witness_minmax, maxmin_rows, sssp
+from swarm_topo_ros.topology.kernels import _workspace, lazy_witness_minmax, maxmin_rows, sssp
 from swarm_topo_ros.topology.synthetic import random_walk_stream
 
 
@@ -22,13 +22,15 @@ def _random_graph(n: int, deg: int, weights, seed: int) -> csr_matrix:
 
 
 GRIDDED = lambda rng, k: np.round(rng.uniform(0.1, 8.0, k), 1)  # noqa: E731 - the simulator's 0.1 s steps
-SPREAD = lambda rng, k: rng.uniform(1e-7, 10.0, k)  # noqa: E731 - too fine for buckets: the heap is used
+SPREAD = lambda rng, k: np.r_[1e-7, rng.uniform(1e-3, 10.0, k - 1)]  # noqa: E731 - a weight too fine for buckets
 
 
 @pytest.mark.parametrize("weights", [GRIDDED, SPREAD], ids=["buckets", "heap"])
 def test_sssp_equals_scipy_dijkstra(weights):
     for seed in range(4):
         g = _random_graph(300 + 50 * seed, 2, weights, seed)  # sparse: several components
+        head = _workspace(g.indptr, g.indices, g.data)[1]  # the queue the kernels use on this graph
+        assert (head.size > 0) == (weights is GRIDDED)
         for src in (0, 17, 123):
             ref = dijkstra(g, directed=True, indices=src)
             assert np.array_equal(sssp(g.indptr, g.indices, g.data, src), ref)
