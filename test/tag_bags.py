@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from swarm_topo_ros.bag.decode import typestore
 from swarm_topo_ros.bag.types import STATUS_TYPE, TAG_TYPE
 from swarm_topo_ros.bag.writer import BagWriter
@@ -28,7 +30,7 @@ def write_tag_bag(path: Path, steps: int = 30, keep: int | None = None, flush_ev
         stamp = time(sec=k // 10, nanosec=(k % 10) * 100_000_000)
         if k <= keep:
             for a, b in ((0, k % 5 + 1), (k % 5 + 1, 0)):
-                w.write(ROS.tag_topic, log_ns, ts.serialize_cdr(tag(stamp=stamp, observer=a, observed=b), TAG_TYPE))
+                w.write(ROS.tag_topic, log_ns, ts.serialize_cdr(tag(stamp=stamp, observer=a, observed=b, mac=np.zeros(16, np.uint8)), TAG_TYPE))
                 log_ns += 1000
         w.write(ROS.status_topic, log_ns, ts.serialize_cdr(
             status(stamp=stamp, tags_published=2 * k, n_agents=6, hold_until=float("inf")), STATUS_TYPE))

@@ -3,9 +3,10 @@
 - :func:`read_tags`: every ``swarm_topo_msgs/msg/EncounterTag`` of the tag
   topic (``ROS.tag_topic``) as three int64 arrays of shape ``(n,)``:
   ``t_ns`` (the tag's stamp, sim time in integer ns), ``observer``,
-  ``observed``; in log-time order, raw (duplicates kept).  The common CDR
-  layout (little endian, 20 bytes) is decoded vectorised, anything else
-  message by message with rosbags;
+  ``observed``; in log-time order, raw (duplicates kept; the ``mac`` is not
+  read: a bag's integrity is its CRCs').  The common CDR layouts (little
+  endian, 36 bytes; 20 in bags recorded before tags had a ``mac``) are
+  decoded vectorised, anything else message by message with rosbags;
 - :func:`read_events`: the canonical :class:`~swarm_topo_ros.events.Events`
   of those tags (t in s, sorted, deduplicated, ``a < b``): two tags of an
   encounter, or one tag recorded twice, are one event, whatever the other
@@ -32,8 +33,9 @@ from .types import PHASE_TYPE, STATUS_TYPE, TAG_TYPE, typestore
 
 __all__ = ["deserialize", "read_tags", "read_events", "read_statuses", "read_phases"]
 
-#: Bytes of one little-endian EncounterTag CDR message: header 4, sec 4, nanosec 4, observer 4, observed 4.
-TAG_CDR_BYTES = 20
+#: Bytes of one little-endian EncounterTag CDR message: header 4, sec 4, nanosec 4, observer 4, observed 4,
+#: mac 16 (and 20, without the mac, in bags recorded before it).
+TAG_CDR_BYTES = (36, 20)
 
 
 def deserialize(data: bytes, msgtype: str):
@@ -46,16 +48,18 @@ def _as_bag(bag: Bag | str | Path) -> Bag:
 
 
 def _tags_fast(datas: list[bytes]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """Vectorised decode of EncounterTag CDR (little endian, 20 bytes each); None if any message differs.
+    """Vectorised decode of EncounterTag CDR (little endian, every message of one of the ``TAG_CDR_BYTES``
+    sizes); None if any message differs.
 
     Returns ``(t_ns, observer, observed)``, int64 arrays of shape ``(len(datas),)``.
     """
-    if not datas or any(len(d) != TAG_CDR_BYTES for d in datas):
+    size = len(datas[0]) if datas else 0
+    if size not in TAG_CDR_BYTES or any(len(d) != size for d in datas):
         return None
-    arr = np.frombuffer(b"".join(datas), dtype=np.uint8).reshape(-1, TAG_CDR_BYTES)
+    arr = np.frombuffer(b"".join(datas), dtype=np.uint8).reshape(-1, size)
     if not np.all((arr[:, 0] == 0) & (arr[:, 1] == 1)):  # CDR_LE encapsulation header 00 01
         return None
-    words = arr[:, 4:].copy().view("<u4")  # sec (int32), nanosec, observer, observed
+    words = arr[:, 4:20].copy().view("<u4")  # sec (int32), nanosec, observer, observed
     sec = words[:, 0].view("<i4").astype(np.int64)
     # timebase.stamp_to_ns, vectorised (it takes scalars only)
     t_ns = sec * NS_PER_S + words[:, 1].astype(np.int64)

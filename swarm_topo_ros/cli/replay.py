@@ -53,6 +53,9 @@ def add_parser(sub) -> None:
     p.add_argument("--barcode-period", type=v.positive_finite_float, default=ROS.barcode_period,
                    help="s of sim time")
     p.add_argument("--seed", type=v.nonnegative_int, default=0, help="seed of the base station's estimates, >= 0")
+    p.add_argument("--tag-key", type=Path, default=None, metavar="FILE",
+                   help="check every tag's MAC with this key (DIR/tag.key of a run with --tag-auth); tags whose "
+                        "MAC does not check are refused as 'not authenticated', as in the run")
     p.add_argument("--timeout", type=v.wall_timeout, default=600.0, help="give up after this many wall s")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(func=run)
@@ -78,7 +81,8 @@ def _env_domain_id() -> int:
 
 
 def _station_parameters(params, args) -> list:
-    """The base station's parameter overrides: the topology options, ``--seed``, ``--barcode-period``."""
+    """The base station's parameter overrides: the topology options, ``--seed``, ``--barcode-period``,
+    ``--tag-key``."""
     from rclpy.parameter import Parameter
 
     window = math.inf if params.window is None else float(params.window)
@@ -88,7 +92,8 @@ def _station_parameters(params, args) -> list:
             Parameter("window", Parameter.Type.DOUBLE, window),
             Parameter("min_persistence_fraction", Parameter.Type.DOUBLE, params.min_persistence_fraction),
             Parameter("seed", Parameter.Type.INTEGER, args.seed),
-            Parameter("barcode_period", Parameter.Type.DOUBLE, float(args.barcode_period))]
+            Parameter("barcode_period", Parameter.Type.DOUBLE, float(args.barcode_period))] + (
+        [Parameter("tag_key_file", Parameter.Type.STRING, str(args.tag_key))] if args.tag_key else [])
 
 
 class _Spinner:
@@ -226,6 +231,13 @@ def run(args) -> int:
         short = bag_shortfall(bag)
     except BagError as exc:
         bad_input(str(exc))
+    if args.tag_key is not None:
+        from swarm_topo_ros.protocol.tag_auth import TagKeyError, load_key
+
+        try:
+            load_key(args.tag_key)
+        except TagKeyError as exc:
+            bad_input(f"--tag-key: {exc}")
     if short is not None and short.missing:
         # the replayed base station then confirms (and computes barcodes) only up to the first gap
         warn_short_bag(short)

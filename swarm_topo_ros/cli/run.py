@@ -68,6 +68,10 @@ def add_parser(sub) -> None:
     p.add_argument("--record", type=Path, default=None, metavar="BAGDIR",
                    help="also record every topic into a rosbag2 directory (MCAP) with the recorder node; "
                         "BAGDIR must not exist")
+    p.add_argument("--tag-auth", action="store_true",
+                   help="authenticate the encounter tags: a fresh key in DIR/tag.key (mode 0600, never on the "
+                        "graph) for the emulator and the base station; every tag carries its MAC and the base "
+                        "station refuses tags whose MAC does not check (forged pairs included; docs/ros_graph.md)")
     p.add_argument("--ground-truth", action="store_true",
                    help="evaluation only, for viewers (RViz, Foxglove): the emulator also publishes "
                         f"{ROS.ground_truth_markers_topic} (visualization_msgs/MarkerArray in sim time, metres, "
@@ -138,7 +142,7 @@ def run(args) -> int:
                         duration=args.duration, seed=args.seed, schedule=args.schedule,
                         controller=args.controller, adaptive=adaptive,
                         realtime_factor=args.realtime_factor, domain_id=args.domain_id,
-                        barcode_period=args.barcode_period, dt=args.dt, record=args.record,
+                        barcode_period=args.barcode_period, dt=args.dt, record=args.record, tag_auth=args.tag_auth,
                         ground_truth=args.ground_truth,
                         run_timeout=args.timeout, progress_period=0.0 if args.quiet else 1.0,
                         figures=not args.no_figures)

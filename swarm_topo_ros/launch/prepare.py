@@ -2,7 +2,7 @@
 
 :func:`prepare` checks the options (:class:`LaunchError`, exit code 2, before
 anything exists on disk), creates ``OUT/logs`` and ``OUT/ros_log``, writes
-``OUT/schedule.yaml`` and returns a :class:`RunPlan`: the resolved
+``OUT/schedule.yaml`` (and with ``tag_auth`` a fresh key, ``OUT/tag.key``) and returns a :class:`RunPlan`: the resolved
 :class:`~swarm_topo_ros.launch.scenario.RunScenario`, the ROS domain, the
 environment and one :class:`ChildSpec` per node process, in start order.
 
@@ -31,6 +31,7 @@ from swarm_topo_ros.defaults import EXPLORED, ROS
 from swarm_topo_ros.fastdds_profile import ensure_profile
 from swarm_topo_ros.launch.options import LaunchOptions
 from swarm_topo_ros.launch.scenario import LaunchError, RunScenario, resolve_scenario
+from swarm_topo_ros.protocol.tag_auth import new_key_file
 
 PACKAGE_PARENT = Path(__file__).resolve().parents[2]
 RECORDER_MODULE = Path(__file__).resolve().parents[1] / "nodes" / "recorder.py"
@@ -40,6 +41,8 @@ BASE_STATION = "swarm_topo_ros.nodes.base_station"
 CONTROLLER = "swarm_topo_ros.nodes.controller"
 ADAPTIVE_CONTROLLER = "swarm_topo_ros.nodes.adaptive_controller"
 RECORDER = "swarm_topo_ros.nodes.recorder"
+#: the run's tag key with ``tag_auth`` (mode 0600, in the output directory)
+TAG_KEY_FILE = "tag.key"
 
 #: The topics each launched node subscribes to (its ``create_subscription`` calls; the controllers'
 #: ``/clock`` and, with ``clock_hold`` as launched, ``/swarm/status`` are ``nodes/sim_clock.py``'s),
@@ -149,6 +152,8 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
     rec: dict[str, object] = {"bag": str(Path(opt.record).resolve())} if opt.record else {}
     if opt.record:  # the swarm never runs ahead of what the bag holds (docs/ros_graph.md, "Recording")
         emu["recorder_hold"] = True
+    if opt.tag_auth:  # the key's path, never the key, goes on the command lines
+        emu["tag_key_file"] = base["tag_key_file"] = str((out / TAG_KEY_FILE).resolve())
     if opt.ground_truth:  # evaluation only; off, the command lines are those of a run without it
         emu["publish_ground_truth"] = True
         rec["ground_truth"] = True
@@ -231,6 +236,9 @@ def prepare(opt: LaunchOptions) -> RunPlan:
     (out / "ros_log").mkdir(exist_ok=True)
     for name in ("emulator_timing.json", "controller_timing.json"):  # never an earlier run's
         (out / "logs" / name).unlink(missing_ok=True)
+    (out / TAG_KEY_FILE).unlink(missing_ok=True)  # a key serves one run
+    if opt.tag_auth:
+        new_key_file(out / TAG_KEY_FILE)
     if sc.adaptive is None:
         sched.dump_yaml(sc.phases, out / "schedule.yaml")
     run_timeout = opt.run_timeout if opt.run_timeout is not None else 120.0 + 2.0 * sc.duration

@@ -71,7 +71,7 @@ def tag_accounting(mon) -> tuple[dict, list[str]]:
                         f"(another writer on /encounter_tags?); refused by reason: {refused}")
     if mon.tags_excess:
         problems.append(f"{mon.tags_excess} admitted tags beyond tags_published: forged two-sided tags got into "
-                        "the map (use SROS2 enclaves, docs/ros_graph.md)")
+                        "the map (swarm-topo run --tag-auth refuses them; or SROS2 enclaves, docs/ros_graph.md)")
     return {"tags_admitted": mon.tags_admitted, "tags_excess": mon.tags_excess, "tags_rejected": rejected,
             "tags_received_exceeds_published": exceeds}, problems
 

@@ -98,7 +98,8 @@ class BaseStationNode(Node):
         self._is_duplicate = None
         subscribed_ns = time.time_ns()
         self.store = EventStore()
-        self.admission = TagFilter(lead_ns=seconds_to_ns(cfg.tag_lead), max_unclocked=ROS.tags_before_status_max)
+        self.admission = TagFilter(lead_ns=seconds_to_ns(cfg.tag_lead), max_unclocked=ROS.tags_before_status_max,
+                                   auth=cfg.tag_auth)
         self.tracker = self.admission.tracker
         self.tags_received = 0
         self._rejected_logged = dict(self.admission.rejected)
@@ -155,7 +156,7 @@ class BaseStationNode(Node):
         if self._is_duplicate is not None and self._is_duplicate(msg):
             return
         self.tags_received += 1
-        out = self.admission.add_tag(msg.stamp.sec, msg.stamp.nanosec, msg.observer, msg.observed)
+        out = self.admission.add_tag(msg.stamp.sec, msg.stamp.nanosec, msg.observer, msg.observed, msg.mac.tobytes())
         if out.reason in MALFORMED_REASONS:
             self.get_logger().warning(
                 f"dropped a malformed tag ({out.reason}): stamp {msg.stamp.sec} s {msg.stamp.nanosec} ns, "

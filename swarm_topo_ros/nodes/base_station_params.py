@@ -18,6 +18,9 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
     seed_bag (str): a rosbag2 directory recorded so far; its tags, statuses and phases are
         preloaded (``bag/preload.py``), so a station restarted mid-run continues with the barcodes
         of an uninterrupted one ("" = none; the name is kept for compatibility: it preloads).
+    tag_key_file (str): the run's tag key (``protocol/tag_auth.py``, a file only its owner can read):
+        tags whose ``mac`` does not check are refused as "not authenticated" ("" = tags are not
+        authenticated; the default).
 """
 from __future__ import annotations
 
@@ -25,7 +28,8 @@ import math
 from dataclasses import dataclass
 
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
-from swarm_topo_ros.nodes.params import read_only
+from swarm_topo_ros.nodes.params import read_only, tag_key
+from swarm_topo_ros.protocol.tag_auth import TagAuth
 
 __all__ = ["BaseStationParams", "declare_base_station_params"]
 
@@ -44,6 +48,7 @@ class BaseStationParams:
     seed_bag: str
     compute_in_process: bool = True
     estimate_workers: int = ROS.estimate_workers
+    tag_auth: TagAuth | None = None
 
 
 def declare_base_station_params(node) -> BaseStationParams:
@@ -77,6 +82,8 @@ def declare_base_station_params(node) -> BaseStationParams:
                     "confirming window at once"))
     seed_bag = str(p("seed_bag", "", "rosbag2 directory recorded so far: preload its tags, statuses and phases "
                                      "(restart mid-run)"))
+    key_file = str(p("tag_key_file", "", "the run's tag key file (mode 0600): refuse tags whose mac does not "
+                                         "check ('' = tags not authenticated)"))
     t = topology
     if not (t.n_events is not None and t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2)
             and window > 0 and period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
@@ -85,4 +92,4 @@ def declare_base_station_params(node) -> BaseStationParams:
                          f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0), "
                          f"estimate_workers={workers} (>= 1)")
     return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag, in_process,
-                             workers)
+                             workers, tag_key(key_file))

@@ -11,7 +11,8 @@ A biobot node is the ROS face of one agent of the emulator's
   and stored as a double;
 - a publisher of ``EncounterTag`` on ``/encounter_tags`` (reliable, keep_last
   ``ROS.tag_qos_depth``, volatile): one tag ``(stamp, observer=self,
-  observed=other)`` per contact onset of this agent.
+  observed=other)`` per contact onset of this agent, with its MAC when the run
+  authenticates tags (``protocol/tag_auth.py``).
 
 The node does not subscribe to ``/clock``: its stamps are the sim times the
 emulator hands it (250 clock subscriptions in one process would cost 250
@@ -37,6 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -46,6 +48,7 @@ from swarm_topo_msgs.msg import EncounterTag
 from swarm_topo_ros.defaults import ROS, biobot_name
 from swarm_topo_ros.nodes.convert import ns_to_time
 from swarm_topo_ros.nodes.qos import tag_qos
+from swarm_topo_ros.protocol.tag_auth import TagAuth
 from swarm_topo_ros.sim.motion import Swarm, validate_tau_exit
 
 TAU_EXIT_DESCRIPTION = ("mean time on the wall before leaving it, s (inf = pure wall following, "
@@ -60,6 +63,7 @@ class BiobotNode(Node):
         index: agent id, 0 <= index < swarm.n; the node is named ``biobot_NNN``.
         context: rclpy context (default: the global one).
         start_parameter_services: keep True so the controller can set ``tau_exit``.
+        tag_auth: the run's tag key: each tag carries its MAC (None: ``mac`` all zeros).
         type_description_service: start rclpy's ``~/get_type_description`` service (default False;
             True only to measure what it costs).
         tag_qos_depth: history depth of the tag publisher.
@@ -74,7 +78,7 @@ class BiobotNode(Node):
     def __init__(self, swarm: Swarm, index: int, *, context=None, start_parameter_services: bool = True,
                  tag_qos_depth: int = ROS.tag_qos_depth,
                  apply_tau_exit: Callable[[int, float], None] | None = None,
-                 type_description_service: bool = False) -> None:
+                 type_description_service: bool = False, tag_auth: TagAuth | None = None) -> None:
         if not 0 <= int(index) < swarm.n:
             raise ValueError(f"biobot index {index} outside the swarm of {swarm.n}")
         # use_global_arguments=False: the process's command-line parameters (the emulator's
@@ -86,6 +90,7 @@ class BiobotNode(Node):
         self.index = int(index)
         self.swarm = swarm
         self._apply_tau_exit = apply_tau_exit
+        self._auth = tag_auth
         self.tags_published = 0
         self.declare_parameter(
             "tau_exit", float(swarm.tau_exit[self.index]),
@@ -142,7 +147,10 @@ class BiobotNode(Node):
         stamp = ns_to_time(t_ns)
         n = 0
         for other in observed:
-            self._pub.publish(EncounterTag(stamp=stamp, observer=self.index, observed=int(other)))
+            msg = EncounterTag(stamp=stamp, observer=self.index, observed=int(other))
+            if self._auth is not None:
+                msg.mac = np.frombuffer(self._auth.mac(stamp.sec, stamp.nanosec, self.index, int(other)), np.uint8)
+            self._pub.publish(msg)
             n += 1
         self.tags_published += n
         return n

@@ -101,7 +101,7 @@ class EmulatorNode(Node):
         tic = time.perf_counter()
         self.tau_queue = TauExitQueue()  # tau_exit switches whose exit draws are due before the next step
         self.biobots = [BiobotNode(self.swarm, i, context=context, start_parameter_services=biobot_parameter_services,
-                                   apply_tau_exit=self._queue_tau_exit,
+                                   apply_tau_exit=self._queue_tau_exit, tag_auth=cfg.tag_auth,
                                    type_description_service=biobot_type_description_service)
                         for i in range(n)]
         self.biobot_creation_s = time.perf_counter() - tic

@@ -38,6 +38,8 @@ Parameters (all read-only after start):
     timing_file (str): write the start-up and stepping times (``time.monotonic()`` s, see
         ``EmulatorNode.timing``) as JSON to this file after the first step and again at the
         end; "" = none (default).  The launcher puts them in ``summary.json``.
+    tag_key_file (str): the run's tag key (``protocol/tag_auth.py``, a file only its owner can read):
+        every tag carries its MAC ("" = tags are not authenticated, ``mac`` all zeros; the default).
 """
 from __future__ import annotations
 
@@ -45,7 +47,8 @@ import math
 from dataclasses import dataclass
 
 from swarm_topo_ros.defaults import EXPLORED, INIT, MOTION, TAU_EXIT_NM
-from swarm_topo_ros.nodes.params import read_only
+from swarm_topo_ros.nodes.params import read_only, tag_key
+from swarm_topo_ros.protocol.tag_auth import TagAuth
 
 __all__ = ["EmulatorParams", "declare_emulator_params"]
 
@@ -72,6 +75,7 @@ class EmulatorParams:
     ground_truth_period: float
     publish_ground_truth: bool
     timing_file: str
+    tag_auth: TagAuth | None = None
 
 
 def declare_emulator_params(node) -> EmulatorParams:
@@ -111,9 +115,11 @@ def declare_emulator_params(node) -> EmulatorParams:
     if viewer and gt_period == 0:
         gt_period = EXPLORED.sample_period
     timing_file = str(p("timing_file", "", "write the start-up and stepping times as JSON to this file ('' = none)"))
+    key = tag_key(str(p("tag_key_file", "", "the run's tag key file (mode 0600): sign every tag ('' = none)")))
     if not (n >= 1 and dt > 0 and rtf >= 0 and duration >= 0 and max_lead >= 0 and log_period > 0):
         raise ValueError(f"bad emulator parameters: agents={n} (>= 1), dt={dt} (> 0), realtime_factor="
                          f"{rtf} (>= 0), duration={duration} (>= 0), "
                          f"max_lead={max_lead} (>= 0), log_period={log_period} (> 0)")
     return EmulatorParams(str(arena), int(n), int(seed), duration, tau0, str(init), dt, rtf, hold, max_lead,
-                          recorder_hold, min_tag, min_status, settle, log_period, gt_period, viewer, timing_file)
+                          recorder_hold, min_tag, min_status, settle, log_period, gt_period, viewer, timing_file,
+                          key)

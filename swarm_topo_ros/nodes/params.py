@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 
+from swarm_topo_ros.protocol.tag_auth import TagAuth, TagKeyError
+
 USE_SIM_TIME = "use_sim_time"
 
 
@@ -21,6 +23,16 @@ def read_only(description: str, *, dynamic_typing: bool = False) -> ParameterDes
     ``dynamic_typing``: accept any type (the node coerces and validates it itself).
     """
     return ParameterDescriptor(description=description, read_only=True, dynamic_typing=dynamic_typing)
+
+
+def tag_key(path: str) -> TagAuth | None:
+    """The authenticator of parameter ``tag_key_file`` (None for ""); ``ValueError`` naming the parameter."""
+    if not path:
+        return None
+    try:
+        return TagAuth.from_file(path)
+    except TagKeyError as exc:
+        raise ValueError(f"parameter tag_key_file: {exc}") from None
 
 
 def freeze_use_sim_time(node) -> None:

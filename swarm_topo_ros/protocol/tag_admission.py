@@ -10,6 +10,9 @@ front of the :class:`~swarm_topo_ros.protocol.lossless_tracker.LosslessTracker`
   (negative seconds, nanoseconds >= 1e9: ``"invalid stamp"``), observer ==
   observed (``"self encounter"``), an id >= ``n_agents`` of the newest
   ``/swarm/status`` (``"unknown agent"``);
+- **not authenticated** (only when the run has a tag key,
+  :mod:`~swarm_topo_ros.protocol.tag_auth`): a tag whose ``mac`` is not
+  its HMAC under the key (``"not authenticated"``);
 - **no clock yet**: before the first status a tag cannot be judged; up to
   ``max_unclocked`` of them wait for it, more are refused
   (``"no swarm status yet"``);
@@ -46,24 +49,26 @@ from typing import NamedTuple
 
 from ..timebase import NS_PER_S
 from .lossless_tracker import LosslessTracker
+from .tag_auth import TagAuth
 
 __all__ = [
     "TagFilter", "Admission", "malformed_reason", "REASONS", "MALFORMED_REASONS",
     "INVALID_STAMP", "SELF_ENCOUNTER", "UNKNOWN_AGENT", "NO_STATUS", "AHEAD", "BEHIND", "DUPLICATE",
-    "UNCORROBORATED",
+    "UNCORROBORATED", "UNAUTHENTICATED",
 ]
 
 INVALID_STAMP = "invalid stamp"
 SELF_ENCOUNTER = "self encounter"
 UNKNOWN_AGENT = "unknown agent"
+UNAUTHENTICATED = "not authenticated"
 NO_STATUS = "no swarm status yet"
 AHEAD = "stamp ahead of the sim clock"
 BEHIND = "stamp behind computed windows"
 DUPLICATE = "duplicate"
 UNCORROBORATED = "uncorroborated"
 #: Every reason a tag is refused for, in report order.
-REASONS: tuple[str, ...] = (INVALID_STAMP, SELF_ENCOUNTER, UNKNOWN_AGENT, NO_STATUS, AHEAD, BEHIND, DUPLICATE,
-                            UNCORROBORATED)
+REASONS: tuple[str, ...] = (INVALID_STAMP, SELF_ENCOUNTER, UNKNOWN_AGENT, UNAUTHENTICATED, NO_STATUS, AHEAD,
+                            BEHIND, DUPLICATE, UNCORROBORATED)
 #: The reasons that make a tag malformed (the base station's ``tags_dropped``).
 MALFORMED_REASONS: tuple[str, ...] = (INVALID_STAMP, SELF_ENCOUNTER, UNKNOWN_AGENT)
 
@@ -105,6 +110,7 @@ class TagFilter:
             status stamp; the status step (difference of the last two status
             stamps) is allowed whatever this is.
         max_unclocked: tags kept, unjudged, before the first status.
+        auth: the run's tag key; None (default) admits tags without checking their ``mac``.
 
     Attributes:
         tracker: the lossless accounting, fed with admitted tags only.
@@ -114,11 +120,12 @@ class TagFilter:
         clock_ns: newest status stamp, ns (None before one).
     """
 
-    def __init__(self, *, lead_ns: int, max_unclocked: int) -> None:
+    def __init__(self, *, lead_ns: int, max_unclocked: int, auth: TagAuth | None = None) -> None:
         if lead_ns < 0 or max_unclocked < 0:
             raise ValueError(f"lead_ns ({lead_ns}) and max_unclocked ({max_unclocked}) must be >= 0")
         self.lead_ns = int(lead_ns)
         self.max_unclocked = int(max_unclocked)
+        self.auth = auth
         self.tracker = LosslessTracker()
         self.rejected: dict[str, int] = dict.fromkeys(REASONS, 0)
         self.offered = 0
@@ -149,11 +156,14 @@ class TagFilter:
         return self.tracker.excess
 
     # -------------------------------------------------------------- input
-    def add_tag(self, sec: int, nanosec: int, observer: int, observed: int) -> Admission:
-        """Judge one tag: stamp ``sec`` s + ``nanosec`` ns, ``observer`` met ``observed``."""
+    def add_tag(self, sec: int, nanosec: int, observer: int, observed: int, mac: bytes = b"") -> Admission:
+        """Judge one tag: stamp ``sec`` s + ``nanosec`` ns, ``observer`` met ``observed``, its ``mac``
+        (checked only with :attr:`auth`)."""
         self.offered += 1
         sec, nanosec, observer, observed = int(sec), int(nanosec), int(observer), int(observed)
         reason = malformed_reason(sec, nanosec, observer, observed, self.n_agents)
+        if reason is None and self.auth is not None and not self.auth.verify(sec, nanosec, observer, observed, mac):
+            reason = UNAUTHENTICATED
         if reason is None and self.clock_ns is None:
             if len(self._unclocked) < self.max_unclocked:
                 self._unclocked.append((sec, nanosec, observer, observed))

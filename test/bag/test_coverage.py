@@ -14,7 +14,7 @@ Tag, Status, Time = (TS.types[k] for k in (TAG_TYPE, STATUS_TYPE, "builtin_inter
 
 
 def tag(sec: int, nanosec: int, a: int = 1, b: int = 2) -> bytes:
-    return bytes(TS.serialize_cdr(Tag(stamp=Time(sec=sec, nanosec=nanosec), observer=a, observed=b), TAG_TYPE))
+    return bytes(TS.serialize_cdr(Tag(stamp=Time(sec=sec, nanosec=nanosec), observer=a, observed=b, mac=np.zeros(16, np.uint8)), TAG_TYPE))
 
 
 def status(sec: int, nanosec: int, published: int) -> bytes:

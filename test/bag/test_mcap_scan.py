@@ -5,6 +5,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from swarm_topo_ros.bag import BagWriter
@@ -27,7 +28,7 @@ def _messages() -> list[tuple[str, int, bytes]]:
             msg, topic, typ = Status(stamp=Time(sec=sec, nanosec=nanosec), tags_published=k, n_agents=40,
                                      hold_until=float("inf")), "/swarm/status", STATUS_TYPE
         else:
-            msg, topic, typ = Tag(stamp=Time(sec=sec, nanosec=nanosec), observer=k % 7, observed=k % 7 + 1), \
+            msg, topic, typ = Tag(stamp=Time(sec=sec, nanosec=nanosec), observer=k % 7, observed=k % 7 + 1, mac=np.zeros(16, np.uint8)), \
                 "/encounter_tags", TAG_TYPE
         out.append((topic, T0 + 1_000_000 * k, bytes(store.serialize_cdr(msg, typ))))
     return out

@@ -100,19 +100,25 @@ def key(d: dict) -> tuple:
 
 @pytest.fixture(scope="module")
 def live_run(tmp_path_factory):
-    """A 40 s d2 run with two controller phases, recorded; returns (bag, live barcodes as dicts, env)."""
+    """A 40 s d2 run with two controller phases, its tags signed (a tag key, as ``--tag-auth``), recorded;
+    returns (bag, live barcodes as dicts, env, tags published, the key file)."""
+    from rclpy.parameter import Parameter as P
+
     from swarm_topo_ros.nodes.base_station import BaseStationNode
     from swarm_topo_ros.nodes.convert import barcode_to_dict
+    from swarm_topo_ros.protocol.tag_auth import new_key_file
 
     tmp = tmp_path_factory.mktemp("live")
+    tag_key = str(new_key_file(tmp / "tag.key"))
     domain = next_domain_id()
     set_process_env(tmp, domain)
     env = ros_env(tmp, domain)
     bag = tmp / "bag"
     rec = start_recorder(bag, env, flush_period=0.2, log=tmp / "recorder.log")
     em = Emulation(domain, arena="d2", agents=40, duration=40.0, seed=7, tau_exit=math.inf,
-                   min_tag_subscribers=2, controller_hold=True, max_lead=20.0)
-    bs = BaseStationNode(context=em.ctx, parameter_overrides=station_overrides())
+                   min_tag_subscribers=2, controller_hold=True, max_lead=20.0, tag_key_file=tag_key)
+    bs = BaseStationNode(context=em.ctx, parameter_overrides=station_overrides()
+                         + [P("tag_key_file", P.Type.STRING, tag_key)])
     em.executor.add_node(bs)
     got = collect_barcodes(em)
     ctl = PhaseScript(em)
@@ -130,13 +136,14 @@ def live_run(tmp_path_factory):
         bs.destroy_node()
         em.close()
     live = [barcode_to_dict(m) for m in got]
-    return bag, live, env, em.tags_published
+    assert bs.tags_admitted == em.tags_published  # every signed tag checked
+    return bag, live, env, em.tags_published, tag_key
 
 
 def test_live_run_bag_holds_everything(live_run):
     from swarm_topo_ros.bag import open_bag, read_phases, read_tags
 
-    bag, live, _env, n_tags = live_run
+    bag, live, _env, n_tags, _key = live_run
     b = open_bag(bag)
     assert b.complete
     assert read_tags(b)[0].size == n_tags
@@ -146,20 +153,24 @@ def test_live_run_bag_holds_everything(live_run):
 
 
 def test_replay_gives_the_recorded_barcodes_exactly(live_run, tmp_path):
-    bag, live, env, _n = live_run
+    """With the run's tag key: the recorded MACs check, every tag is admitted as in the run."""
+    bag, live, env, n_tags, tag_key = live_run
     out = tmp_path / "replay"
     r = subprocess.run([sys.executable, "-m", "swarm_topo_ros.cli", "replay", str(bag), "--fast",
-                        "--domain-id", str(next_domain_id()), *STATION_ARGS, "--out", str(out)],
+                        "--domain-id", str(next_domain_id()), *STATION_ARGS, "--tag-key", tag_key,
+                        "--out", str(out)],
                        env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
     s = json.loads((out / "summary.json").read_text())
     assert s["comparison"]["match"] and s["comparison"]["identical"] == len(live)
     assert sorted(map(key, s["barcodes"])) == sorted(map(key, live))
     assert sum(d["phase_end"] for d in s["barcodes"]) == 2
+    assert s["barcodes"][-1]["tags_rejected"]["not authenticated"] == 0
+    assert s["base_station"]["tags_admitted"] == n_tags
 
 
 def test_analyze_matches_the_live_barcodes(live_run, tmp_path):
-    bag, live, env, n_tags = live_run
+    bag, live, env, n_tags, _key = live_run
     out = tmp_path / "analyze"
     r = subprocess.run([sys.executable, "-m", "swarm_topo_ros.cli", "analyze", str(bag), *STATION_ARGS,
                         "--period", "10", "--out", str(out)], env=env, capture_output=True, text=True, timeout=120)

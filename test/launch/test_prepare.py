@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import re
+import stat
 from pathlib import Path
 
 import pytest
@@ -27,6 +28,7 @@ from swarm_topo_ros.launch.prepare import (
     subscriber_count,
 )
 from swarm_topo_ros.launch.scenario import resolve_scenario
+from swarm_topo_ros.protocol.tag_auth import load_key
 
 NODES = Path(swarm_topo_ros.__file__).resolve().parent / "nodes"
 
@@ -179,6 +181,21 @@ def test_prepare_makes_the_output_directory_and_the_schedule(tmp_path, monkeypat
     assert plan.env["ROS_LOG_DIR"] == str((out / "ros_log").resolve())
     assert plan.headline().startswith(f"run switching: 250 agents on d3, 4 phases, 40 s of sim time at most, "
                                       f"domain 0, output {out} (Table II phases scaled")
+
+
+def test_tag_auth_gives_the_emulator_and_the_base_station_a_fresh_owner_only_key(tmp_path, monkeypatch):
+    monkeypatch.delenv("ROS_DOMAIN_ID", raising=False)
+    key = tmp_path / "run" / "tag.key"
+    plan = prepare(options(tmp_path, tag_auth=True))
+    first = load_key(key)
+    assert stat.S_IMODE(key.stat().st_mode) == 0o600
+    files = {c.name: c.params.get("tag_key_file") for c in plan.children}
+    assert files == {"base_station": str(key.resolve()), "controller": None, "emulator": str(key.resolve())}
+    assert first.hex() not in " ".join(" ".join(c.cmd) for c in plan.children)  # the path, never the key
+    prepare(options(tmp_path, tag_auth=True))
+    assert load_key(key) != first  # one key per run
+    plan = prepare(options(tmp_path))
+    assert not key.exists() and all("tag_key_file" not in c.params for c in plan.children)
 
 
 def test_prepare_adaptive_writes_no_schedule(tmp_path, monkeypatch):

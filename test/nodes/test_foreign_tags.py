@@ -34,6 +34,7 @@ from swarm_topo_ros.nodes.emulator import EmulatorNode
 from swarm_topo_ros.nodes.qos import status_qos, tag_qos
 from swarm_topo_ros.nodes.run_monitor import RunMonitorNode
 from swarm_topo_ros.protocol import tag_admission as tf
+from swarm_topo_ros.protocol.tag_auth import new_key_file
 
 S = 1_000_000_000
 STEP = S // 10
@@ -74,7 +75,9 @@ class Intruder(Node):
     def _copy(self, msg: EncounterTag) -> None:
         key = (time_to_ns(msg.stamp), msg.observer, msg.observed)
         if self.active and key not in self._mine and self.rng.random() < 0.3:
-            self._send("copy of a real tag", *key)
+            self._mine.add(key)
+            self._pub.publish(msg)  # a replay, verbatim (its MAC too, with a tag key)
+            self.sent["copy of a real tag"] += 1
 
     def _burst(self) -> None:
         if not self.active:
@@ -104,14 +107,20 @@ class Intruder(Node):
                 self._send(kind, now + STEP, i, AGENTS + r.randint(0, 10))
 
 
-def run(tmp_path, intruder: bool, pairs: tuple[float, float] | None = None):
-    """One short d2 run; returns (barcodes, events, station counts, intruder's sent counts, summary accounting)."""
+def run(tmp_path, intruder: bool, pairs: tuple[float, float] | None = None, tag_key: bool = False):
+    """One short d2 run; returns (barcodes, events, station counts, intruder's sent counts, summary accounting).
+
+    ``tag_key``: the emulator and the base station share a fresh tag key (``swarm-topo run --tag-auth``).
+    """
     ctx = make_context(tmp_path / "ros_log")
     ex = EventsExecutor(context=ctx)
+    if tag_key:
+        tmp_path.mkdir(parents=True, exist_ok=True)
+    key = [Parameter("tag_key_file", value=str(new_key_file(tmp_path / "tag.key")))] if tag_key else []
     emu = EmulatorNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in dict(
         arena="d2", agents=AGENTS, duration=DURATION, seed=3, log_period=1000.0,
-        min_tag_subscribers=2 if intruder else 1).items()])
-    bs = BaseStationNode(context=ctx)
+        min_tag_subscribers=2 if intruder else 1).items()] + key)
+    bs = BaseStationNode(context=ctx, parameter_overrides=key)
     mon = RunMonitorNode(context=ctx)
     bad = Intruder(ctx, DURATION - 1.0, pairs) if intruder else None
     for n in [*emu.all_nodes(), bs, mon] + ([bad] if bad else []):
@@ -186,3 +195,19 @@ def test_forged_pairs_leave_each_barcode_as_it_was_or_undetermined_with_the_reas
     assert REASON_UNACCOUNTED in reasons[1]  # the one to 20 s does
     for b, ref, why in zip(bars, ref_bars, reasons):
         assert b == ref or (b[4] == "undetermined" and REASON_UNACCOUNTED in why)
+
+
+def test_with_a_tag_key_every_forged_tag_is_refused_and_every_barcode_is_the_clean_runs(tmp_path):
+    """Issue 22 item 2, authentication on: forged pairs and all the rest refused, replays are duplicates."""
+    ref_bars, ref_ev, ref, _, _ = run(tmp_path / "alone", intruder=False)
+    bars, ev, got, sent, (acc, _problems) = run(tmp_path / "forged", intruder=True, pairs=(12.0, 14.0),
+                                                 tag_key=True)
+    assert bars == ref_bars  # signed tags, the same events and barcodes
+    for a, b in zip(ev, ref_ev):
+        np.testing.assert_array_equal(a, b)
+    assert got["excess"] == 0 and acc["tags_excess"] == 0 and got["admitted"] == ref["published"]
+    rej, forged = got["rejected"], sent["pair"]
+    assert forged >= 10 and rej[tf.UNAUTHENTICATED] == forged
+    assert sent["copy of a real tag"] > 0
+    assert rej[tf.DUPLICATE] + rej[tf.BEHIND] == sent["copy of a real tag"]  # a replay is the same encounter
+    assert rej[tf.UNCORROBORATED] == 0 and got["held"] == 0
