@@ -111,6 +111,10 @@ class RosParams:
     watchdog_period: float = 5.0
     #: The base station keeps this many published barcodes (tests and the monitor read them).
     barcodes_kept: int = 100
+    #: The launcher's run monitor keeps the arrival times of this many newest statuses for the barcode
+    #: latencies (410 s of sim time at dt 0.1 s; a barcode never lags its window end by more than
+    #: ``max_lead`` in a launched run).
+    monitor_statuses_kept: int = 4096
     #: QoS depths: ``/swarm/status`` (transient local: a late reader gets the last ones), ``/clock``,
     #: ``/barcodes`` (transient local: a late subscriber gets the last 50), ``/controller/phase``.
     status_qos_depth: int = 100

@@ -65,6 +65,7 @@ from typing import Any
 
 from swarm_topo_ros.jsonio import write_json
 from swarm_topo_ros.launch.bag_check import check_bag
+from swarm_topo_ros.launch.memory import MemoryLog
 from swarm_topo_ros.launch.options import LaunchOptions, options_dict
 from swarm_topo_ros.launch.prepare import ChildSpec, RunPlan, child_specs, prepare, ros_args
 from swarm_topo_ros.launch.scenario import (
@@ -189,6 +190,7 @@ class RunState:
     ctx: Any = None  # the monitor's rclpy context, node and executor (None until up)
     mon: Any = None
     ex: Any = None
+    memory: MemoryLog = field(default_factory=MemoryLog)  # resident MB of every process over sim time
 
 
 def supervise(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> None:
@@ -222,7 +224,8 @@ def supervise(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> None:
         c.start(plan.env)
     run.ctx = rclpy.Context()
     rclpy.init(context=run.ctx, domain_id=plan.domain_id, signal_handler_options=SignalHandlerOptions.NO)
-    run.mon = RunMonitorNode(context=run.ctx)
+    # the ground-truth frames go to a file, so the launcher's memory stays flat however long the run
+    run.mon = RunMonitorNode(context=run.ctx, frames_file=plan.out / "logs" / "ground_truth_frames.f64")
     # One low-rate node: the SingleThreadedExecutor takes every queued message; the
     # EventsExecutor of rclpy 7.1 left statuses of a burst untaken at the end of short runs.
     run.ex = SingleThreadedExecutor(context=run.ctx)
@@ -236,6 +239,8 @@ def supervise(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> None:
         if opt.progress_period > 0 and now >= next_progress:
             log(f"[{now - run.wall0:6.1f} s] {run.mon.progress_line()}")
             next_progress = now + opt.progress_period
+        run.memory.maybe_sample(run.mon.sim_time, {c.name: c.proc.pid for c in run.children
+                                                   if c.proc is not None and c.code is None}, now)
     # drain what is still in flight for the monitor
     end = time.monotonic() + 0.2
     while time.monotonic() < end:
@@ -336,7 +341,9 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
               "barcode_latency_s": barcode_latency_summary(mon.barcode_latencies() if mon is not None else []),
               # what each process used over its life (2 cores: the sum over the wall time is the load)
               "cpu_s": {**{c.name: None if c.cpu_s is None else round(c.cpu_s, 2) for c in run.children},
-                        "launcher": round(time.process_time(), 2)}}
+                        "launcher": round(time.process_time(), 2)},
+              # resident MB of each process (and its own children) over the run (launch/memory.py)
+              "memory_mb": run.memory.summary()}
     summary = build_summary(opt, plan.scenario, mon, wall_time=run.wall, step_wall=step_wall_launcher,
                             status=run.status, problems=run.problems, domain_id=plan.domain_id,
                             max_lead=plan.max_lead, timing=timing)
@@ -344,6 +351,7 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
     if bag_counts is not None:
         summary["bag"] = bag_counts
     write_json(out / "summary.json", summary)
+    write_json(out / "logs" / "memory.json", {"samples": [{"sim_time_s": t, "mb": mb} for t, mb in run.memory.samples]})
     if opt.figures and mon is not None:
         try:
             fig = plot_phase_barcodes(summary, out / "barcodes.png")

@@ -11,18 +11,21 @@ the ``phase_end`` barcode of each phase (by phase name), and renders a one-line
 progress report and the run's per-phase table.  No science here: Betti
 numbers are the base station's.
 
-Barcode latency (:meth:`RunMonitorNode.barcode_latencies`): per barcode, the
-wall time from the arrival here of the first ``SwarmStatus`` whose stamp is
->= the barcode's ``window_end`` (the emulator publishes it right after the
-tags of the step that reached the window's end: the window's last tag is out)
-to the arrival here of the barcode.  Both are taken by this node's executor,
-so its own queueing delay counts on both sides.
+Barcode latency (:meth:`RunMonitorNode.barcode_latencies`,
+``protocol/barcode_latency.py``): per barcode, the wall time from the arrival
+here of the first ``SwarmStatus`` whose stamp is >= the barcode's
+``window_end`` to the arrival here of the barcode.  Both are taken by this
+node's executor, so its own queueing delay counts on both sides.
+
+Bounded memory over a run of any length: the latencies keep the last
+``ROS.monitor_statuses_kept`` status arrivals; with ``frames_file`` the
+ground-truth frames go to that file, not to memory (``sim/frames_log.py``).
 """
 from __future__ import annotations
 
-import bisect
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import PoseArray
@@ -33,7 +36,9 @@ from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions
 from swarm_topo_ros.nodes.qos import barcode_qos, ground_truth_qos, phase_qos, recorder_status_qos, status_qos
+from swarm_topo_ros.protocol.barcode_latency import BarcodeLatency
 from swarm_topo_ros.protocol.hold_gate import bag_holds
+from swarm_topo_ros.sim.frames_log import FramesLog
 from swarm_topo_ros.timebase import MATCH_TOL
 
 
@@ -52,12 +57,11 @@ class RunMonitorNode(Node):
         tags_received: the base station's cumulative tag count of the newest barcode.
         tags_admitted, tags_excess, tags_rejected (reason -> tags): the base station's
             admission counts, the largest any barcode carried (they only grow).
-        status_arrivals: (stamp s, ``time.monotonic()`` s) of the first status of each new stamp.
-        barcode_arrivals: (window_end s, phase_end, ``time.monotonic()`` s) of every barcode.
+        latency: the barcode latencies (:class:`~swarm_topo_ros.protocol.barcode_latency.BarcodeLatency`).
         recorder: the newest ``RecorderStatus`` (None before one, or in a run without the recorder).
     """
 
-    def __init__(self, *, context=None) -> None:
+    def __init__(self, *, context=None, frames_file: str | Path | None = None) -> None:
         super().__init__("run_monitor", context=context, enable_rosout=False, start_parameter_services=False)
         self.sim_time: float | None = None
         self.tags_published = 0
@@ -72,15 +76,14 @@ class RunMonitorNode(Node):
         self.tags_admitted = 0
         self.tags_excess = 0
         self.tags_rejected: dict[str, int] = {}
-        self.status_arrivals: list[tuple[float, float]] = []
-        self.barcode_arrivals: list[tuple[float, bool, float]] = []
+        self.latency = BarcodeLatency(ROS.monitor_statuses_kept)
         self.recorder: RecorderStatus | None = None
         self.create_subscription(SwarmStatus, ROS.status_topic, self._on_status, status_qos())
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
         # a deeper reader history than the contract's depth 1: an adaptive controller publishes
         # a phase's start and its extensions in quick succession, and every index must be seen
         self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos(depth=20))
-        self._truth: dict[float, np.ndarray] = {}  # sim time s -> (N, 2) positions mm (ground truth)
+        self._truth = FramesLog(frames_file)  # sim time s -> (N, 2) positions mm (ground truth)
         self.create_subscription(PoseArray, ROS.ground_truth_topic, self._on_poses, ground_truth_qos())
         self.create_subscription(RecorderStatus, ROS.recorder_status_topic, self._on_recorder, recorder_status_qos())
 
@@ -105,19 +108,15 @@ class RunMonitorNode(Node):
 
     def _on_poses(self, msg: PoseArray) -> None:
         t, xy = pose_array_to_positions(msg)
-        self._truth[t] = xy
+        self._truth.add(t, xy)
 
     def ground_truth(self) -> tuple[np.ndarray, np.ndarray]:
         """(T,) sim times s and (T, N, 2) positions mm of the ground-truth samples received, in time order."""
-        ts = sorted(self._truth)
-        if not ts:
-            return np.zeros(0), np.zeros((0, self.n_agents, 2))
-        return np.asarray(ts), np.stack([self._truth[t] for t in ts])
+        return self._truth.frames(self.n_agents)
 
     def _on_status(self, msg: SwarmStatus) -> None:
         t = time_to_seconds(msg.stamp)
-        if not self.status_arrivals or t > self.status_arrivals[-1][0]:
-            self.status_arrivals.append((t, time.monotonic()))
+        self.latency.status(t, time.monotonic())
         if self.sim_time is None or t >= self.sim_time:
             self.sim_time = t
             self.tags_published = int(msg.tags_published)
@@ -125,7 +124,7 @@ class RunMonitorNode(Node):
             self.hold_until = float(msg.hold_until)
 
     def _on_barcode(self, msg: Barcode) -> None:
-        self.barcode_arrivals.append((float(msg.window_end), bool(msg.phase_end), time.monotonic()))
+        self.latency.barcode(float(msg.window_end), bool(msg.phase_end), time.monotonic())
         self.n_barcodes += 1
         if self.last_barcode is None or msg.window_end >= self.last_barcode.window_end:
             self.last_barcode = msg
@@ -143,19 +142,13 @@ class RunMonitorNode(Node):
         else:
             self.phases[int(msg.index)] = msg
 
-    def barcode_latencies(self, eps: float = MATCH_TOL) -> list[tuple[float, bool, float]]:
+    def barcode_latencies(self) -> list[tuple[float, bool, float]]:
         """(window_end s, phase_end, latency wall s) of every barcode whose window end a status reached.
 
         Latency = the barcode's arrival minus the arrival of the first status with stamp >=
         ``window_end`` (see the module docstring); statuses are in stamp order (one writer).
         """
-        stamps = [t for t, _ in self.status_arrivals]
-        out = []
-        for t_end, phase_end, arrived in self.barcode_arrivals:
-            k = bisect.bisect_left(stamps, t_end - eps)
-            if k < len(stamps):
-                out.append((t_end, phase_end, arrived - self.status_arrivals[k][1]))
-        return out
+        return list(self.latency.latencies)
 
     # --------------------------------------------------------------- views
     @property
