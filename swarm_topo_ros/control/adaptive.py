@@ -35,7 +35,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from swarm_topo_ros.control.map_description import PhaseBetti, describe_map
+from swarm_topo_ros.control.map_description import describe_map
+from swarm_topo_ros.control.phase_record import PhaseRecord, verdict_of
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT
 
 
@@ -108,7 +109,7 @@ class AdaptivePolicy:
     params: AdaptiveParams = field(default_factory=AdaptiveParams)
     phase_index: int = 0
     phase_start: float = 0.0
-    history: list[PhaseBetti] = field(default_factory=list)
+    history: list[PhaseRecord] = field(default_factory=list)
     _obs: list[Observation] = field(default_factory=list)
     finished: bool = False
 
@@ -162,11 +163,12 @@ class AdaptivePolicy:
         """Whether ending this WF phase with ``betti`` would leave the map inconsistent (False before any RW)."""
         if not any(p.motion == "RW" for p in self.history):
             return False
-        return not describe_map(self.history + [PhaseBetti("WF", (int(betti[0]), int(betti[1])), 0.0)]).consistent
+        return not describe_map(self.history + [PhaseRecord(motion="WF", betti=(int(betti[0]), int(betti[1])))]).consistent
 
     def end_phase(self, t: float, betti: tuple[int, int], confident: bool | None = None) -> bool:
         """Close the current phase at ``t`` (s) with its final Betti numbers and verdict; True if the run is over."""
-        self.history.append(PhaseBetti(self.motion(), (int(betti[0]), int(betti[1])), t, confident))
+        self.history.append(PhaseRecord(motion=self.motion(), betti=(int(betti[0]), int(betti[1])), t_end=t,
+                                        verdict=verdict_of(confident)))
         self._obs = []
         m = describe_map(self.history)
         had_rw = any(p.motion == "RW" for p in self.history)

@@ -44,7 +44,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["EXPLORING_MOTION", "INTERIOR_MOTIONS", "MapClaim", "PhaseBetti", "TopologicalMap", "describe_map",
+from swarm_topo_ros.control.phase_record import PhaseRecord
+
+__all__ = ["EXPLORING_MOTION", "INTERIOR_MOTIONS", "MapClaim", "TopologicalMap", "describe_map",
            "judge_map", "map_matches"]
 
 #: Motions whose estimates are of the free space (the rest, WF, of its boundary).
@@ -53,25 +55,6 @@ INTERIOR_MOTIONS = ("NM", "RW")
 #: through narrow passages, paper Sec. V.B); natural motion from a clustered start may stay in the start room
 #: (Table II phase I: (1, 0) in D3, which has a hole).
 EXPLORING_MOTION = "RW"
-
-
-@dataclass(frozen=True)
-class PhaseBetti:
-    """The estimate that ended one phase: its motion (NM/WF/RW), (beta_0, beta_1), end time (s), verdict.
-
-    ``confident`` is the estimate's verdict (True: "confident", False:
-    "undetermined", None: not known, weighed as confident).
-    """
-
-    motion: str
-    betti: tuple[int, int]
-    t_end: float = 0.0
-    confident: bool | None = None
-
-    @property
-    def trusted(self) -> bool:
-        """Whether the verdict does not say undetermined."""
-        return self.confident is not False
 
 
 @dataclass(frozen=True)
@@ -134,11 +117,11 @@ def _plural(n: int, one: str, many: str) -> str:
     return f"{n} {one if n == 1 else many}"
 
 
-def _phase_names(phases: list[PhaseBetti], idx: tuple[int, ...]) -> str:
+def _phase_names(phases: list[PhaseRecord], idx: tuple[int, ...]) -> str:
     return ", ".join(f"{phases[i].motion} to {phases[i].t_end:g} s" for i in idx)
 
 
-def _interior_claims(phases: list[PhaseBetti], interior: list[int]) -> tuple[MapClaim, MapClaim, int]:
+def _interior_claims(phases: list[PhaseRecord], interior: list[int]) -> tuple[MapClaim, MapClaim, int]:
     trusted = [i for i in interior if phases[i].trusted]
     basis = trusted[-1] if trusted else interior[-1]
     b0, b1 = phases[basis].betti
@@ -161,12 +144,12 @@ def _interior_claims(phases: list[PhaseBetti], interior: list[int]) -> tuple[Map
     return comp, holes, basis
 
 
-def _closed(p: PhaseBetti) -> bool:
+def _closed(p: PhaseRecord) -> bool:
     """Whether a wall-following estimate has a loop in every component (beta_1 >= beta_0)."""
     return p.betti[1] >= p.betti[0]
 
 
-def _boundary_claim(phases: list[PhaseBetti], walls: list[int], expected: int, basis: int
+def _boundary_claim(phases: list[PhaseRecord], walls: list[int], expected: int, basis: int
                     ) -> tuple[MapClaim, bool | None]:
     closed = [i for i in walls if phases[i].trusted and _closed(phases[i])]
     wall = closed[-1] if closed else walls[-1]
@@ -189,12 +172,12 @@ def _boundary_claim(phases: list[PhaseBetti], walls: list[int], expected: int, b
     return MapClaim("boundaries", b0, True, (wall,), (), note), None
 
 
-def _more_circles(phases: list[PhaseBetti], walls: list[int], expected: int) -> tuple[int, ...]:
+def _more_circles(phases: list[PhaseRecord], walls: list[int], expected: int) -> tuple[int, ...]:
     """Undetermined wall-following estimates that closed more circles than the interior implies."""
     return tuple(i for i in walls if not phases[i].trusted and _closed(phases[i]) and phases[i].betti[0] > expected)
 
 
-def describe_map(phases: list[PhaseBetti]) -> TopologicalMap:
+def describe_map(phases: list[PhaseRecord]) -> TopologicalMap:
     """The map implied by the phases' Betti numbers, in the order they ran."""
     interior = [i for i, p in enumerate(phases) if p.motion in INTERIOR_MOTIONS]
     walls = [i for i, p in enumerate(phases) if p.motion not in INTERIOR_MOTIONS]

@@ -83,11 +83,11 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     ``opt`` is the ``LaunchOptions``, ``sc`` the resolved ``RunScenario``, ``mon``
     the run monitor (None if it never came up); times in s (wall where said).
     """
-    from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, judge_map, map_matches
+    from swarm_topo_ros.control.map_description import describe_map, judge_map, map_matches
+    from swarm_topo_ros.control.phase_record import PhaseRecord
     from swarm_topo_ros.sim.arena import load_arena
     from swarm_topo_ros.sim.explored import explored_truth
     from swarm_topo_ros.sim.map_truth import map_truth
-    from swarm_topo_ros.topology.significance import CONFIDENT
 
     arena = load_arena(sc.arena)
     times, frames = mon.ground_truth() if mon is not None else (None, None)
@@ -123,8 +123,8 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
         })
     sim_time = (mon.sim_time if mon is not None else None) or 0.0
     # the topological map from the phases' Betti numbers only (paper Sec. V.B), judged against the geometry
-    estimated = [PhaseBetti(p["motion"], tuple(p["betti"]), p["t_end"],
-                            None if p["verdict"] is None else p["verdict"] == CONFIDENT)
+    estimated = [PhaseRecord(name=p["name"], motion=p["motion"], betti=tuple(p["betti"]), t_start=p["t_start"],
+                             t_end=p["t_end"], verdict=p["verdict"], n_events=p["n_events"] or 0)
                  for p in phases if p["betti"] is not None]
     topo_map = describe_map(estimated)
     rooms = arena.map_regions()[0]

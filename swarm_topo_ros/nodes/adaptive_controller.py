@@ -50,12 +50,12 @@ import time
 
 from swarm_topo_msgs.msg import Barcode
 from swarm_topo_ros.control.adaptive import AdaptiveParams
+from swarm_topo_ros.control.phase_record import PhaseRecord
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS
 from swarm_topo_ros.nodes.params import read_only
 from swarm_topo_ros.nodes.qos import barcode_qos
 from swarm_topo_ros.nodes.switching import SwitchingNode, controller_main
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
-from swarm_topo_ros.protocol.phase_record import PhaseRecord
 from swarm_topo_ros.protocol.switch_round import SwitchResult
 from swarm_topo_ros.timebase import MATCH_TOL
 from swarm_topo_ros.topology.significance import CONFIDENT
@@ -119,7 +119,7 @@ class AdaptiveControllerNode(SwitchingNode):
 
     Attributes (besides ``SwitchingNode``'s):
         policy: the :class:`AdaptivePolicy` (its ``history`` holds the phases' final Betti numbers).
-        records: the phases as they ran (:class:`~swarm_topo_ros.protocol.phase_record.PhaseRecord`).
+        records: the phases as they ran (:class:`~swarm_topo_ros.control.phase_record.PhaseRecord`).
         loop: the :class:`~swarm_topo_ros.protocol.adaptive_loop.AdaptiveLoop` that decides.
         awaiting: sim time (s) of the decision waited for (None when none is).
     """

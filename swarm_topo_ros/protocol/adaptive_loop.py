@@ -20,8 +20,8 @@ import dataclasses
 from dataclasses import dataclass
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
+from swarm_topo_ros.control.phase_record import PhaseRecord
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, Phase
-from swarm_topo_ros.protocol.phase_record import PhaseRecord
 from swarm_topo_ros.topology.significance import CONFIDENT
 
 __all__ = ["EXTEND", "FINISH", "SWITCH", "AdaptiveLoop", "Decision"]
@@ -95,7 +95,8 @@ class AdaptiveLoop:
             self.phase = dataclasses.replace(self.phase, t_end=self.next_time(t))
             return Decision(EXTEND, self.phase, self.index)
         ended = dataclasses.replace(self.phase, t_end=t)
-        record = PhaseRecord(ended.name, ended.motion, ended.t_start, t, betti, int(n_events), verdict)
+        record = PhaseRecord(name=ended.name, motion=ended.motion, t_start=ended.t_start, t_end=t, betti=betti,
+                             n_events=int(n_events), verdict=verdict)
         self.records.append(record)
         if self.policy.end_phase(t, betti, confident):
             self.finished = True

@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams
-from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, judge_map, map_matches
+from swarm_topo_ros.control.map_description import describe_map, judge_map, map_matches
+from swarm_topo_ros.control.phase_record import PhaseRecord
 from swarm_topo_ros.defaults import (
     ENCOUNTER,
     EXPLORED,
@@ -34,7 +35,6 @@ from swarm_topo_ros.defaults import (
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
 from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, BarcodeScheduler, job_events_from
 from swarm_topo_ros.protocol.estimator import InProcessEstimator
-from swarm_topo_ros.protocol.phase_record import PhaseRecord
 from swarm_topo_ros.protocol.schedule_follower import WAIT, ScheduleFollower
 from swarm_topo_ros.sim.arena import Arena
 from swarm_topo_ros.sim.encounters import EncounterDetector
@@ -42,7 +42,6 @@ from swarm_topo_ros.sim.map_truth import map_truth
 from swarm_topo_ros.sim.motion import Swarm
 from swarm_topo_ros.timebase import TIME_TOL, seconds_to_ns
 from swarm_topo_ros.topology.event_store import EventStore
-from swarm_topo_ros.topology.significance import CONFIDENT
 
 __all__ = ["LoopResult", "PhaseRecord", "run_loop"]
 
@@ -102,7 +101,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     res = LoopResult()
     regions, _ = arena.map_regions()  # once: the opening is costly
     truth_map = map_truth(arena, None, regions=regions)
-    history: list[PhaseBetti] = []
+    history: list[PhaseRecord] = []
     stride = int(round(barcode_period / MOTION.dt))
     step = 0
     sample = max(1, int(round(EXPLORED.sample_period / MOTION.dt)))
@@ -140,9 +139,10 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             job = _publish(barcodes, nxt_index, nxt, t, finished=done)
             assert job is not None
             est, n_ev, _ = _barcode(events, job, topology, seed)
-            record = PhaseRecord(phase.name, phase.motion, phase.t_start, t, tuple(est.betti), n_ev, est.verdict)
+            record = PhaseRecord(name=phase.name, motion=phase.motion, t_start=phase.t_start, t_end=t,
+                                 betti=tuple(est.betti), n_events=n_ev, verdict=est.verdict)
         res.phases.append(record)
-        history.append(PhaseBetti(record.motion, record.betti, t, record.verdict == CONFIDENT))
+        history.append(record)
         now = describe_map(history)
         ok = map_matches(now, truth_map)
         if now.confident and res.t_map_confident is None:

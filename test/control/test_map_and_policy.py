@@ -1,16 +1,22 @@
 """The topological map description and the adaptive switching policy (pure)."""
 from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
-from swarm_topo_ros.control.map_description import PhaseBetti, describe_map, judge_map, map_matches
+from swarm_topo_ros.control.map_description import describe_map, judge_map, map_matches
+from swarm_topo_ros.control.phase_record import PhaseRecord, verdict_of
 from swarm_topo_ros.sim.arena import builtin_arena
 from swarm_topo_ros.sim.map_truth import map_truth
+
+
+def ph(motion: str, betti: tuple[int, int], t_end: float = 0.0, confident: bool | None = None) -> PhaseRecord:
+    """The record of a phase ended by an estimate (confident None: verdict not known)."""
+    return PhaseRecord(motion=motion, betti=betti, t_end=t_end, verdict=verdict_of(confident))
 
 D3 = {"components": 1, "holes": [1, 1], "boundaries": [2, 2], "rooms": 2}
 D1 = {"components": 1, "holes": [0, 0], "boundaries": [1, 1], "rooms": 1}
 
 
 def test_table_two_as_in_the_paper_gives_the_free_space_and_its_walls():
-    phases = [PhaseBetti("NM", (1, 0)), PhaseBetti("WF", (1, 1)), PhaseBetti("RW", (1, 1)),
-              PhaseBetti("WF", (2, 2))]
+    phases = [ph("NM", (1, 0)), ph("WF", (1, 1)), ph("RW", (1, 1)),
+              ph("WF", (2, 2))]
     m = describe_map(phases)
     assert (m.components, m.holes, m.boundaries) == (1, 1, 2) and m.consistent and m.confident
     assert m.claim("holes").phases == (2,) and m.claim("boundaries").phases == (3,)
@@ -22,8 +28,8 @@ def test_table_two_as_in_the_paper_gives_the_free_space_and_its_walls():
 
 def test_no_passage_from_the_order_in_which_holes_were_seen():
     # issue 20: a clustered NM phase saw no hole, a later RW two; the room has two pillars and no passage
-    m = describe_map([PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("RW", (1, 2), 250.0, True),
-                      PhaseBetti("WF", (1, 1), 400.0, True)])
+    m = describe_map([ph("NM", (1, 0), 100.0, True), ph("RW", (1, 2), 250.0, True),
+                      ph("WF", (1, 1), 400.0, True)])
     assert "passage" not in m.text.replace("narrow passages: not determined", "")
     assert (m.components, m.holes) == (1, 2) and m.confident
     # the walls traced one circle of the three the interior implies: the rest are unknown, not a contradiction
@@ -33,64 +39,64 @@ def test_no_passage_from_the_order_in_which_holes_were_seen():
 
 
 def test_walls_that_show_more_circles_than_the_interior_contradict_it():
-    bad = describe_map([PhaseBetti("NM", (1, 0)), PhaseBetti("WF", (2, 2))])
+    bad = describe_map([ph("NM", (1, 0)), ph("WF", (2, 2))])
     assert bad.consistent is False and bad.confident is False and "contradicts" in bad.text
     assert not map_matches(bad, D3)  # the holes claim is wrong
-    assert describe_map([PhaseBetti("WF", (1, 1))]).claims == []
+    assert describe_map([ph("WF", (1, 1))]).claims == []
     # an open wall estimate (a component without a loop) is no boundary claim to stand on
-    open_walls = describe_map([PhaseBetti("RW", (1, 1)), PhaseBetti("WF", (2, 1))])
+    open_walls = describe_map([ph("RW", (1, 1)), ph("WF", (2, 1))])
     assert open_walls.consistent is None and not open_walls.claim("boundaries").confident
     assert "not yet traced round" in open_walls.text and open_walls.confident
 
 
 def test_confident_estimates_that_disagree_leave_the_claim_undetermined():
     # D3 seed 0 through the graph: a confident RW phase (1, 0) after a confident one that saw the hole
-    m = describe_map([PhaseBetti("NM", (1, 0), 80.0, True), PhaseBetti("RW", (1, 1), 220.0, True),
-                      PhaseBetti("WF", (2, 2), 300.0, True), PhaseBetti("RW", (1, 0), 400.0, True)])
+    m = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (1, 1), 220.0, True),
+                      ph("WF", (2, 2), 300.0, True), ph("RW", (1, 0), 400.0, True)])
     assert m.holes == 0 and m.claim("holes").against == (1,) and not m.claim("holes").confident
     assert m.confident is False and "another estimate saw more holes" in m.text
     # an earlier confident estimate with fewer holes saw less of the arena: it agrees
-    grow = describe_map([PhaseBetti("NM", (1, 0), 80.0, True), PhaseBetti("RW", (1, 1), 220.0, True)])
+    grow = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (1, 1), 220.0, True)])
     assert grow.claim("holes").against == () and grow.confident
     # a component count that grows contradicts: agents cannot reach a second physical component
-    split = describe_map([PhaseBetti("NM", (1, 0), 80.0, True), PhaseBetti("RW", (2, 0), 220.0, True)])
+    split = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (2, 0), 220.0, True)])
     assert not split.claim("components").confident and split.confident is False
 
 
 def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
     # seed 27 of the adaptive bench: an RW phase ended undetermined with (2, 5), a later one confident with (1, 1)
-    phases = [PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("WF", (1, 1), 200.0, True),
-              PhaseBetti("RW", (2, 5), 300.0, False), PhaseBetti("WF", (2, 2), 400.0, True),
-              PhaseBetti("RW", (1, 1), 500.0, True), PhaseBetti("WF", (2, 2), 600.0, True)]
+    phases = [ph("NM", (1, 0), 100.0, True), ph("WF", (1, 1), 200.0, True),
+              ph("RW", (2, 5), 300.0, False), ph("WF", (2, 2), 400.0, True),
+              ph("RW", (1, 1), 500.0, True), ph("WF", (2, 2), 600.0, True)]
     m = describe_map(phases)
     assert (m.components, m.holes, m.boundaries) == (1, 1, 2) and m.consistent and m.confident
     assert m.claim("holes").phases == (4,) and m.claim("boundaries").phases == (5,)
     # an undetermined latest WF phase does not stand in: the latest confident closed one counts, but it ran
     # before the RW it would vouch for (so no corroboration), and the undetermined one closed more circles
     # than the holes imply (so the holes are in doubt)
-    m2 = describe_map(phases[:5] + [PhaseBetti("WF", (3, 3), 700.0, False)])
+    m2 = describe_map(phases[:5] + [ph("WF", (3, 3), 700.0, False)])
     assert m2.claim("boundaries").phases == (3,) and m2.consistent is None
     assert not m2.claim("holes").confident and m2.claim("holes").against == (5,) and not m2.confident
     assert "traced before it" in m2.text
     # one that traced the same circles adds no doubt; one before the RW never vouches for it
-    m3 = describe_map(phases[:5] + [PhaseBetti("WF", (2, 2), 700.0, False)])
+    m3 = describe_map(phases[:5] + [ph("WF", (2, 2), 700.0, False)])
     assert m3.consistent is None and m3.confident
     # a confident WF at any time with more circles contradicts: walls do not move
-    m4 = describe_map(phases[:1] + [PhaseBetti("WF", (3, 3), 200.0, True), PhaseBetti("RW", (1, 1), 300.0, True)])
+    m4 = describe_map(phases[:1] + [ph("WF", (3, 3), 200.0, True), ph("RW", (1, 1), 300.0, True)])
     assert m4.consistent is False and m4.boundaries == 3 and not m4.confident
     # an undetermined latest interior phase is not replaced by an earlier confident one that saw less: tuning
     # arena 7 (2 rooms, 2 holes) ended on NM (1, 0) to 40 s "confident" when it was
-    later = describe_map([PhaseBetti("NM", (1, 0), 40.0, True), PhaseBetti("RW", (1, 2), 300.0, False)])
+    later = describe_map([ph("NM", (1, 0), 40.0, True), ph("RW", (1, 2), 300.0, False)])
     assert later.holes == 0 and later.claim("holes").against == (1,) and not later.confident
     assert "another estimate saw more holes" in later.text
     # a later undetermined estimate with fewer holes does not count against a confident one (tuning arena 6)
-    kept = describe_map([PhaseBetti("RW", (1, 2), 490.0, True), PhaseBetti("RW", (1, 1), 790.0, False)])
+    kept = describe_map([ph("RW", (1, 2), 490.0, True), ph("RW", (1, 1), 790.0, False)])
     assert kept.holes == 2 and kept.confident
     # with no confident interior phase, the latest one is all there is, and the map says so
-    unsure = describe_map([PhaseBetti("NM", (1, 0), 100.0, False), PhaseBetti("RW", (1, 2), 200.0, False)])
+    unsure = describe_map([ph("NM", (1, 0), 100.0, False), ph("RW", (1, 2), 200.0, False)])
     assert unsure.holes == 2 and unsure.confident is False and "not confident" in unsure.text
     # verdicts unknown (None) weigh as confident: then (2, 5) and (1, 1) disagree
-    old = describe_map([PhaseBetti("NM", (1, 0)), PhaseBetti("RW", (2, 5)), PhaseBetti("RW", (1, 1))])
+    old = describe_map([ph("NM", (1, 0)), ph("RW", (2, 5)), ph("RW", (1, 1))])
     assert (old.components, old.holes) == (1, 1) and old.claim("holes").against == (1,) and not old.confident
 
 
@@ -226,7 +232,7 @@ def test_a_run_ends_only_on_a_map_of_confident_phases():
 
 def test_a_map_without_a_random_walk_is_not_confident():
     # Table II phase I in D3: natural motion from the cluster sees the start room only, (1, 0), confident
-    m = describe_map([PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("WF", (1, 1), 250.0, True)])
+    m = describe_map([ph("NM", (1, 0), 100.0, True), ph("WF", (1, 1), 250.0, True)])
     assert (m.components, m.holes) == (1, 0) and m.consistent and m.confident is False
     assert "no random walk has explored beyond the start" in m.text
-    assert describe_map([PhaseBetti("NM", (1, 0), 100.0, True), PhaseBetti("RW", (1, 0), 200.0, True)]).confident
+    assert describe_map([ph("NM", (1, 0), 100.0, True), ph("RW", (1, 0), 200.0, True)]).confident

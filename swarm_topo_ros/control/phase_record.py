@@ -1,0 +1,62 @@
+"""One phase as it ended: the one record the controllers, the closed loop, the map and the summary share (pure).
+
+A :class:`PhaseRecord` is the estimate that ended a phase (its motion, Betti
+numbers, verdict, end time) and, where known, the phase's name, start and the
+events of that estimate's window.  The map (``control/map_description.py``)
+reads motion, Betti numbers, end time and verdict; the adaptive loop, the
+closed loop and the adaptive controller keep the whole record
+(:meth:`PhaseRecord.to_dict` is what ``summary.json`` and the study records
+hold).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from swarm_topo_ros.topology.significance import CONFIDENT, UNDETERMINED
+
+__all__ = ["PhaseRecord", "verdict_of"]
+
+
+def verdict_of(confident: bool | None) -> str | None:
+    """The verdict string of a yes/no/unknown confidence: "confident", "undetermined" or None."""
+    return None if confident is None else CONFIDENT if confident else UNDETERMINED
+
+
+@dataclass(frozen=True, kw_only=True)
+class PhaseRecord:
+    """One phase as it ended.
+
+    Attributes:
+        motion: NM, WF or RW.
+        betti: (beta_0, beta_1) of the estimate that ended it.
+        t_end: sim time the phase ended, s.
+        verdict: that estimate's verdict ("confident" / "undetermined"); None: not known, weighed as
+            confident.
+        name, t_start (s), n_events: the phase's name, start, and the events in that estimate's window
+            ("", 0.0, 0 where not known).
+    """
+
+    motion: str
+    betti: tuple[int, int]
+    t_end: float = 0.0
+    verdict: str | None = None
+    name: str = ""
+    t_start: float = 0.0
+    n_events: int = 0
+
+    @property
+    def trusted(self) -> bool:
+        """Whether the verdict does not say undetermined."""
+        return self.verdict != UNDETERMINED
+
+    @property
+    def confident(self) -> bool | None:
+        """True: confident, False: undetermined, None: not known."""
+        return None if self.verdict is None else self.verdict == CONFIDENT
+
+    def to_dict(self) -> dict:
+        """JSON-native: name, motion, t_start, t_end, betti (a list), n_events, verdict."""
+        d = dataclasses.asdict(self)
+        return {k: d[k] for k in ("name", "motion", "t_start", "t_end")} | {
+            "betti": list(self.betti), "n_events": self.n_events, "verdict": self.verdict}
