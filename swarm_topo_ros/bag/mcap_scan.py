@@ -10,10 +10,14 @@ returned; what was lost is said in :attr:`McapScan.problems`.
 
 Checksums (CRC-32, as ``ros2 bag record``'s MCAP storage writes them and
 :mod:`.writer` now does): a chunk whose records do not match its
-``uncompressed_crc`` is named and its messages are dropped (the scan goes on
-with the next record), and a DataEnd whose ``data_section_crc`` does not
-match the bytes before it is named.  A checksum of 0 means "not written"
-(older bags of this project, rosbags' own writer) and is not checked.
+``uncompressed_crc`` (or do not decompress) is named and its messages are
+dropped (the scan goes on with the next record), and a DataEnd whose
+``data_section_crc`` does not match the bytes before it is named.  A
+checksum of 0 means "not written" (older bags of this project, rosbags' own
+writer) and is not checked.  In a checksummed file, damage to the framing
+itself (a record's length) does not end the scan: it resumes at the next
+chunk whose checksum holds (:func:`_resync`; a false match would need a
+CRC-32 collision on a chunk that also parses), and says which bytes it skipped.
 
 Record layout (MCAP spec): opcode u8, content length u64, content; little
 endian; a string is u32 length + UTF-8; a byte array u32 (or u64 in a chunk)
@@ -138,6 +142,40 @@ def _decompress(kind: str, data: bytes, size: int) -> bytes:
     raise ValueError(f"unsupported chunk compression {kind!r}")
 
 
+def _intact_chunk(buf, pos: int, end: int) -> bool:
+    """Whether a chunk record starts at ``pos`` whose content parses and whose nonzero checksum holds."""
+    if buf[pos] != OP_CHUNK or pos + 9 + _CHUNK_HEAD.size + 12 > end:
+        return False
+    (length,) = _U64.unpack_from(buf, pos + 1)
+    body = pos + 9
+    if body + length > end:
+        return False
+    try:
+        t0, t1, usize, crc = _CHUNK_HEAD.unpack_from(buf, body)
+        if not crc or t0 > t1 or usize > length * 1024 + 1024:
+            return False
+        comp, p = _string(buf, body + _CHUNK_HEAD.size)
+        if comp not in ("", "zstd", "lz4"):
+            return False
+        (n,) = _U64.unpack_from(buf, p)
+        if p + 8 + n > body + length:
+            return False
+        return crc32(_decompress(comp, bytes(buf[p + 8:p + 8 + n]), usize)) == crc
+    except Exception:  # any failure to parse means "not an intact chunk here"
+        return False
+
+
+def _resync(buf, start: int, end: int) -> int | None:
+    """Offset of the next intact chunk record after ``start`` (None if there is none)."""
+    data = bytes(buf)
+    pos = data.find(OP_CHUNK.to_bytes(1, "little"), start + 1, end)
+    while pos != -1:
+        if _intact_chunk(data, pos, end):
+            return pos
+        pos = data.find(OP_CHUNK.to_bytes(1, "little"), pos + 1, end)
+    return None
+
+
 def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple[int, bool]:
     """Parse records in ``buf[start:end]``; returns (position reached, data section finished)."""
     pos = start
@@ -149,6 +187,12 @@ def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple
         (length,) = _U64.unpack_from(buf, pos + 1)
         body = pos + 9
         if body + length > end:
+            if not in_chunk and scan.checksummed and (nxt := _resync(buf, pos, end)) is not None:
+                scan.damaged = True
+                scan.problems.append(f"bytes {pos}-{nxt} are damaged (a record's length, 0x{op:02x} at byte {pos}, "
+                                     f"runs past the file): skipped to the next intact chunk")
+                pos = nxt
+                continue
             scan.problems.append(f"record 0x{op:02x} at byte {pos} cut off ({end - body} of {length} bytes)")
             return pos, False
         rec = buf[body:body + length]
@@ -173,8 +217,13 @@ def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple
                 comp, p = _string(rec, _CHUNK_HEAD.size)
                 (n,) = _U64.unpack_from(rec, p)
                 scan.chunks += 1
-                inner = _decompress(comp, bytes(rec[p + 8:p + 8 + n]), usize)
                 scan.checksummed |= crc != 0
+                try:
+                    inner = _decompress(comp, bytes(rec[p + 8:p + 8 + n]), usize)
+                except Exception:  # damaged compressed data: a bad chunk, like a failed CRC
+                    if not crc:
+                        raise
+                    inner = b""
                 if crc and crc32(inner) != crc:
                     scan.bad_chunks += 1
                     scan.damaged = True
@@ -203,6 +252,12 @@ def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple
                 return body + length, True
             # other records (indexes, attachments, metadata, statistics) carry nothing we need
         except (IndexError, struct.error, UnicodeDecodeError, ValueError) as exc:
+            if not in_chunk and scan.checksummed and (nxt := _resync(buf, pos, end)) is not None:
+                scan.damaged = True
+                scan.problems.append(f"bytes {pos}-{nxt} are damaged (record 0x{op:02x} at byte {pos} is "
+                                     f"malformed: {exc}): skipped to the next intact chunk")
+                pos = nxt
+                continue
             scan.problems.append(f"record 0x{op:02x} at byte {pos} is malformed: {exc}")
             return pos, False
         pos = body + length

@@ -70,3 +70,40 @@ def test_a_damaged_record_outside_the_chunks_fails_the_data_section_checksum(tmp
     path.write_bytes(bytes(buf))
     s = scan(path)
     assert s.bad_chunks == 0 and any("data section" in p and "checksum" in p for p in s.problems)
+
+
+def test_issue_22s_probe_100_flipped_bytes_through_the_commands(tmp_path):
+    """100 flipped bytes in the middle of a bag: bag-info exits non-zero naming the checksum, analyze says
+    what it dropped, bag-repair keeps the good chunks (the commands a user runs)."""
+    import random
+    import subprocess
+    import sys
+
+    bag = write_tag_bag(tmp_path / "bag", steps=400, flush_every=20)  # 20 chunks
+    path = _mcap(bag)
+    buf = bytearray(path.read_bytes())
+    chunks = _chunk_offsets(bytes(buf))
+    lo, hi = chunks[8] + 100, chunks[11] - 100  # inside chunks 9-11, clear of the file's framing
+    rng = random.Random(22)
+    for pos in rng.sample(range(lo, hi), 100):
+        buf[pos] ^= 1 << rng.randrange(8)
+    path.write_bytes(bytes(buf))
+
+    def cli(*args):
+        return subprocess.run([sys.executable, "-m", "swarm_topo_ros.cli", *args], capture_output=True, text=True,
+                              timeout=120)
+
+    info = cli("bag-info", str(bag))
+    assert info.returncode != 0 and "checksum" in info.stdout + info.stderr
+    out = cli("analyze", str(bag), "--no-figures", "--out", str(tmp_path / "analysis"))
+    said = out.stdout + out.stderr
+    assert "checksum" in said and ("dropped" in said or out.returncode != 0), said
+    repaired = cli("bag-repair", str(bag))
+    assert repaired.returncode == 0, repaired.stdout + repaired.stderr
+    fixed = open_bag(bag)
+    good = sum(t.count for t in fixed.topics.values())
+    assert 1200 - 4 * 60 <= good < 1200  # the damaged chunks (3, maybe 4) gone, the ones after them kept
+    assert scan(_mcap(bag)).problems == []
+    # the repaired file is sound, and bag-info says what it lacks: the damaged chunks' tags
+    after = cli("bag-info", str(bag))
+    assert after.returncode == 1 and "missing" in after.stdout and "checksum" not in after.stdout
