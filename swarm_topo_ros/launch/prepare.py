@@ -55,7 +55,7 @@ NODE_SUBSCRIPTIONS: dict[str, frozenset[str]] = {
     ADAPTIVE_CONTROLLER: frozenset({ROS.clock_topic, ROS.status_topic, ROS.barcode_topic}),
     RECORDER: frozenset({ROS.tag_topic, ROS.status_topic, ROS.clock_topic, ROS.barcode_topic, ROS.phase_topic}),
 }
-#: What the recorder records in addition with its ``ground_truth`` parameter (``nodes/recorder.recorded_topics``).
+#: What the recorder records in addition with its ``ground_truth`` parameter (``nodes/recorder_topics.recorded_topics``).
 RECORDER_GROUND_TRUTH = frozenset({ROS.ground_truth_topic, ROS.ground_truth_markers_topic,
                                    ROS.ground_truth_arena_topic})
 #: The launcher's in-process monitor (``nodes/run_monitor.RunMonitorNode``), a reader like the children.

@@ -5,7 +5,7 @@ the graph is the same) runs
 :class:`~swarm_topo_ros.control.adaptive.AdaptivePolicy` on what the base
 station publishes on ``/barcodes`` (Betti numbers, event counts, window
 times) and nothing else: no positions, no arena truth.  The switching of the
-biobots is :class:`~swarm_topo_ros.nodes.switching.SwitchingNode`'s.
+biobots is its :class:`~swarm_topo_ros.nodes.biobot_switcher.BiobotSwitcher`'s.
 
 The hold/extend protocol (the emulator runs with ``controller_hold``):
 
@@ -33,8 +33,9 @@ The hold/extend protocol (the emulator runs with ``controller_hold``):
    node logs it and :func:`main` exits 1; a barcode for ``T`` attributed to
    another phase is an error too.
 
-Parameters (read-only; plus ``SwitchingNode``'s: biobots, agents,
-startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_when_finished, timing_file):
+Parameters (read-only; plus the shared ones of ``controller_common``: biobots, agents,
+startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_when_finished, clock_hold,
+timing_file):
     mode (str): "adaptive" (for introspection).
     adaptive.<field> (one per field of ``AdaptiveParams``, default from it; the
         tuple ``sequence`` is a string array), e.g. ``adaptive.min_phase`` (s).
@@ -44,88 +45,46 @@ startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_wh
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 
+from rclpy.context import Context
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
 from swarm_topo_msgs.msg import Barcode
-from swarm_topo_ros.control.adaptive import AdaptiveParams
 from swarm_topo_ros.control.phase_record import PhaseRecord
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS
-from swarm_topo_ros.nodes.params import read_only
+from swarm_topo_ros.nodes.adaptive_params import PREFIX, declare_adaptive_params
+from swarm_topo_ros.nodes.controller_common import controller_main, declare_controller_params, wire_controller
+from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
 from swarm_topo_ros.nodes.qos import barcode_qos
-from swarm_topo_ros.nodes.switching import SwitchingNode, controller_main
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
 from swarm_topo_ros.protocol.switch_round import SwitchResult
 from swarm_topo_ros.timebase import MATCH_TOL
 from swarm_topo_ros.topology.significance import CONFIDENT
 
-PREFIX = "adaptive."
 
-
-def _field_default(f: dataclasses.Field):
-    if f.default is not dataclasses.MISSING:
-        return f.default
-    if f.default_factory is not dataclasses.MISSING:
-        return f.default_factory()
-    raise ValueError(f"AdaptiveParams.{f.name} has no default")
-
-
-def _coerce(name: str, default, value):
-    """``value`` (a ROS parameter value) as the type of the field's ``default``; ValueError naming ``name``."""
-    try:
-        if isinstance(default, bool):
-            if not isinstance(value, bool):
-                raise TypeError
-            return value
-        if isinstance(default, int):
-            if isinstance(value, bool) or not float(value).is_integer():
-                raise TypeError
-            return int(value)
-        if isinstance(default, float):
-            if isinstance(value, (bool, str)):
-                raise TypeError
-            return float(value)
-        if isinstance(default, tuple):
-            if isinstance(value, str) or not all(isinstance(v, str) for v in value):
-                raise TypeError
-            return tuple(value)
-        if isinstance(default, str):
-            if not isinstance(value, str):
-                raise TypeError
-            return value
-    except (TypeError, ValueError):
-        pass
-    else:
-        raise ValueError(f"parameter {PREFIX}{name}: unsupported field type {type(default).__name__}")
-    raise ValueError(f"parameter {PREFIX}{name}: expected {type(default).__name__} like {default!r}, got {value!r}")
-
-
-def declare_adaptive_params(node) -> AdaptiveParams:
-    """Declare one read-only parameter ``adaptive.<field>`` per field of ``AdaptiveParams``; return their values."""
-    values = {}
-    for f in dataclasses.fields(AdaptiveParams):
-        default = _field_default(f)
-        ros_default = list(default) if isinstance(default, tuple) else default
-        # dynamic typing: ``adaptive.min_phase:=20`` (an integer) is fine for a float field
-        desc = read_only(f"AdaptiveParams.{f.name} (default {default!r})", dynamic_typing=True)
-        value = node.declare_parameter(PREFIX + f.name, ros_default, desc).value
-        values[f.name] = _coerce(f.name, default, value)
-    return AdaptiveParams(**values)
-
-
-class AdaptiveControllerNode(SwitchingNode):
+class AdaptiveControllerNode(Node):
     """Adaptive switching from the base station's barcodes (see the module docstring).
 
-    Attributes (besides ``SwitchingNode``'s):
+    Attributes:
+        cfg: the shared controller parameters; params: the ``AdaptiveParams``.
         policy: the :class:`AdaptivePolicy` (its ``history`` holds the phases' final Betti numbers).
         records: the phases as they ran (:class:`~swarm_topo_ros.control.phase_record.PhaseRecord`).
         loop: the :class:`~swarm_topo_ros.protocol.adaptive_loop.AdaptiveLoop` that decides.
         awaiting: sim time (s) of the decision waited for (None when none is).
+        switcher, output, sim_clock, t_sim, finished, error: as the schedule controller's
+            (``controller.ControllerNode``).
     """
 
-    def __init__(self, *, context=None, parameter_overrides=None) -> None:
-        super().__init__(context=context, parameter_overrides=parameter_overrides)
+    def __init__(self, *, context: Context | None = None, parameter_overrides: list[Parameter] | None = None) -> None:
+        t_init = time.monotonic()
+        super().__init__("controller", context=context, parameter_overrides=parameter_overrides)
+        self.cfg = declare_controller_params(self)
+        self.t_sim = 0.0
+        self.finished = False
+        self.error: Exception | None = None
         p = self.declare_parameter
         p("mode", "adaptive", read_only("controller kind: schedule or adaptive (this node)"))
         self.params = declare_adaptive_params(self)
@@ -147,9 +106,15 @@ class AdaptiveControllerNode(SwitchingNode):
         self.awaiting: float | None = None
         self._deadline = math.inf
         self._barcodes: dict[float, Barcode] = {}
+        w = wire_controller(self, self.cfg, t_init, on_ready=lambda: self._switch(0, self.loop.phase),
+                            on_switched=self._switched, on_clock=lambda: None, on_tick=self._check_deadline,
+                            first_start=lambda: float(self.loop.phase.t_start))
+        self.switcher, self.output, self.sim_clock = w.switcher, w.output, w.sim_clock
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
-        self.get_logger().info(f"adaptive switching ({self.params}) on {len(self.biobots)} biobots, a decision every "
-                               f"{self.barcode_period:g} s; waiting up to {self.startup_timeout:g} s for the biobots")
+        freeze_use_sim_time(self)
+        self.get_logger().info(f"adaptive switching ({self.params}) on {len(self.cfg.biobots)} biobots, a decision "
+                               f"every {self.barcode_period:g} s; waiting up to {self.cfg.startup_timeout:g} s for "
+                               "the biobots")
 
     # ------------------------------------------------------------- phases
     @property
@@ -162,14 +127,17 @@ class AdaptiveControllerNode(SwitchingNode):
         """The ended phases as they ran."""
         return self.loop.records
 
-    def on_ready(self) -> None:
-        self.switch(0, self.loop.phase)
+    def fail(self, exc: Exception) -> None:
+        """Stop the node on ``exc``: kept in ``error`` (``main`` exits 1) and logged."""
+        if self.error is None:
+            self.error = exc
+        self.get_logger().error(f"controller failed: {exc}")
 
-    def first_phase_start(self) -> float | None:
-        return float(self.loop.phase.t_start)
+    def _switch(self, index: int, phase) -> None:
+        self.switcher.switch(index, phase, self.t_sim)
 
-    def on_switched(self, sw: SwitchResult) -> None:
-        self.publish_phase(sw)
+    def _switched(self, sw: SwitchResult) -> None:
+        self.output.publish(sw, self.t_sim)
         self._await(sw.phase.t_end)
 
     def _await(self, t: float) -> None:
@@ -189,12 +157,12 @@ class AdaptiveControllerNode(SwitchingNode):
 
     def _decide(self) -> None:
         T = self.awaiting
-        if T is None or self.switching or self.finished or self.error is not None:
+        if T is None or self.switcher.switching or self.finished or self.error is not None:
             return
         msg = next((m for t, m in self._barcodes.items() if abs(t - T) <= self.time_tolerance), None)
         if msg is None:
             return
-        sw = self.results[-1]
+        sw = self.switcher.results[-1]
         if msg.phase != sw.phase.name:
             raise RuntimeError(f"the barcode for sim t = {T:g} s belongs to phase {msg.phase!r}, not to the current "
                                f"phase {sw.phase.name!r}: is another controller on this domain?")
@@ -205,7 +173,7 @@ class AdaptiveControllerNode(SwitchingNode):
                              msg.verdict or CONFIDENT)
         if d.kind == EXTEND:
             sw.phase = d.phase
-            self.publish_phase(sw)
+            self.output.publish(sw, self.t_sim)
             self._await(sw.phase.t_end)
             return
         self.get_logger().info(f"phase {sw.phase.name} ({sw.phase.motion}) ends at sim t = {T:g} s with betti "
@@ -213,15 +181,16 @@ class AdaptiveControllerNode(SwitchingNode):
         if d.kind == FINISH:
             sw.phase = d.phase
             self.finished = True
-            self.publish_phase(sw, finished=True)
+            self.output.publish(sw, self.t_sim, finished=True)
             self.get_logger().info(f"adaptive run finished at sim t = {T:g} s: map: {self.policy.map().text}")
             return
-        self.switch(d.index, d.phase)
+        self._switch(d.index, d.phase)
 
-    def on_tick(self, now: float) -> None:
+    def _check_deadline(self, now: float) -> None:
         if self.awaiting is not None and not self.finished and now > self._deadline:
             raise TimeoutError(
-                f"no barcode for the decision at sim t = {self.awaiting:g} s (phase {self.results[-1].phase.name}) "
+                f"no barcode for the decision at sim t = {self.awaiting:g} s (phase "
+                f"{self.switcher.results[-1].phase.name}) "
                 f"within {self.decision_timeout:g} wall s: is the base station up, with barcode_period "
                 f"{self.barcode_period:g} s, and the emulator running with controller_hold?")
 

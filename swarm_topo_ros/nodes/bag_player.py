@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -32,7 +33,7 @@ class BagPlayer(Node):
         barcodes: every ``Barcode`` received, in arrival order.
     """
 
-    def __init__(self, *, context=None) -> None:
+    def __init__(self, *, context: Context | None = None) -> None:
         super().__init__("bag_player", context=context, start_parameter_services=False)
         self._pubs = {ROS.tag_topic: self.create_publisher(EncounterTag, ROS.tag_topic, tag_qos()),
                       ROS.status_topic: self.create_publisher(SwarmStatus, ROS.status_topic, status_qos()),

@@ -27,6 +27,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from rclpy.node import Node
+
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
 from swarm_topo_ros.nodes.params import read_only, tag_key
 from swarm_topo_ros.protocol.tag_auth import TagAuth
@@ -51,7 +53,7 @@ class BaseStationParams:
     tag_auth: TagAuth | None = None
 
 
-def declare_base_station_params(node) -> BaseStationParams:
+def declare_base_station_params(node: Node) -> BaseStationParams:
     """Declare the base station's parameters on ``node``; return their values (``ValueError`` naming the
     bad ones)."""
     def p(name, default, description):

@@ -40,6 +40,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.type_description_service import START_TYPE_DESCRIPTION_SERVICE_PARAM
@@ -75,7 +76,8 @@ class BiobotNode(Node):
         tags_published: tags this node has published.
     """
 
-    def __init__(self, swarm: Swarm, index: int, *, context=None, start_parameter_services: bool = True,
+    def __init__(self, swarm: Swarm, index: int, *, context: Context | None = None,
+                 start_parameter_services: bool = True,
                  tag_qos_depth: int = ROS.tag_qos_depth,
                  apply_tau_exit: Callable[[int, float], None] | None = None,
                  type_description_service: bool = False, tag_auth: TagAuth | None = None) -> None:

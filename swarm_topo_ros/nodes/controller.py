@@ -29,12 +29,15 @@ Timeouts are on the steady (wall) clock: sim time stands still while the
 emulator waits for this node.  Nothing here blocks the executor; futures are
 completed by the executor and inspected in callbacks.
 
-The switching itself (start-up wait, parameter-service requests, re-sends,
-timeouts, failed biobots named) is :class:`~swarm_topo_ros.nodes.switching.SwitchingNode`'s;
+The node holds a :class:`~swarm_topo_ros.nodes.biobot_switcher.BiobotSwitcher`
+(start-up wait, parameter-service requests, re-sends, timeouts, failed
+biobots named) and the phase output and guarded sim clock of
+:mod:`~swarm_topo_ros.nodes.controller_common`;
 ``adaptive_controller.AdaptiveControllerNode`` is the other controller.
 
-Parameters (read-only after start; plus those of ``SwitchingNode``: biobots, agents,
-startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_when_finished, timing_file):
+Parameters (read-only after start; plus the shared ones of ``controller_common``: biobots, agents,
+startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_when_finished, clock_hold,
+timing_file):
     mode (str): "schedule" (this node; for introspection).
     schedule_file (str): YAML/JSON list of {name, motion, t_start, t_end}; "" = not used.
     phase_names, phase_motions (string arrays), phase_starts, phase_ends (double arrays, s):
@@ -43,20 +46,25 @@ startup_timeout, min_phase_subscribers, switch_timeout, request_timeout, exit_wh
 """
 from __future__ import annotations
 
+import time
+from collections.abc import Sequence
+
+from rclpy.context import Context
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from swarm_topo_ros.control import schedule as sched
-from swarm_topo_ros.defaults import TABLE_II_PHASES
-from swarm_topo_ros.nodes.params import read_only
-from swarm_topo_ros.nodes.switching import TICK_S, SwitchingNode, controller_main
+from swarm_topo_ros.defaults import TABLE_II_PHASES, Phase
+from swarm_topo_ros.nodes.controller_common import controller_main, declare_controller_params, wire_controller
+from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
 from swarm_topo_ros.protocol.schedule_follower import FINISH, SWITCH, ScheduleFollower
 from swarm_topo_ros.protocol.switch_round import SwitchResult
 from swarm_topo_ros.timebase import MATCH_TOL
 
-__all__ = ["ControllerNode", "SwitchResult", "TICK_S", "main"]
+__all__ = ["ControllerNode", "main"]
 
 
-class ControllerNode(SwitchingNode):
+class ControllerNode(Node):
     """Runs the schedule on the biobots (see the module docstring).
 
     Args:
@@ -64,12 +72,25 @@ class ControllerNode(SwitchingNode):
         parameter_overrides: list of ``rclpy.parameter.Parameter``.
         phases: a schedule (sequence of ``Phase``) overriding the parameters (validated).
 
-    Attributes (besides ``SwitchingNode``'s):
-        phases: the validated schedule.
+    Attributes:
+        cfg: the shared controller parameters (``controller_common.ControllerParams``).
+        phases: the validated schedule; follower: which phase runs at a sim time.
+        switcher: the :class:`~swarm_topo_ros.nodes.biobot_switcher.BiobotSwitcher` (its ``results``: one
+            per phase started, ``current``: the latest phase's index).
+        output: the phase output (its ``published``: every ControllerPhase message).
+        sim_clock: the guarded sim clock; t_sim: the sim time acted on, s.
+        finished: True once the final ``finished`` message is published.
+        error: the exception that stopped the node (None while all is well).
     """
 
-    def __init__(self, *, context=None, parameter_overrides=None, phases=None) -> None:
-        super().__init__(context=context, parameter_overrides=parameter_overrides)
+    def __init__(self, *, context: Context | None = None, parameter_overrides: list[Parameter] | None = None,
+                 phases: Sequence[Phase] | None = None) -> None:
+        t_init = time.monotonic()
+        super().__init__("controller", context=context, parameter_overrides=parameter_overrides)
+        self.cfg = declare_controller_params(self)
+        self.t_sim = 0.0
+        self.finished = False
+        self.error: Exception | None = None
         p = self.declare_parameter
         p("mode", "schedule", read_only("controller kind: schedule (this node) or adaptive"))
         schedule_file = str(p("schedule_file", "", read_only("YAML/JSON schedule file ('' = parameters)")).value)
@@ -89,39 +110,46 @@ class ControllerNode(SwitchingNode):
         else:
             self.phases = TABLE_II_PHASES
         self.follower = ScheduleFollower(self.phases, self.switch_tolerance)
+        w = wire_controller(self, self.cfg, t_init, on_ready=lambda: self._switch(0), on_switched=self._switched,
+                            on_clock=self._advance, on_tick=lambda now: None,
+                            first_start=lambda: float(self.phases[0].t_start) if self.phases else None)
+        self.switcher, self.output, self.sim_clock = w.switcher, w.output, w.sim_clock
+        freeze_use_sim_time(self)
         self.get_logger().info(
             f"{len(self.phases)} phases ("
             + ", ".join(f"{ph.name} {ph.motion} [{ph.t_start:g}, {ph.t_end:g}] s" for ph in self.phases)
-            + f") on {len(self.biobots)} biobots; waiting up to {self.startup_timeout:g} s for their services")
+            + f") on {len(self.cfg.biobots)} biobots; waiting up to {self.cfg.startup_timeout:g} s for their "
+            "services")
 
-    def on_ready(self) -> None:
-        self.switch(0, self.phases[0])
+    def fail(self, exc: Exception) -> None:
+        """Stop the node on ``exc``: kept in ``error`` (``main`` exits 1) and logged."""
+        if self.error is None:
+            self.error = exc
+        self.get_logger().error(f"controller failed: {exc}")
 
-    def on_switched(self, sw: SwitchResult) -> None:
-        self.publish_phase(sw)
+    def _switch(self, index: int) -> None:
+        self.switcher.switch(index, self.phases[index], self.t_sim)
+
+    def _switched(self, sw: SwitchResult) -> None:
+        self.output.publish(sw, self.t_sim)
         # The clock may already be at (or past) this phase's end (no hold, or a zero-wait run).
         self._advance()
 
-    def on_clock(self) -> None:
-        self._advance()
-
-    def first_phase_start(self) -> float | None:
-        return float(self.phases[0].t_start) if self.phases else None
-
     def _advance(self) -> None:
         """Start the phase the sim time has reached, or finish (only between switches)."""
-        if self.current is None or self.switching or self.finished:
+        if self.switcher.current is None or self.switcher.switching or self.finished:
             return
-        step = self.follower.step(self.t_sim, self.current)
+        step = self.follower.step(self.t_sim, self.switcher.current)
         if step.kind == FINISH:
             self.finished = True
-            self.publish_phase(self.results[-1], finished=True)
+            self.output.publish(self.switcher.results[-1], self.t_sim, finished=True)
             self.get_logger().info(f"schedule finished at sim t = {self.t_sim:g} s")
         elif step.kind == SWITCH and step.index is not None:
             if step.skipped:
                 self.get_logger().warning(f"sim time jumped to {self.t_sim:g} s: phases {', '.join(step.skipped)} "
                                           "skipped (run the emulator with controller_hold)")
-            self.switch(step.index, self.phases[step.index])
+            self._switch(step.index)
+
 
 def main(args=None) -> int:
     """``controller`` console script: run the schedule; spin until SIGINT/SIGTERM (or finished)."""

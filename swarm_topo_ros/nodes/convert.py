@@ -25,6 +25,7 @@ __all__ = [
     "make_tag", "tags_to_arrays", "estimate_to_barcode", "barcode_to_dict", "barcode_rejections",
 ]
 
+
 def time_to_ns(stamp: Time) -> int:
     """A ROS time as integer nanoseconds."""
     return stamp_to_ns(stamp.sec, stamp.nanosec)

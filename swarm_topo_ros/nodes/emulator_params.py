@@ -46,6 +46,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from rclpy.node import Node
+
 from swarm_topo_ros.defaults import EXPLORED, INIT, MOTION, TAU_EXIT_NM
 from swarm_topo_ros.nodes.params import read_only, tag_key
 from swarm_topo_ros.protocol.tag_auth import TagAuth
@@ -78,7 +80,7 @@ class EmulatorParams:
     tag_auth: TagAuth | None = None
 
 
-def declare_emulator_params(node) -> EmulatorParams:
+def declare_emulator_params(node: Node) -> EmulatorParams:
     """Declare the emulator's parameters on ``node``; return their values (``ValueError`` naming the
     bad ones).  ``publish_ground_truth`` with ``ground_truth_period`` 0 samples every
     ``EXPLORED.sample_period`` s."""

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 from geometry_msgs.msg import Pose, PoseArray
+from rclpy.node import Node
 from std_msgs.msg import Header
 
 from swarm_topo_ros.defaults import ROS
@@ -45,7 +46,7 @@ def pose_array_to_positions(msg: PoseArray) -> tuple[float, np.ndarray]:
 class GroundTruthPublisher:
     """Publishes the swarm's positions every ``period`` s of sim time on a node's behalf."""
 
-    def __init__(self, node, period: float) -> None:
+    def __init__(self, node: Node, period: float) -> None:
         self.period = float(period)
         self._pub = node.create_publisher(PoseArray, ROS.ground_truth_topic, ground_truth_qos())
         self._next = 0.0

@@ -36,6 +36,7 @@ from __future__ import annotations
 import numpy as np
 from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import Point
+from rclpy.node import Node
 from std_msgs.msg import ColorRGBA, Header, String
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -131,7 +132,7 @@ class GroundTruthMarkers:
         encounters: encounter midpoints published so far.
     """
 
-    def __init__(self, node, arena: Arena, style: ViewerParams = VIEWER) -> None:
+    def __init__(self, node: Node, arena: Arena, style: ViewerParams = VIEWER) -> None:
         self.style = style
         self._walls, self._holes = arena_rings(arena)
         self._pending: list[np.ndarray] = []  # (k, 2) mm midpoints of the encounters since the last sample

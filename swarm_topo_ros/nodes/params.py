@@ -11,6 +11,8 @@ controller's phase ends.
 from __future__ import annotations
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rclpy.publisher import Publisher
 
 from swarm_topo_ros.protocol.tag_auth import TagAuth, TagKeyError
 
@@ -35,7 +37,7 @@ def tag_key(path: str) -> TagAuth | None:
         raise ValueError(f"parameter tag_key_file: {exc}") from None
 
 
-def freeze_use_sim_time(node) -> None:
+def freeze_use_sim_time(node: Node) -> None:
     """Refuse every later change of ``node``'s ``use_sim_time`` (setting its current value is accepted).
 
     Call at the end of the node's ``__init__``.  The callback runs before
@@ -56,7 +58,7 @@ def freeze_use_sim_time(node) -> None:
     node.add_on_set_parameters_callback(refuse)
 
 
-def publish_unless_shut_down(node, publisher, msg) -> bool:
+def publish_unless_shut_down(node: Node, publisher: Publisher, msg: object) -> bool:
     """Publish ``msg`` unless ``node``'s context is shut down (True if published).
 
     For publishers used outside the executor (a worker thread): the context

@@ -1,49 +1,24 @@
 """The recorder node: the node graph's topics into a rosbag2 bag (metadata.yaml + MCAP, Jazzy format).
 
-``RecorderNode`` ("recorder") subscribes *serialized* (``raw=True``: the CDR
-bytes go to the bag untouched, never deserialized) to
+``RecorderNode`` ("recorder") subscribes *serialized* (``raw=True``: the CDR bytes go to the bag
+untouched) to the topics of :func:`~swarm_topo_ros.nodes.recorder_topics.recorded_topics` (tags, status,
+clock, barcodes, phases; with ``ground_truth`` the three evaluation-only ``/ground_truth/*`` topics),
+every reader KEEP_ALL (``qos.recorder_subscription_qos``: a reader that falls behind never replaces an
+unread message), and appends each message to the bag as it is taken (:class:`swarm_topo_ros.bag.BagWriter`).
+A topic enters the bag with its first message, with the QoS profiles its publishers offer (as
+``ros2 bag record`` does).
 
-- ``/encounter_tags`` (the writers: keep_last ``tag_qos_depth``, as in the bag metadata);
-- ``/swarm/status``, ``/clock`` - reliable (the emulator's QoS);
-- ``/barcodes``, ``/controller/phase`` - reliable, transient local (so a
-  recorder started late still gets the latest ones);
-- with ``ground_truth`` true only (the launcher's ``--ground-truth``), the
-  evaluation-only ``/ground_truth/poses`` (geometry_msgs/PoseArray),
-  ``/ground_truth/markers`` (visualization_msgs/MarkerArray) and
-  ``/ground_truth/arena`` (std_msgs/String, GeoJSON) - reliable, transient
-  local, as the emulator offers them;
+Nothing is lost by construction (``docs/ros_graph.md``, "Recording"): the recorder keeps the lossless
+account of what it wrote (:class:`~swarm_topo_ros.bag.coverage.RecordingProgress`) and publishes
+``/recorder/status`` every ``ROS.recorder_status_period`` wall s while it changes, and once more,
+``closed`` true, when the bag is closed; the emulator's ``recorder_hold`` keeps the swarm within
+``max_lead`` s and ``ROS.recorder_max_backlog`` tags of it.
 
-every reader KEEP_ALL (``qos.recorder_subscription_qos``: a reader that
-falls behind never replaces an unread message), and appends every message
-to the bag as it is taken from DDS (:class:`swarm_topo_ros.bag.BagWriter`).
-
-Progress, so that nothing is lost by construction (``docs/ros_graph.md``,
-"Recording"): the recorder keeps the lossless account of what it wrote
-(:class:`~swarm_topo_ros.bag.coverage.RecordingProgress`: tag and status
-stamps read from the CDR bytes) and publishes ``/recorder/status``
-(``RecorderStatus``: the sim time through which the bag holds every
-published tag, tags and statuses written; reliable, transient local, depth
-1) every ``ROS.recorder_status_period`` wall s while it changes, and once
-more, ``closed`` true, when the bag is closed.  The emulator's
-``recorder_hold`` keeps the swarm within ``max_lead`` s of sim time and
-``ROS.recorder_max_backlog`` tags of it; the launcher ends a recorded run
-only when the bag has the last status's tags.  A topic enters the bag with its
-first message, with the QoS profiles its publishers offer (as
-``ros2 bag record`` does; identical profiles of many publishers are listed once).
-
-Log time of a message = its *receive time*, wall clock (system time, ns since
-the epoch), what ``ros2 bag record`` writes without ``--use-sim-time``.  The
-sim time is inside the messages (tag and status stamps) and is what every
-analysis uses; receive order is what ``swarm-topo replay`` replays.
-
-Durability of what was written: every ``flush_period`` wall seconds the
-pending MCAP chunk is written to the file.  SIGINT/SIGTERM: the node stops
-taking new work, drains what DDS has already delivered (until ``drain_s``
-wall seconds pass without a message), closes the MCAP and writes
-``metadata.yaml`` (exit 0).  SIGKILL leaves an MCAP without summary and no
-metadata.yaml; it holds everything up to the last flush, and
-``swarm-topo bag-repair BAG`` makes it a complete bag again
-(:func:`swarm_topo_ros.bag.repair_bag`).
+Log time = *receive time*, wall clock (ns since the epoch), what ``ros2 bag record`` writes without
+``--use-sim-time``; the sim time is inside the messages.  Every ``flush_period`` wall s the pending MCAP
+chunk is written.  SIGINT/SIGTERM: drain what DDS has delivered (until ``drain_s`` wall s pass without a
+message), close the MCAP, write ``metadata.yaml``, exit 0.  SIGKILL leaves an MCAP without summary that
+``swarm-topo bag-repair BAG`` makes complete again.
 
 Parameters (read-only):
     bag (str): the bag directory to create (required; must not exist).
@@ -57,83 +32,25 @@ from __future__ import annotations
 
 import time
 
-from geometry_msgs.msg import PoseArray
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
+from rclpy.context import Context
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import String
-from visualization_msgs.msg import MarkerArray
+from rclpy.parameter import Parameter
 
-from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, RecorderStatus, SwarmStatus
+from swarm_topo_msgs.msg import RecorderStatus
 from swarm_topo_ros.bag.coverage import RecordingProgress
-from swarm_topo_ros.bag.types import (
-    BARCODE_TYPE,
-    CLOCK_TYPE,
-    MARKERS_TYPE,
-    PHASE_TYPE,
-    POSES_TYPE,
-    STATUS_TYPE,
-    STRING_TYPE,
-    TAG_TYPE,
-)
 from swarm_topo_ros.bag.writer import BagWriter
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import ns_to_time
 from swarm_topo_ros.nodes.params import read_only
 from swarm_topo_ros.nodes.qos import (
-    barcode_qos,
-    clock_qos,
-    ground_truth_arena_qos,
-    ground_truth_qos,
-    phase_qos,
     recorder_status_qos,
     recorder_subscription_qos,
-    status_qos,
-    tag_qos,
 )
+from swarm_topo_ros.nodes.recorder_topics import qos_to_rosbags, recorded_topics
 
-__all__ = ["RecorderNode", "recorded_topics", "qos_to_rosbags", "main"]
-
-
-def recorded_topics(tag_depth: int = ROS.tag_qos_depth, ground_truth: bool = False):
-    """(topic, message class, rosbag type name, subscription QoS) of every recorded topic
-    (the ground-truth topics only with ``ground_truth``)."""
-    topics = [
-        (ROS.tag_topic, EncounterTag, TAG_TYPE, tag_qos(tag_depth)),
-        (ROS.status_topic, SwarmStatus, STATUS_TYPE, status_qos()),
-        (ROS.clock_topic, Clock, CLOCK_TYPE, clock_qos()),
-        (ROS.barcode_topic, Barcode, BARCODE_TYPE, barcode_qos()),
-        (ROS.phase_topic, ControllerPhase, PHASE_TYPE, phase_qos()),
-    ]
-    if ground_truth:
-        topics += [
-            (ROS.ground_truth_topic, PoseArray, POSES_TYPE, ground_truth_qos()),
-            (ROS.ground_truth_markers_topic, MarkerArray, MARKERS_TYPE, ground_truth_qos()),
-            (ROS.ground_truth_arena_topic, String, STRING_TYPE, ground_truth_arena_qos()),
-        ]
-    return topics
-
-
-
-def _qtime(duration):
-    from rosbags.interfaces import QosTime
-
-    ns = int(duration.nanoseconds)
-    return QosTime(ns // 1_000_000_000, ns % 1_000_000_000)
-
-
-def qos_to_rosbags(profile):
-    """An rclpy ``QoSProfile`` as a rosbags ``Qos`` (what metadata.yaml's offered_qos_profiles lists)."""
-    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
-
-    def enum(cls, policy):
-        return cls.__members__.get(getattr(policy, "name", str(policy)).upper(), cls.UNKNOWN)
-
-    return Qos(enum(QosHistory, profile.history), int(profile.depth), enum(QosReliability, profile.reliability),
-               enum(QosDurability, profile.durability), _qtime(profile.deadline), _qtime(profile.lifespan),
-               enum(QosLiveliness, profile.liveliness), _qtime(profile.liveliness_lease_duration),
-               bool(profile.avoid_ros_namespace_conventions))
+__all__ = ["RecorderNode", "main"]
 
 
 class RecorderNode(Node):
@@ -151,7 +68,7 @@ class RecorderNode(Node):
             (:class:`~swarm_topo_ros.bag.coverage.RecordingProgress`).
     """
 
-    def __init__(self, *, context=None, parameter_overrides=None) -> None:
+    def __init__(self, *, context: Context | None = None, parameter_overrides: list[Parameter] | None = None) -> None:
         super().__init__("recorder", context=context, parameter_overrides=parameter_overrides)
         p = self.declare_parameter
         bag = str(p("bag", "", read_only("bag directory to create (must not exist)")).value)
@@ -278,18 +195,17 @@ class RecorderNode(Node):
 def main(args=None) -> int:
     """``recorder`` console script: ``recorder [BAGDIR] [--ros-args -p bag:=BAGDIR ...]``.
 
-    Records until SIGINT/SIGTERM, then drains, closes the bag and exits 0.
+    Records until SIGINT/SIGTERM, then drains, closes the bag and exits 0 (``node_main``: a bad parameter
+    or an existing bag is one line and exit 2).
     """
-    import signal
     import sys
 
     import rclpy
-    from rclpy.experimental import EventsExecutor
-    from rclpy.parameter import Parameter
-    from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
 
+    from swarm_topo_ros.bag.writer import BagWriteError
     from swarm_topo_ros.fastdds_profile import ensure_profile
+    from swarm_topo_ros.nodes.node_main import node_main
 
     # like the base station: without it a reader holds at most Fast DDS's default 5000 unread
     # samples, and a recorder that fell behind under load lost tags of a Table II bag
@@ -298,34 +214,22 @@ def main(args=None) -> int:
     argv = sys.argv if args is None else args
     rest = remove_ros_args(argv)[1:]
     overrides = [Parameter("bag", Parameter.Type.STRING, rest[0])] if rest else None
-    # our own SIGINT/SIGTERM handling: rclpy's would shut the context down before the drain
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    stop = {"sig": None}
 
-    def on_signal(signum, _frame):
-        stop["sig"] = signum
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    node = None
-    try:
+    def make() -> RecorderNode:
         try:
-            node = RecorderNode(parameter_overrides=overrides)
-        except Exception as exc:  # bad parameter, existing bag: say why, no traceback
-            rclpy.logging.get_logger("recorder").error(str(exc))
-            return 2
-        executor = EventsExecutor()
-        executor.add_node(node)
-        while stop["sig"] is None and rclpy.ok():
+            return RecorderNode(parameter_overrides=overrides)
+        except BagWriteError as exc:  # an existing bag, an unwritable directory: say why, no traceback
+            raise ValueError(str(exc)) from None
+
+    def spin(node, executor, stop) -> int:
+        while not stop() and rclpy.ok():
             executor.spin_once(timeout_sec=0.2)
-        node.get_logger().info(f"signal {stop['sig']}: draining and closing the bag")
+        node.get_logger().info(f"signal {stop.signum}: draining and closing the bag")
         node.drain(executor)
         node.close()
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+        return 0
+
+    return node_main("recorder", make, spin, argv)
 
 
 if __name__ == "__main__":

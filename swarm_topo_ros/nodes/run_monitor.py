@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import PoseArray
+from rclpy.context import Context
 from rclpy.node import Node
 
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, RecorderStatus, SwarmStatus
@@ -61,7 +62,7 @@ class RunMonitorNode(Node):
         recorder: the newest ``RecorderStatus`` (None before one, or in a run without the recorder).
     """
 
-    def __init__(self, *, context=None, frames_file: str | Path | None = None) -> None:
+    def __init__(self, *, context: Context | None = None, frames_file: str | Path | None = None) -> None:
         super().__init__("run_monitor", context=context, enable_rosout=False, start_parameter_services=False)
         self.sim_time: float | None = None
         self.tags_published = 0

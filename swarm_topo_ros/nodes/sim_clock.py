@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from swarm_topo_msgs.msg import SwarmStatus
@@ -36,7 +37,7 @@ class SimClockInput:
         on_time: called with the new sim time (s) each time it advances.
     """
 
-    def __init__(self, node, hold: bool, limit: Callable[[], float | None], on_time: Callable[[float], None]) -> None:
+    def __init__(self, node: Node, hold: bool, limit: Callable[[], float | None], on_time: Callable[[float], None]) -> None:
         self._node = node
         self.hold = bool(hold)
         self._limit = limit

@@ -9,10 +9,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from rclpy.node import Node
+
 __all__ = ["write_timing_file"]
 
 
-def write_timing_file(path: str, node, fields: dict) -> bool:
+def write_timing_file(path: str, node: Node, fields: dict) -> bool:
     """Write ``fields`` for ``node`` to ``path`` ("" = none); a failure is logged, never raised (a report must
     not stop the run).  True if written."""
     if not path:

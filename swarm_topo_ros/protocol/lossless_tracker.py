@@ -111,3 +111,9 @@ class LosslessTracker:
         stamp, need = self._pending[0]
         have = self._base + sum(c for k, c in self._counts.items() if k <= stamp)
         return max(0, need - have)
+
+    def stall_report(self) -> str:
+        """What the lossless condition waits for, as a log line (tags missing, up to when, the newest status)."""
+        st = self.last_status
+        return (f"{self.missing} tags missing up to sim t = {self.pending_since:g} s (latest status "
+                f"{ns_to_seconds(st[0]) if st else float('nan'):g} s); no barcode until they arrive.")

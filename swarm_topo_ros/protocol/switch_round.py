@@ -1,6 +1,6 @@
 """One switch of every biobot's tau_exit through its parameter service: requests, re-sends, give-ups (pure).
 
-The rule (``nodes/switching.py``, ``docs/ros_graph.md``): every biobot gets a
+The rule (``nodes/biobot_switcher.py``, ``docs/ros_graph.md``): every biobot gets a
 request at once; a request not answered within ``request_timeout`` s is sent
 again (setting a value is idempotent: with Fast DDS the first response of a
 just-discovered client can be lost) until ``switch_timeout`` s have passed

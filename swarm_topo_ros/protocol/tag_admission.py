@@ -155,6 +155,15 @@ class TagFilter:
         """Admitted tags beyond the emulator's ``tags_published`` at a confirmed time (0 unless forged pairs)."""
         return self.tracker.excess
 
+    def refusals_since(self, before: dict[str, int]) -> str | None:
+        """A report line of the tags refused since the counts ``before`` (reason -> tags), or None if none."""
+        new = {r: c - before.get(r, 0) for r, c in self.rejected.items() if c != before.get(r, 0)}
+        if not new:
+            return None
+        return ("refused tags since the last report: " + ", ".join(f"{r} {n}" for r, n in new.items())
+                + f" (admitted {self.admitted}, held {self.held}"
+                + (f", EXCESS {self.excess} over tags_published" if self.excess else "") + ")")
+
     # -------------------------------------------------------------- input
     def add_tag(self, sec: int, nanosec: int, observer: int, observed: int, mac: bytes = b"") -> Admission:
         """Judge one tag: stamp ``sec`` s + ``nanosec`` ns, ``observer`` met ``observed``, its ``mac``

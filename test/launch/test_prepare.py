@@ -146,13 +146,15 @@ def _subscribed_in(path: Path) -> set[str]:
 def test_declared_subscriptions_are_the_nodes(module):
     path = NODES / f"{module.rsplit('.', 1)[1]}.py"
     got = _subscribed_in(path)
-    if "SwitchingNode" in path.read_text():  # the controllers' base class and its sim-clock input
-        got |= _subscribed_in(NODES / "switching.py") | _subscribed_in(NODES / "sim_clock.py")
+    if "wire_controller" in path.read_text():  # a controller: its shared parts and their sim-clock input
+        got |= _subscribed_in(NODES / "controller_common.py") | _subscribed_in(NODES / "sim_clock.py")
+    if "EmulatorHolds" in path.read_text():  # the emulator: the inputs of its holds
+        got |= _subscribed_in(NODES / "emulator_holds.py")
     assert NODE_SUBSCRIPTIONS[module] == got
 
 
 def test_declared_recorder_and_monitor_subscriptions_are_the_nodes():
-    text = (NODES / "recorder.py").read_text()
+    text = (NODES / "recorder_topics.py").read_text()
     body = text[text.index("def recorded_topics"):]
     body = body[:body.index("\n    return topics")]
     always, with_gt = body.split("if ground_truth:")

@@ -76,7 +76,7 @@ def test_schedule_switches_every_biobot_at_the_scheduled_sim_times(ctx):
     h.add(*bots)
     swarm.tau_exit[:] = 1.0  # not NM: phase A must set it
     assert h.wait_phase(0), "phase A never published"
-    assert h.ctl.current == 0 and list(swarm.tau_exit) == [TAU_EXIT_NM] * 6
+    assert h.ctl.switcher.current == 0 and list(swarm.tau_exit) == [TAU_EXIT_NM] * 6
     a = h.phases[-1]
     assert (a.name, a.motion, a.n_switched, a.n_failed, a.finished) == ("A", "NM", 6, 0, False)
     assert a.t_start == 0.0 and a.t_end == 2.0 and a.tau_exit == TAU_EXIT_NM
@@ -85,7 +85,7 @@ def test_schedule_switches_every_biobot_at_the_scheduled_sim_times(ctx):
     for t in (0.5, 1.0, 1.9):
         h.clock(t)
     spin_for(h.ex, 0.3)
-    assert h.ctl.current == 0 and len(h.phases) == 1 and list(swarm.tau_exit) == [TAU_EXIT_NM] * 6
+    assert h.ctl.switcher.current == 0 and len(h.phases) == 1 and list(swarm.tau_exit) == [TAU_EXIT_NM] * 6
 
     h.clock(2.0)
     assert h.wait_phase(1)
@@ -97,7 +97,7 @@ def test_schedule_switches_every_biobot_at_the_scheduled_sim_times(ctx):
 
     h.clock(4.0)
     spin_for(h.ex, 0.2)
-    assert h.ctl.current == 1
+    assert h.ctl.switcher.current == 1
     h.clock(5.0)
     assert h.wait_phase(2)
     assert h.phases[-1].name == "C" and list(swarm.tau_exit) == [0.0] * 6
@@ -108,7 +108,7 @@ def test_schedule_switches_every_biobot_at_the_scheduled_sim_times(ctx):
     fin = h.phases[-1]
     assert fin.name == "C" and fin.t_end == 6.0 and h.ctl.finished
     assert [m.index for m in h.phases] == [0, 1, 2, 2]
-    assert [r.t_sim for r in h.ctl.results] == [0.0, 2.0, 5.0]
+    assert [r.t_sim for r in h.ctl.switcher.results] == [0.0, 2.0, 5.0]
     # the final message is transient local: a late subscriber still gets it
     late = []
     h.probe.create_subscription(ControllerPhase, ROS.phase_topic, late.append, phase_qos())
@@ -125,7 +125,7 @@ def test_a_biobot_that_refuses_or_does_not_answer_is_counted_and_named(ctx):
     assert h.wait_phase(0, timeout=20.0)
     msg = h.phases[-1]
     assert (msg.n_switched, msg.n_failed) == (3, 2)
-    res = h.ctl.results[-1]
+    res = h.ctl.switcher.results[-1]
     assert res.switched == ["biobot_000", "biobot_001", "biobot_002"]
     assert set(res.failed) == {"biobot_003", "biobot_007"}
     assert "refused: actuator broken" in res.failed["biobot_003"]
@@ -146,14 +146,14 @@ def test_start_up_names_exactly_the_missing_biobots(ctx):
     h = Harness(ctx, names, startup_timeout=1.0, switch_timeout=1.0, request_timeout=0.3)
     h.add(*bots)
     assert h.wait_phase(0, timeout=20.0)
-    assert h.ctl.ready == {biobot_name(0), biobot_name(2)}
-    res = h.ctl.results[-1]
+    assert h.ctl.switcher.ready == {biobot_name(0), biobot_name(2)}
+    res = h.ctl.switcher.results[-1]
     assert res.switched == [biobot_name(0), biobot_name(2)] and set(res.failed) == {biobot_name(1)}
 
 
 def test_biobots_from_agents_and_a_bad_configuration(ctx):
     ctl = ControllerNode(context=ctx, phases=SCHEDULE, parameter_overrides=[Parameter("agents", value=3)])
-    assert ctl.biobots == ["biobot_000", "biobot_001", "biobot_002"]
+    assert ctl.cfg.biobots == ["biobot_000", "biobot_001", "biobot_002"]
     assert ctl.get_parameter("use_sim_time").value is True
     ctl.destroy_node()
     with pytest.raises(ValueError, match="'biobots' .* or 'agents'"):
@@ -179,7 +179,7 @@ def test_first_phase_waits_for_min_phase_subscribers(ctx):
     h = Harness(ctx, [b.get_name() for b in bots], min_phase_subscribers=2)  # the probe is one reader
     h.add(*bots)
     spin_for(h.ex, 2.0)
-    assert h.ctl.current is None and h.phases == []  # services up, but only 1 of 2 readers
+    assert h.ctl.switcher.current is None and h.phases == []  # services up, but only 1 of 2 readers
     late = Node("late_reader", context=ctx, enable_rosout=False)
     seen: list[ControllerPhase] = []
     late.create_subscription(ControllerPhase, ROS.phase_topic, seen.append, phase_qos())
@@ -202,11 +202,11 @@ def test_a_foreign_clock_is_dropped_and_the_phase_ends_only_when_the_status_conf
     for _ in range(20):
         h.clock(1e6)
     spin_for(h.ex, 0.3)
-    assert h.ctl.current == 0 and not h.ctl.finished and h.ctl.t_sim == 0.0
+    assert h.ctl.switcher.current == 0 and not h.ctl.finished and h.ctl.t_sim == 0.0
     assert h.ctl.sim_clock.dropped[ROS.clock_topic]["beyond the phase end"] >= 1
     h.clock(2.0)  # phase A's end on /clock, not yet on /swarm/status
     spin_for(h.ex, 0.3)
-    assert h.ctl.current == 0
+    assert h.ctl.switcher.current == 0
     status_pub.publish(SwarmStatus(stamp=seconds_to_time(2.0)))
     assert h.wait_phase(1), "the confirmed clock did not end phase A"
     assert h.ctl.t_sim == 2.0 and not h.ctl.finished

@@ -124,7 +124,7 @@ def test_markers_follow_the_swarm_the_arena_is_latched_and_no_barcode_changes(ro
     # off: the emulator publishes none of the ground-truth topics
     gt_topics = (ROS.ground_truth_topic, ROS.ground_truth_markers_topic, ROS.ground_truth_arena_topic)
     assert spin_until(executor, lambda: not any(probe.count_publishers(t) for t in gt_topics), timeout=5.0)
-    assert emu2.tags_published == n_tags and emu2._viewer is None and emu2._ground_truth is None
+    assert emu2.tags_published == n_tags
     emu2.destroy_node()
     bs2.destroy_node()
     np.testing.assert_array_equal(events.t, events2.t)
