@@ -16,7 +16,7 @@ from swarm_topo_ros.timebase import TIME_TOL, stamp_to_seconds
 from swarm_topo_ros.topology.agent_groups import run_labels
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("analyze", help="run the topology pipeline offline on a recorded bag",
                        description="Read the encounter tags of a rosbag2 bag (/encounter_tags; duplicates, other "
                                    "topics and any order are fine), run the encounter-complex pipeline on the "
@@ -81,7 +81,7 @@ def phase_windows(scheduler: BarcodeScheduler, t_last: float) -> list[dict]:
     return out
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from swarm_topo_ros.bag import BagError, bag_shortfall, open_bag, read_events, read_phases, read_statuses, read_tags
 
     params = topology_params(args)

@@ -34,7 +34,7 @@ def _check_out(args: argparse.Namespace) -> None:
         raise v.OptionConflict(f"argument --out: {exc}") from None
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "animate", help="animate a run: the swarm in its arena beside the Betti numbers and the current barcode",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
@@ -64,7 +64,7 @@ def add_parser(sub) -> None:
     v.add_check(p, _check_out)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from swarm_topo_ros.cli.common import bad_input
     from swarm_topo_ros.viz.animation import AnimationError, write_animation
     from swarm_topo_ros.viz.run_data import RunDataError, load_run

@@ -43,7 +43,7 @@ def _size(text: str) -> float:
     return v
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     g = ARENA_GENERATOR
     p = sub.add_parser("arena", help="random arenas: write seeded generated arenas as GeoJSON files (mm)",
                        description="Arena tools. 'swarm-topo arena generate --help' for the generator.")
@@ -82,7 +82,7 @@ def add_parser(sub) -> None:
     gen.set_defaults(func=run_generate)
 
 
-def run_generate(args) -> int:
+def run_generate(args: argparse.Namespace) -> int:
     import dataclasses
 
     from swarm_topo_ros.sim.arena import ArenaError

@@ -1,11 +1,12 @@
 """``swarm-topo bag-info BAG``: topics, types, counts, duration of a bag (a stand-in for ``ros2 bag info``)."""
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bag-info", help="print the topics, types, counts and duration of a rosbag2 bag",
                        description="Print what a rosbag2 bag (directory with metadata.yaml and an .mcap file) "
                                    "holds, in the layout of 'ros2 bag info', plus its encounter tags and last "
@@ -20,7 +21,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from swarm_topo_ros.bag import BagError, bag_info, format_info
     from swarm_topo_ros.cli.common import bad_input
     from swarm_topo_ros.jsonio import json_safe

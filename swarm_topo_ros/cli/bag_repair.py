@@ -1,10 +1,11 @@
 """``swarm-topo bag-repair BAG``: make the bag of a killed recorder complete again (MCAP summary, metadata.yaml)."""
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bag-repair", help="repair a bag left by a killed recorder (rebuild metadata.yaml / MCAP)",
                        description="A recorder killed with SIGKILL leaves an MCAP file without its summary and "
                                    "footer and no metadata.yaml. This rewrites every intact message into a "
@@ -15,7 +16,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from swarm_topo_ros.bag import BagError, repair_bag
     from swarm_topo_ros.cli.common import bad_input
 

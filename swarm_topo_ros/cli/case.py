@@ -11,7 +11,7 @@ from swarm_topo_ros.defaults import INIT, MOTION, PAPER_CASES
 from swarm_topo_ros.sim.arena import builtin_arena
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     lines = "; ".join(f"{c.number}: {c.arena} {c.motion}, {c.agents} agents, {c.duration:g} s, paper "
                       f"beta = {c.paper_betti}" for c in PAPER_CASES.values())
     p = sub.add_parser("case", help="run one of the paper's cases 1-4 offline",
@@ -28,7 +28,7 @@ def add_parser(sub) -> None:
     v.add_check(p, lambda args: v.check_at_least_one_step(args.duration, MOTION.dt))
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from swarm_topo_ros.sim.run import simulate
 
     case = PAPER_CASES[args.number]

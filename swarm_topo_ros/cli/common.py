@@ -49,7 +49,7 @@ def add_topology_args(p: argparse.ArgumentParser) -> None:
     v.add_check(p, lambda args: v.check_events_vs_landmarks(args.n_events, args.n_landmarks))
 
 
-def topology_params(args) -> TopologyParams:
+def topology_params(args: argparse.Namespace) -> TopologyParams:
     """The pipeline parameters of :func:`add_topology_args`' options (``--window 0`` = all events)."""
     window = None if not args.window else float(args.window)
     return dataclasses.replace(TOPOLOGY, n_events=args.n_events, n_landmarks=args.n_landmarks, nu=args.nu,
@@ -68,7 +68,7 @@ def warn_short_bag(short) -> None:
     print(f"warning: {short.describe()}; what is computed from it lacks those tags", file=sys.stderr)
 
 
-def arena_from_args(args) -> Arena:
+def arena_from_args(args: argparse.Namespace) -> Arena:
     """The arena of ``--arena``; exits with the file and the cause on a bad one."""
     try:
         return load_arena(args.arena)

@@ -1,6 +1,7 @@
 """``swarm-topo estimate``: the topology pipeline on a simulated run or on recorded events."""
 from __future__ import annotations
 
+import argparse
 import dataclasses
 from pathlib import Path
 
@@ -12,7 +13,7 @@ from swarm_topo_ros.sim.arena import ArenaError, load_arena
 from swarm_topo_ros.timebase import TIME_TOL
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("estimate", help="estimate the topology of an arena from encounter events",
                        description="Run the encounter-complex pipeline (event graph -> maxmin landmarks -> lazy "
                                    "witness complex -> persistence) on a fresh simulation of ARENA or on recorded "
@@ -37,7 +38,7 @@ def add_parser(sub) -> None:
     v.add_check(p, _check_estimate)
 
 
-def _check_estimate(args) -> None:
+def _check_estimate(args: argparse.Namespace) -> None:
     """Cross-option checks of ``estimate`` (a simulated run: at least one step, --t-end within it)."""
     from swarm_topo_ros.defaults import MOTION
 
@@ -48,7 +49,7 @@ def _check_estimate(args) -> None:
                                    "(the end of the simulated run)")
 
 
-def run_estimate(args) -> int:
+def run_estimate(args: argparse.Namespace) -> int:
     from swarm_topo_ros.sim.run import simulate
 
     params = topology_params(args)

@@ -36,7 +36,7 @@ MAX_IN_FLIGHT = {"tags": 2000, "status": 50}
 QUIET_S = 1.0
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("replay", help="replay a bag through ROS into a base station and write its barcodes",
                        description=__doc__.split("\n\n", 1)[1],
                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -80,7 +80,7 @@ def _env_domain_id() -> int:
         bad_input(f"ROS_DOMAIN_ID in the environment {exc} (or give --domain-id)")
 
 
-def _station_parameters(params, args) -> list:
+def _station_parameters(params, args: argparse.Namespace) -> list:
     """The base station's parameter overrides: the topology options, ``--seed``, ``--barcode-period``,
     ``--tag-key``."""
     from rclpy.parameter import Parameter
@@ -154,7 +154,7 @@ def _wait_for_barcodes(spin: _Spinner, station, player) -> None:
             n, quiet = len(player.barcodes), time.monotonic()
 
 
-def _replay(messages: list, topics: list[str], params, args, domain: int) -> dict:
+def _replay(messages: list, topics: list[str], params, args: argparse.Namespace, domain: int) -> dict:
     """Run the station and the player on their own context; the replayed barcodes (dicts) and the counts."""
     import rclpy
     from rclpy.experimental import EventsExecutor
@@ -220,7 +220,7 @@ def _print_report(bag, r: dict, cmp: dict | None, out: Path) -> None:
     print(f"-> {out}/summary.json")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from swarm_topo_ros.bag import BagError, bag_shortfall, open_bag
     from swarm_topo_ros.bag.compare import compare_barcodes
     from swarm_topo_ros.bag.types import TAG_TYPE

@@ -13,7 +13,7 @@ _CASES = "; ".join(f"case{k}: {c.arena}, {c.motion}, {c.agents} agents, {c.durat
                    f"{c.paper_betti}" for k, c in PAPER_CASES.items())
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "run", help="run the ROS 2 node graph (emulator, base station, controller) on a scenario",
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -123,7 +123,7 @@ def _span(lo_hi: list[int]) -> str:
     return f"{lo}" if lo == hi else f"{lo}-{hi}"
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     import sys
 
     from swarm_topo_ros.launch.runner import LaunchOptions, launch, phase_table

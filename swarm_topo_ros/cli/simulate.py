@@ -11,7 +11,7 @@ from swarm_topo_ros.defaults import ENCOUNTER, INIT, MOTION, MOTION_TAU_EXIT
 from swarm_topo_ros.jsonio import write_json
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="simulate the swarm (no ROS) and write events.csv",
                        description="Simulate the cockroach swarm and write DIR/events.csv (t in s, observer, "
                                    "observed), DIR/summary.json and DIR/trajectories.png.",
@@ -37,7 +37,7 @@ def add_parser(sub) -> None:
     v.add_check(p, _check_threshold)
 
 
-def _check_threshold(args) -> None:
+def _check_threshold(args: argparse.Namespace) -> None:
     """The encounter threshold must be below the arena's diameter (a bad arena is reported by ``run``)."""
     from swarm_topo_ros.sim.arena import ArenaError, load_arena
 
@@ -48,7 +48,7 @@ def _check_threshold(args) -> None:
     v.check_threshold_fits(args.threshold, diameter)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from swarm_topo_ros.sim.run import simulate
     from swarm_topo_ros.sim.trajectory_plot import plot_trajectories
 

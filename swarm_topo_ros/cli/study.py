@@ -40,7 +40,7 @@ def _argv_after_study() -> list[str]:
     return argv[1:] if argv[:1] == ["study"] else argv
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "study", help="accuracy study: P(correct Betti numbers) over seeds and parameters",
         description="Simulate many seeds in parallel processes (or on a Dask cluster) and tabulate P(correct "
@@ -108,7 +108,7 @@ def add_parser(sub) -> None:
     v.add_check(p, _check)
 
 
-def _check(args) -> None:
+def _check(args: argparse.Namespace) -> None:
     """Every (n_events, n_landmarks) pair the study will estimate has n_events >= n_landmarks.
 
     As ``study.tasks.make_plan`` pairs them: a list of one value sets the base
@@ -131,7 +131,7 @@ def _check(args) -> None:
         v.check_events_vs_landmarks(e, lm)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from swarm_topo_ros.jsonio import json_safe
     from swarm_topo_ros.sim.arena import ArenaError
     from swarm_topo_ros.study.execute import print_progress
@@ -198,7 +198,7 @@ def _one_thread_per_worker() -> None:
         os.environ.setdefault(var, "1")
 
 
-def _map_study(args) -> int:
+def _map_study(args: argparse.Namespace) -> int:
     """``--scenario generated-map``: runs, tables.md, results.json (study/map_study.py)."""
     from swarm_topo_ros.jsonio import json_safe
     from swarm_topo_ros.study.execute import run_dask, run_local

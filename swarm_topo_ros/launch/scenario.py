@@ -97,7 +97,6 @@ def check_options(opt) -> None:
         raise LaunchError(f"--duration {opt.duration:g} s is shorter than one time step (--dt {opt.dt:g} s)")
 
 
-
 @dataclass(frozen=True)
 class RunScenario:
     """What ``swarm-topo run`` launches: arena, swarm size, and the schedule or the adaptive parameters."""

@@ -231,7 +231,6 @@ def check_boundary(sig: Significance) -> Significance:
                         sig.reasons + [REASON_OPEN_BOUNDARY], sig.margin)
 
 
-
 def check_components(sig: Significance, groups: int) -> Significance:
     """Interior (RW / NM): undetermined when beta_0 exceeds ``groups``, the groups of agents whose
     encounters do not join them (:func:`~.agent_groups.agent_groups` over the estimate's span).

@@ -10,6 +10,7 @@ def ph(motion: str, betti: tuple[int, int], t_end: float = 0.0, confident: bool 
     """The record of a phase ended by an estimate (confident None: verdict not known)."""
     return PhaseRecord(motion=motion, betti=betti, t_end=t_end, verdict=verdict_of(confident))
 
+
 D3 = {"components": 1, "holes": [1, 1], "boundaries": [2, 2], "rooms": 2}
 D1 = {"components": 1, "holes": [0, 0], "boundaries": [1, 1], "rooms": 1}
 
