@@ -8,28 +8,24 @@ from dataclasses import dataclass
 class ArenaSizes:
     """Sizes of the built-in arenas, mm (paper Figs. 6 and 9 give shapes, not sizes).
 
-    Measured (docs/topology.md): at apothem 400 mm the swarm does not cover the
-    arena in the paper's 80-100 s, so the octagons are as small as "order of
-    1 m across" allows (500 mm), and the hole is large against the corridor.
+    The octagons are as small as "order of 1 m across" allows, so the swarm
+    covers them in the paper's 80-100 s, and the hole is large against the
+    corridor (the values' history: docs/defaults_history.md).
     """
 
-    #: D1 and D2: apothem (centre to side) of the outer regular octagon.
-    #: 250 (was 400): 500 mm across; at 400 mm no setting reached 4/5.
+    #: D1 and D2: apothem (centre to side) of the outer regular octagon (500 mm across).
     octagon_apothem: float = 250.0
     #: D2: apothem of the central octagonal hole (280 mm across, corridor
-    #: 110 mm).  140 (was 120 at apothem 400): case 2 at 40 s window, nu 2,
-    #: fraction 0.25: hole 120 -> 2/5 (30 s window 4/5), 140 -> 5/5
-    #: (hole 90 with nu 1: 1/5).
+    #: 110 mm): case 2 is 5/5 at 140, 2/5 at 120.
     hole_apothem: float = 140.0
-    #: D3: apothem of each of the two octagons (left plain, right with hole).
-    #: 250 (was 300): the same octagons as D1/D2; D3 is 1.06 m across.
+    #: D3: apothem of each of the two octagons (left plain, right with hole): the same octagons as
+    #: D1/D2; D3 is 1.06 m across.
     d3_apothem: float = 250.0
-    #: D3: apothem of the hole of the right octagon (140 = D2's hole; was 100).
+    #: D3: apothem of the hole of the right octagon (140 = D2's hole).
     d3_hole_apothem: float = 140.0
     #: D3: width of the passage between the octagons (a few body widths).
     d3_passage_width: float = 50.0
-    #: D3: length of the passage (gap between the two octagons' facing sides).
-    #: 60 (was 100): keeps D3 within ~1 m across.
+    #: D3: length of the passage (gap between the two octagons' facing sides): keeps D3 within ~1 m across.
     d3_passage_length: float = 60.0
     #: A passage narrower than this separates two regions in the ground-truth
     #: map (Arena.truth_map), mm: twice D3's passage width.
@@ -69,8 +65,7 @@ class ArenaGeneratorParams:
     hole_max_fraction: float = 0.4
     #: Clearance between two holes and between a hole and any wall, mm.  Must
     #: exceed ArenaSizes.narrow_passage (100 mm) or the truth map's opening
-    #: cuts the corridor and merges the hole with the wall (measured: 60 and
-    #: 100 mm merge, 105 mm does not); 120 keeps a 20 mm margin.
+    #: cuts the corridor and merges the hole with the wall; 120 keeps a 20 mm margin.
     hole_clearance: float = 120.0
     #: Extra room (mm) the packing rule asks for beyond the tightest fit of
     #: the smallest holes, so a feasible request has room to place holes at random.

@@ -127,12 +127,9 @@ class Case:
 
 #: Cases 1-4 of Sec. V.A: 150 agents, NM or WF, on D1 (no hole) or D2 (hole).
 PAPER_CASES: dict[int, Case] = {
-    # 300 s (was 100): from the clustered start the swarm diffuses slowly
-    # (D = v l*/2 = 225 mm^2/s); the paper's figures stop at 80 s but give no
-    # arena size.  40 s window: at t = 150 s (nu 1, hole 120) cases 2 and 3
-    # were 3/5, at 200 s (nu 2, hole 140) case 3 4/5, at 300 s 5/5: WF agents
-    # need ~100 s to reach the wall and spread along it, NM agents to fill the
-    # corridor round the hole.
+    # 300 s: from the clustered start the swarm diffuses slowly (D = v l*/2 = 225 mm^2/s); WF agents need
+    # ~100 s to reach the wall and spread along it, NM agents to fill the corridor round the hole (the
+    # paper's figures stop at 80 s but give no arena size; docs/defaults_history.md).
     1: Case(1, "d1", "NM", 150, 300.0, (1, 0)),
     2: Case(2, "d2", "NM", 150, 300.0, (1, 1)),
     3: Case(3, "d1", "WF", 150, 300.0, (1, 1)),

@@ -59,28 +59,18 @@ class RosParams:
     #: Tags the base station keeps, unjudged, before its first /swarm/status
     #: (more are refused, "no swarm status yet").  The emulator publishes its
     #: first status before its first step and waits for the base station to
-    #: match it; real tags come before it only by reordering between writers
-    #: (measured: none of 3 x 30,510).  100,000 tags (a few MB) bound what a flood
-    #: sent before the run can take.
+    #: match it; real tags come before it only by reordering between writers.
+    #: 100,000 tags (a few MB) bound what a flood sent before the run can take.
     tags_before_status_max: int = 100_000
     #: Largest swarm ``swarm-topo run`` launches through the node graph unless
-    #: told otherwise (``--max-biobots``).  Measured on 2 cores
-    #: (docs/ros_graph.md, "Swarm size"): 250 biobots (Table II) complete
-    #: lossless in every run.  500 stalled at sim t = 15 s (``max_lead``) in 3 of
-    #: 3 runs on 2026-12-16 with other jobs on the machine, 10-234 tags of the
-    #: first 1.2 s still missing after 2-4 minutes (on an idle machine, main
-    #: ea53dc3, one run completed after an 80 s stall).  1000 never completed:
-    #: creating the biobot nodes took 181-300 s (Fast DDS pairs each new
-    #: endpoint with every local endpoint of the other kind: quadratic; 51-63 s
-    #: without local matching, session 6), then the base station's reader
-    #: cannot keep up (its per-tag cost grows with the 1000 matched writers,
-    #: perf in docs/ros_graph.md).  Larger swarms run offline (``swarm-topo simulate`` /
+    #: told otherwise (``--max-biobots``): the largest size that completed lossless in every run on 2 cores;
+    #: one DDS reader's per-tag cost grows with its matched writers (docs/ros_graph.md, "Swarm size"; the
+    #: runs in docs/defaults_history.md).  Larger swarms run offline (``swarm-topo simulate`` /
     #: ``estimate`` / ``study``: the same core).
     max_graph_biobots: int = 250
     #: Worker processes of the base station's estimates (``estimate_workers``, ``protocol/estimate_pool.py``).
     #: With 2, a barcode's window and its confirming window are computed at once; on 2 cores that did not
-    #: lower the barcode latency (Table II, two interleaved pairs: median 1.06 / 0.91 s with 2 workers,
-    #: 1.05 / 0.82 s with 1; bench/README.md), so 1; more cores may use 2.
+    #: lower the barcode latency (bench/README.md), so 1; more cores may use 2.
     estimate_workers: int = 1
     #: Evaluation-only ground truth: every agent's position (geometry_msgs/PoseArray,
     #: metres, frame ``ground_truth_frame``), published by the emulator every

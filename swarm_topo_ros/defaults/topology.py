@@ -9,7 +9,8 @@ class TopologyParams:
     """The encounter-complex pipeline (paper Sec. IV, V.A).
 
     Every default below was chosen by bench/accuracy_sweep.py (tables in
-    docs/topology.md); one setting serves every case and seed.
+    docs/topology.md; the values' history in docs/defaults_history.md); one
+    setting serves every case and seed.
     """
 
     #: Events used as witnesses, subsampled from the window (paper: 3000);
@@ -17,18 +18,15 @@ class TopologyParams:
     #: on D1/D2, so this only bites on D3.)
     n_events: int | None = 3000
     #: Landmarks chosen by maxmin (paper: 100).  200: D3 has twice the area of
-    #: D1/D2 and needs the same landmark spacing; cases 1-3 are 5/5 at 100,
-    #: 150 and 200, Table II phase IV goes from 1/5 (100) to 4/5 (200).
+    #: D1/D2 and needs the same landmark spacing (Table II phase IV 4/5, 1/5 at 100).
     n_landmarks: int = 200
-    #: Lazy witness parameter nu (0, 1 or 2; javaPlex's default is 1).
-    #: 2 (was 1): with nu = 1 case 2 was 0-3/5; nu = 2 makes the landmark
-    #: complex fill small sampling gaps and gives 5/5 on cases 1-3.
+    #: Lazy witness parameter nu (0, 1 or 2; javaPlex's default is 1).  2: the
+    #: landmark complex fills small sampling gaps (5/5 on cases 1-3).
     nu: int = 2
     #: Time window, s: only events in the last ``window`` seconds before the
     #: estimate are used.  The event metric is space-time (d >= |t_i - t_j|),
-    #: so long windows thicken the point cloud in time and small holes fade.
-    #: 40 (was 80): 30-50 s all give 5/5 on cases 1-3 (nu 2, fraction 0.2-0.25);
-    #: at 80 s cases 2-3 drop to 0-3/5, at 160 s to 0/5.  None = every event.
+    #: so long windows thicken the point cloud in time and small holes fade
+    #: (30-50 s give 5/5 on cases 1-3, 80 s 0-3/5).  None = every event.
     window: float | None = 40.0
     #: Window from the event stream (new): the window actually used is
     #: ``window_agent_events`` times the mean time between two events of one
@@ -43,10 +41,8 @@ class TopologyParams:
     window_min: float = 10.0
     #: The event-stream window also grows (up to ``window``) until it holds
     #: at least this many events: sparse swarms (150 agents clustered, NM)
-    #: give ~600 events in 11 s, too few for 200 landmarks.  3000 (= n_events)
-    #: against 1500 on the tuning set (generated 0-79, seeds 0-9): correct
-    #: 0.86 -> 0.89, correct given confident 0.98 -> 0.99, Table II phase III
-    #: 4/10 -> 7/10 (docs/significance.md).
+    #: give ~600 events in 11 s, too few for 200 landmarks.  3000 (= n_events):
+    #: docs/significance.md.
     window_min_events: int = 3000
     #: Motions whose estimates always use the whole ``window``: under WF the
     #: swarm maps wall rings, 1-D loops that agent chains must close all the
