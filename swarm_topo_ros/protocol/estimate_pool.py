@@ -88,6 +88,11 @@ class EstimatePool:
         # start the processes and their imports now
         self._warm = [self._pool.submit(_ready) for _ in range(int(workers))]
 
+    def wait_ready(self, timeout: float | None = None) -> None:
+        """Block until every worker has started and done its imports (``timeout`` s each; None: no limit)."""
+        for w in self._warm:
+            w.result(timeout)
+
     def _processes(self) -> list[multiprocessing.process.BaseProcess]:
         procs = getattr(self._pool, "_processes", None) or {}  # ProcessPoolExecutor's {pid: Process}
         return list(procs.values())

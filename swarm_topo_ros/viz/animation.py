@@ -298,6 +298,16 @@ class RunAnimator:
         for dim in (0, 1):
             self._draw_bars(dim, bc, x_max, f"H{dim} bars: b{dim} = {bc.betti[dim]}" + (win if dim == 0 else ""))
 
+    def drawn(self) -> dict:
+        """What the current frame shows, as data: ``agents`` (N, 2) positions mm; per Betti number
+        ``steps`` (times s, values), ``confident`` and ``undetermined`` (K, 2) markers (time s, value);
+        ``bars``: per dimension (bar segments, infinite-bar heads)."""
+        return {"agents": np.asarray(self._agents.get_offsets()),
+                "steps": [tuple(np.asarray(v) for v in line.get_data()) for line in self._steps],
+                "confident": [np.asarray(s.get_offsets()) for s in self._filled],
+                "undetermined": [np.asarray(s.get_offsets()) for s in self._hollow],
+                "bars": [(len(lines.get_segments()), len(heads.get_offsets())) for lines, heads in self._bars]}
+
     def close(self) -> None:
         plt.close(self.fig)
 

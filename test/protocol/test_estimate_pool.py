@@ -80,7 +80,7 @@ _OWNER = """
 import time
 from swarm_topo_ros.protocol.estimate_pool import EstimatePool
 pool = EstimatePool(2)
-[w.result() for w in pool._warm]
+pool.wait_ready()
 print(*pool.pids, flush=True)
 time.sleep(60)
 """

@@ -60,18 +60,17 @@ def test_frame_shows_the_agents_at_the_barcode_time_and_the_betti_numbers_so_far
     anim = animation.RunAnimator(data)
     try:
         anim.draw(2)
-        assert np.allclose(anim._agents.get_offsets(), positions_at(data.times, data.positions, 30.0))
-        t, b1 = anim._steps[1].get_data()
+        shown = anim.drawn()
+        assert np.allclose(shown["agents"], positions_at(data.times, data.positions, 30.0))
+        t, b1 = shown["steps"][1]
         assert list(t) == [10.0, 20.0, 30.0] and list(b1) == [0, 0, 1]
         # undetermined barcodes (k = 0, 2) hollow, confident (k = 1) filled
-        assert anim._hollow[0].get_offsets().tolist() == [[10.0, 1.0], [30.0, 1.0]]
-        assert anim._filled[0].get_offsets().tolist() == [[20.0, 1.0]]
+        assert shown["undetermined"][0].tolist() == [[10.0, 1.0], [30.0, 1.0]]
+        assert shown["confident"][0].tolist() == [[20.0, 1.0]]
         assert "t = 30.0 s, phase II (WF)" in anim.ax_arena.get_title()
         assert "(b0, b1) = (1, 1), undetermined 0.20" in anim.ax_betti.get_title()
         # barcode k = 2 has 4 bars: H0 one infinite + one short, H1 one persistent + one short
-        h0, heads0 = anim._bars[0]
-        h1, _ = anim._bars[1]
-        assert len(h0.get_segments()) == 2 and len(h1.get_segments()) == 2 and len(heads0.get_offsets()) == 1
+        assert shown["bars"][0] == (2, 1) and shown["bars"][1][0] == 2
         assert "b1 = 1" in anim.ax_h1.get_title()
     finally:
         anim.close()
