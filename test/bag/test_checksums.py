@@ -72,6 +72,7 @@ def test_a_damaged_record_outside_the_chunks_fails_the_data_section_checksum(tmp
     assert s.bad_chunks == 0 and any("data section" in p and "checksum" in p for p in s.problems)
 
 
+@pytest.mark.slow  # four CLI processes: make test only, not the edit loop
 def test_issue_22s_probe_100_flipped_bytes_through_the_commands(tmp_path):
     """100 flipped bytes in the middle of a bag: bag-info exits non-zero naming the checksum, analyze says
     what it dropped, bag-repair keeps the good chunks (the commands a user runs)."""

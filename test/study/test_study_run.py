@@ -77,6 +77,7 @@ def test_process_pool_matches_direct_serial_run(pool_study, direct):
     assert all_row["p_confident"]["k"] == sum(r["verdict"] == "confident" for r in base_runs)
 
 
+@pytest.mark.slow  # starts a Dask cluster: make test only, not the edit loop
 def test_dask_local_cluster_gives_identical_results(pool_study):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
