@@ -87,17 +87,18 @@ class EmulatorNode(Node):
         self.gate = self.holds.gate
         self._next_log = self.log_period
         pace = self.swarm.params.dt / self.realtime_factor if self.realtime_factor > 0 else None
-        self._stepper = StepChain(self, self._try_step, finished=lambda: self.done, on_poll=self._heartbeat,
-                                  pace_s=pace)
-        self._last_reason: str | None = None
-        self._last_heartbeat = self._wall0 = time.perf_counter()
+        self._stepper = StepChain(self, self.step_once, blocked=self.blocked, finished=lambda: self.done,
+                                  sim_time=lambda: self.swarm.t, on_error=self._fail, heartbeat=self.publish_status,
+                                  heartbeat_s=ROS.status_heartbeat_period, pace_s=pace)
+        self._wall0 = time.perf_counter()
         self.error: Exception | None = None
         self._clock_pub = self.create_publisher(Clock, ROS.clock_topic, clock_qos())
         self._status_pub = self.create_publisher(SwarmStatus, ROS.status_topic, status_qos())
+        viewer = GroundTruthMarkers(self, self.swarm.arena) if cfg.publish_ground_truth else None  # evaluation only
         gt_period = cfg.ground_truth_period
-        self._ground_truth = GroundTruthPublisher(self, gt_period) if gt_period > 0 else None
-        self._viewer = GroundTruthMarkers(self, self.swarm.arena) if cfg.publish_ground_truth else None
-        self._publish_ground_truth(None)
+        self._ground_truth = GroundTruthPublisher(self, gt_period, viewer) if gt_period > 0 else None
+        if self._ground_truth:
+            self._ground_truth.after_step(self.swarm, None)
         freeze_use_sim_time(self)
         self.get_logger().info(
             f"{cfg.agents} biobots on {self.swarm.arena.name} (seed {cfg.seed}, tau_exit {cfg.tau_exit} s, dt "
@@ -144,13 +145,6 @@ class EmulatorNode(Node):
                                              n_agents=self.swarm.n,
                                              hold_until=float(self.gate.hold_until(self.swarm.t))))
 
-    def _publish_ground_truth(self, pairs) -> None:
-        """Evaluation only: the positions every ``ground_truth_period`` s, and the viewer's markers."""
-        if self._ground_truth:
-            sampled = self._ground_truth.maybe_publish(self.swarm.t, self.swarm.pos)
-            if self._viewer is not None:
-                self._viewer.update(self.swarm.t, self.swarm, pairs, sampled)
-
     def step_once(self) -> int:
         """Advance the world one step, publish its tags, the clock and the status; returns the step's tags."""
         first = self.steps == 0
@@ -162,7 +156,8 @@ class EmulatorNode(Node):
         n = sum(self.biobots[i].publish_tags(t_ns, others) for i, others in tags_by_observer(pairs).items())
         self.tags_published += n
         self.publish_status()
-        self._publish_ground_truth(pairs)
+        if self._ground_truth:
+            self._ground_truth.after_step(self.swarm, pairs)
         self.gate.after_step(t)
         self.timing["last_step_end"] = time.monotonic()
         if first:
@@ -203,28 +198,10 @@ class EmulatorNode(Node):
         self.publish_status()
         self._stepper.start(executor)
 
-    def _heartbeat(self) -> None:
-        if time.perf_counter() - self._last_heartbeat > ROS.status_heartbeat_period:  # late joiners learn the time
-            self.publish_status()
-            self._last_heartbeat = time.perf_counter()
-
-    def _try_step(self) -> bool:
-        """One step if no hold blocks it; False if blocked (or failed)."""
-        try:
-            reason = self.blocked()
-            if reason is not None:
-                if reason != self._last_reason:
-                    self.get_logger().info(f"sim t = {self.swarm.t:.1f} s: {reason}")
-                    self._last_reason = reason
-                return False
-            self._last_reason = None
-            self.step_once()
-            self._last_heartbeat = time.perf_counter()
-            return True
-        except Exception as exc:  # surfaced by run(); never lost inside a task
-            self.error = exc
-            self.gate.done = True
-            return False
+    def _fail(self, exc: Exception) -> None:
+        """A step raised: kept for :meth:`run` to raise, and the world is finished."""
+        self.error = exc
+        self.gate.done = True
 
     def run(self, executor, *, wall_timeout: float | None = None, flush_timeout: float = ROS.emulator_flush_timeout,
             should_stop=None) -> bool:

@@ -44,12 +44,21 @@ def pose_array_to_positions(msg: PoseArray) -> tuple[float, np.ndarray]:
 
 
 class GroundTruthPublisher:
-    """Publishes the swarm's positions every ``period`` s of sim time on a node's behalf."""
+    """Publishes the swarm's positions every ``period`` s of sim time on a node's behalf, and feeds the
+    viewer stream (``viewer``: a ``ground_truth_markers.GroundTruthMarkers``, or None) in :meth:`after_step`."""
 
-    def __init__(self, node: Node, period: float) -> None:
+    def __init__(self, node: Node, period: float, viewer=None) -> None:
         self.period = float(period)
+        self.viewer = viewer
         self._pub = node.create_publisher(PoseArray, ROS.ground_truth_topic, ground_truth_qos())
         self._next = 0.0
+
+    def after_step(self, swarm, pairs: np.ndarray | None) -> None:
+        """After a step (or at the start, ``pairs`` None): the positions if a sample is due, and the viewer's
+        markers of the step's encounter onsets ``pairs`` ((k, 2) agent indices)."""
+        sampled = self.maybe_publish(swarm.t, swarm.pos)
+        if self.viewer is not None:
+            self.viewer.update(swarm.t, swarm, pairs, sampled)
 
     def maybe_publish(self, t: float, pos_mm: np.ndarray) -> bool:
         """Publish if sim time ``t`` (s) reached the next sample time; returns whether it did."""
