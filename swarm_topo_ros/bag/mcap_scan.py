@@ -176,6 +176,16 @@ def _resync(buf, start: int, end: int) -> int | None:
     return None
 
 
+def _skip_damage(scan: McapScan, buf, pos: int, end: int, what: str) -> int | None:
+    """In a checksummed file, the offset of the next intact chunk after damaged framing at ``pos`` (the
+    skipped bytes named in the problems, ``what`` said of the damage), else None."""
+    nxt = _resync(buf, pos, end) if scan.checksummed else None
+    if nxt is not None:
+        scan.damaged = True
+        scan.problems.append(f"bytes {pos}-{nxt} are damaged ({what}): skipped to the next intact chunk")
+    return nxt
+
+
 def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple[int, bool]:
     """Parse records in ``buf[start:end]``; returns (position reached, data section finished)."""
     pos = start
@@ -187,10 +197,8 @@ def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple
         (length,) = _U64.unpack_from(buf, pos + 1)
         body = pos + 9
         if body + length > end:
-            if not in_chunk and scan.checksummed and (nxt := _resync(buf, pos, end)) is not None:
-                scan.damaged = True
-                scan.problems.append(f"bytes {pos}-{nxt} are damaged (a record's length, 0x{op:02x} at byte {pos}, "
-                                     f"runs past the file): skipped to the next intact chunk")
+            what = f"a record's length, 0x{op:02x} at byte {pos}, runs past the file"
+            if not in_chunk and (nxt := _skip_damage(scan, buf, pos, end, what)) is not None:
                 pos = nxt
                 continue
             scan.problems.append(f"record 0x{op:02x} at byte {pos} cut off ({end - body} of {length} bytes)")
@@ -252,10 +260,8 @@ def _records(scan: McapScan, buf, start: int, end: int, in_chunk: bool) -> tuple
                 return body + length, True
             # other records (indexes, attachments, metadata, statistics) carry nothing we need
         except (IndexError, struct.error, UnicodeDecodeError, ValueError) as exc:
-            if not in_chunk and scan.checksummed and (nxt := _resync(buf, pos, end)) is not None:
-                scan.damaged = True
-                scan.problems.append(f"bytes {pos}-{nxt} are damaged (record 0x{op:02x} at byte {pos} is "
-                                     f"malformed: {exc}): skipped to the next intact chunk")
+            what = f"record 0x{op:02x} at byte {pos} is malformed: {exc}"
+            if not in_chunk and (nxt := _skip_damage(scan, buf, pos, end, what)) is not None:
                 pos = nxt
                 continue
             scan.problems.append(f"record 0x{op:02x} at byte {pos} is malformed: {exc}")

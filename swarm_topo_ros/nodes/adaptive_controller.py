@@ -49,14 +49,13 @@ import math
 import time
 
 from rclpy.context import Context
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from swarm_topo_msgs.msg import Barcode
 from swarm_topo_ros.control.phase_record import PhaseRecord
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS
 from swarm_topo_ros.nodes.adaptive_params import PREFIX, declare_adaptive_params
-from swarm_topo_ros.nodes.controller_common import controller_main, declare_controller_params, wire_controller
+from swarm_topo_ros.nodes.controller_common import ControllerNodeBase, controller_main, wire_controller
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
 from swarm_topo_ros.nodes.qos import barcode_qos
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
@@ -65,28 +64,21 @@ from swarm_topo_ros.timebase import MATCH_TOL
 from swarm_topo_ros.topology.significance import CONFIDENT
 
 
-class AdaptiveControllerNode(Node):
+class AdaptiveControllerNode(ControllerNodeBase):
     """Adaptive switching from the base station's barcodes (see the module docstring).
 
-    Attributes:
-        cfg: the shared controller parameters; params: the ``AdaptiveParams``.
+    Attributes (besides ``controller_common.ControllerNodeBase``'s: cfg, t_sim, finished, error):
+        params: the ``AdaptiveParams``.
         policy: the :class:`AdaptivePolicy` (its ``history`` holds the phases' final Betti numbers).
         records: the phases as they ran (:class:`~swarm_topo_ros.control.phase_record.PhaseRecord`).
         loop: the :class:`~swarm_topo_ros.protocol.adaptive_loop.AdaptiveLoop` that decides.
         awaiting: sim time (s) of the decision waited for (None when none is).
-        switcher, output, sim_clock, t_sim, finished, error: as the schedule controller's
-            (``controller.ControllerNode``).
+        switcher, output, sim_clock: as the schedule controller's (``controller.ControllerNode``).
     """
 
     def __init__(self, *, context: Context | None = None, parameter_overrides: list[Parameter] | None = None) -> None:
-        t_init = time.monotonic()
-        super().__init__("controller", context=context, parameter_overrides=parameter_overrides)
-        self.cfg = declare_controller_params(self)
-        self.t_sim = 0.0
-        self.finished = False
-        self.error: Exception | None = None
+        super().__init__("adaptive", context=context, parameter_overrides=parameter_overrides)
         p = self.declare_parameter
-        p("mode", "adaptive", read_only("controller kind: schedule or adaptive (this node)"))
         self.params = declare_adaptive_params(self)
         self.barcode_period = float(p("barcode_period", ROS.barcode_period,
                                       read_only("the base station's barcode period, s of sim time")).value)
@@ -106,7 +98,7 @@ class AdaptiveControllerNode(Node):
         self.awaiting: float | None = None
         self._deadline = math.inf
         self._barcodes: dict[float, Barcode] = {}
-        w = wire_controller(self, self.cfg, t_init, on_ready=lambda: self._switch(0, self.loop.phase),
+        w = wire_controller(self, self.cfg, self.t_init, on_ready=lambda: self._switch(0, self.loop.phase),
                             on_switched=self._switched, on_clock=lambda: None, on_tick=self._check_deadline,
                             first_start=lambda: float(self.loop.phase.t_start))
         self.switcher, self.output, self.sim_clock = w.switcher, w.output, w.sim_clock
@@ -126,12 +118,6 @@ class AdaptiveControllerNode(Node):
     def records(self) -> list[PhaseRecord]:
         """The ended phases as they ran."""
         return self.loop.records
-
-    def fail(self, exc: Exception) -> None:
-        """Stop the node on ``exc``: kept in ``error`` (``main`` exits 1) and logged."""
-        if self.error is None:
-            self.error = exc
-        self.get_logger().error(f"controller failed: {exc}")
 
     def _switch(self, index: int, phase) -> None:
         self.switcher.switch(index, phase, self.t_sim)

@@ -46,16 +46,14 @@ timing_file):
 """
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 
 from rclpy.context import Context
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.defaults import TABLE_II_PHASES, Phase
-from swarm_topo_ros.nodes.controller_common import controller_main, declare_controller_params, wire_controller
+from swarm_topo_ros.nodes.controller_common import ControllerNodeBase, controller_main, wire_controller
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
 from swarm_topo_ros.protocol.schedule_follower import FINISH, SWITCH, ScheduleFollower
 from swarm_topo_ros.protocol.switch_round import SwitchResult
@@ -64,7 +62,7 @@ from swarm_topo_ros.timebase import MATCH_TOL
 __all__ = ["ControllerNode", "main"]
 
 
-class ControllerNode(Node):
+class ControllerNode(ControllerNodeBase):
     """Runs the schedule on the biobots (see the module docstring).
 
     Args:
@@ -72,27 +70,18 @@ class ControllerNode(Node):
         parameter_overrides: list of ``rclpy.parameter.Parameter``.
         phases: a schedule (sequence of ``Phase``) overriding the parameters (validated).
 
-    Attributes:
-        cfg: the shared controller parameters (``controller_common.ControllerParams``).
+    Attributes (besides ``controller_common.ControllerNodeBase``'s: cfg, t_sim, finished, error):
         phases: the validated schedule; follower: which phase runs at a sim time.
         switcher: the :class:`~swarm_topo_ros.nodes.biobot_switcher.BiobotSwitcher` (its ``results``: one
             per phase started, ``current``: the latest phase's index).
         output: the phase output (its ``published``: every ControllerPhase message).
-        sim_clock: the guarded sim clock; t_sim: the sim time acted on, s.
-        finished: True once the final ``finished`` message is published.
-        error: the exception that stopped the node (None while all is well).
+        sim_clock: the guarded sim clock.
     """
 
     def __init__(self, *, context: Context | None = None, parameter_overrides: list[Parameter] | None = None,
                  phases: Sequence[Phase] | None = None) -> None:
-        t_init = time.monotonic()
-        super().__init__("controller", context=context, parameter_overrides=parameter_overrides)
-        self.cfg = declare_controller_params(self)
-        self.t_sim = 0.0
-        self.finished = False
-        self.error: Exception | None = None
+        super().__init__("schedule", context=context, parameter_overrides=parameter_overrides)
         p = self.declare_parameter
-        p("mode", "schedule", read_only("controller kind: schedule (this node) or adaptive"))
         schedule_file = str(p("schedule_file", "", read_only("YAML/JSON schedule file ('' = parameters)")).value)
         names = p("phase_names", Parameter.Type.STRING_ARRAY, read_only("phase names")).value
         motions = p("phase_motions", Parameter.Type.STRING_ARRAY, read_only("phase motions NM/WF/RW")).value
@@ -110,7 +99,7 @@ class ControllerNode(Node):
         else:
             self.phases = TABLE_II_PHASES
         self.follower = ScheduleFollower(self.phases, self.switch_tolerance)
-        w = wire_controller(self, self.cfg, t_init, on_ready=lambda: self._switch(0), on_switched=self._switched,
+        w = wire_controller(self, self.cfg, self.t_init, on_ready=lambda: self._switch(0), on_switched=self._switched,
                             on_clock=self._advance, on_tick=lambda now: None,
                             first_start=lambda: float(self.phases[0].t_start) if self.phases else None)
         self.switcher, self.output, self.sim_clock = w.switcher, w.output, w.sim_clock
@@ -120,12 +109,6 @@ class ControllerNode(Node):
             + ", ".join(f"{ph.name} {ph.motion} [{ph.t_start:g}, {ph.t_end:g}] s" for ph in self.phases)
             + f") on {len(self.cfg.biobots)} biobots; waiting up to {self.cfg.startup_timeout:g} s for their "
             "services")
-
-    def fail(self, exc: Exception) -> None:
-        """Stop the node on ``exc``: kept in ``error`` (``main`` exits 1) and logged."""
-        if self.error is None:
-            self.error = exc
-        self.get_logger().error(f"controller failed: {exc}")
 
     def _switch(self, index: int) -> None:
         self.switcher.switch(index, self.phases[index], self.t_sim)

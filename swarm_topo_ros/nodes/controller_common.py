@@ -1,5 +1,7 @@
 """What both controller nodes share besides the switcher: their parameters, the phase output, ``main``.
 
+- :class:`ControllerNodeBase`: the state both controller nodes share (``cfg``, ``t_sim``, ``finished``,
+  ``error``, ``fail``); no hooks: each node wires its own callbacks with :func:`wire_controller`.
 - :func:`declare_controller_params` -> :class:`ControllerParams` (read-only after start):
 
     biobots (string array): node names of the biobots; empty = from ``agents``.
@@ -38,6 +40,7 @@ from dataclasses import dataclass
 
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Header
@@ -52,8 +55,8 @@ from swarm_topo_ros.nodes.sim_clock import SimClockInput
 from swarm_topo_ros.nodes.timing_file import write_timing_file
 from swarm_topo_ros.protocol.switch_round import SwitchResult
 
-__all__ = ["TICK_S", "ControllerParams", "declare_controller_params", "PhaseOutput", "Wiring", "wire_controller",
-           "controller_main"]
+__all__ = ["TICK_S", "ControllerParams", "ControllerNodeBase", "declare_controller_params", "PhaseOutput", "Wiring",
+           "wire_controller", "controller_main"]
 
 #: Wall period of a controller's tick (start-up poll, switch timeouts, decision timeouts), s.
 TICK_S = 0.02
@@ -103,6 +106,36 @@ def declare_controller_params(node: Node) -> ControllerParams:
     if len(set(cfg.biobots)) != len(cfg.biobots):
         raise ValueError("controller: duplicate names in 'biobots'")
     return cfg
+
+
+class ControllerNodeBase(Node):
+    """A controller node ("controller"): its shared parameters and state (see the module docstring).
+
+    Args:
+        mode: the read-only ``mode`` parameter ("schedule" or "adaptive", for introspection).
+        context, parameter_overrides: as for any rclpy node.
+
+    Attributes:
+        cfg: the shared :class:`ControllerParams`; t_init: ``time.monotonic()`` s when it was created.
+        t_sim: the sim time acted on, s; finished: the final ``finished`` message is out;
+        error: the exception that stopped the node (None while all is well).
+    """
+
+    def __init__(self, mode: str, *, context: Context | None = None,
+                 parameter_overrides: list[Parameter] | None = None) -> None:
+        self.t_init = time.monotonic()
+        super().__init__("controller", context=context, parameter_overrides=parameter_overrides)
+        self.cfg = declare_controller_params(self)
+        self.t_sim = 0.0
+        self.finished = False
+        self.error: Exception | None = None
+        self.declare_parameter("mode", mode, read_only(f"controller kind: schedule or adaptive (this node: {mode})"))
+
+    def fail(self, exc: Exception) -> None:
+        """Stop the node on ``exc``: kept in ``error`` (``main`` exits 1) and logged."""
+        if self.error is None:
+            self.error = exc
+        self.get_logger().error(f"controller failed: {exc}")
 
 
 class PhaseOutput:
