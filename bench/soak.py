@@ -26,6 +26,7 @@ def main(argv=None) -> int:
     p.add_argument("--phase-s", type=float, default=200.0)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--agents", type=int, default=None, help="default: the switching scenario's (250)")
+    p.add_argument("--realtime-factor", type=float, default=0.0, help="sim s per wall s (0: as fast as possible)")
     p.add_argument("--max-growth", type=float, default=5.0, help="%% from a quarter of the run to its end")
     p.add_argument("--domain", type=int, default=75)
     p.add_argument("--out", type=Path, required=True)
@@ -39,6 +40,7 @@ def main(argv=None) -> int:
     cmd = [sys.executable, "-m", "swarm_topo_ros.cli", "run", "--scenario", "switching", "--schedule", str(sched),
            "--seed", str(a.seed), "--domain-id", str(a.domain), "--quiet", "--no-figures", "--out", str(run_dir)]
     cmd += ["--agents", str(a.agents)] if a.agents else []
+    cmd += ["--realtime-factor", str(a.realtime_factor)] if a.realtime_factor else []
     tic = time.time()
     rc = subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL).returncode
     s = json.loads((run_dir / "summary.json").read_text())
