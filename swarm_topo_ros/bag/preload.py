@@ -32,6 +32,7 @@ from pathlib import Path
 
 from ..defaults import ROS
 from ..timebase import ns_to_seconds, seconds_to_ns
+from .decode import current_tag_cdr
 from .open import open_bag
 from .types import PHASE_TYPE, STATUS_TYPE, TAG_TYPE
 
@@ -79,7 +80,7 @@ def preload_base_station(node, bag_path: str | Path, *, settle_s: float = 1.0, o
     counts = dict.fromkeys(handlers, 0)
     for topic, log_ns, data in bag.messages(list(handlers)):
         cls, ingest = handlers[topic]
-        msg = deserialize_message(data, cls)
+        msg = deserialize_message(current_tag_cdr(data) if topic == ROS.tag_topic else data, cls)
         ingest(msg)
         counts[topic] += 1
         if topic == ROS.tag_topic and log_ns >= cut:

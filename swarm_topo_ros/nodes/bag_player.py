@@ -16,6 +16,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
+from swarm_topo_ros.bag.decode import current_tag_cdr
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos, tag_qos
@@ -43,8 +44,9 @@ class BagPlayer(Node):
         self.create_subscription(Barcode, ROS.barcode_topic, self.barcodes.append, barcode_qos())
 
     def play(self, topic: str, data: bytes) -> None:
-        """Publish one recorded message of ``topic`` (one of :data:`PLAYED_TOPICS`): its CDR bytes, untouched."""
-        self._pubs[topic].publish(data)
+        """Publish one recorded message of ``topic`` (one of :data:`PLAYED_TOPICS`): its CDR bytes, untouched
+        (a tag recorded before ``EncounterTag.mac`` existed gets its 16 zero bytes: ``decode.current_tag_cdr``)."""
+        self._pubs[topic].publish(current_tag_cdr(data) if topic == ROS.tag_topic else data)
 
     def matched(self, topics: Iterable[str]) -> bool:
         """True once every topic of ``topics`` but the clock has a subscriber (the volatile topics lose

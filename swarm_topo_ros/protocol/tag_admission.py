@@ -12,7 +12,7 @@ front of the :class:`~swarm_topo_ros.protocol.lossless_tracker.LosslessTracker`
   ``/swarm/status`` (``"unknown agent"``);
 - **not authenticated** (only when the run has a tag key,
   :mod:`~swarm_topo_ros.protocol.tag_auth`): a tag whose ``mac`` is not
-  its HMAC under the key (``"not authenticated"``);
+  its MAC under the key (``"not authenticated"``);
 - **no clock yet**: before the first status a tag cannot be judged; up to
   ``max_unclocked`` of them wait for it, more are refused
   (``"no swarm status yet"``);

@@ -266,3 +266,18 @@ def test_stale_metadata_is_detected_and_rebuilt(tmp_path):
     assert rep["action"] == "metadata"
     assert yaml.safe_load(meta_path.read_text()) == good
     assert open_bag(bag).complete
+
+
+def test_a_tag_recorded_before_the_mac_existed_reads_as_an_unauthenticated_tag():
+    """Bags recorded before EncounterTag.mac (20-byte tags) still replay and preload: 16 zero bytes appended."""
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from swarm_topo_msgs.msg import EncounterTag
+    from swarm_topo_ros.bag.decode import current_tag_cdr
+
+    new = serialize_message(tag(12_500_000_000, 3, 7))
+    old = new[:20]  # the layout before the mac: header, stamp, observer, observed
+    assert len(new) == 36 and current_tag_cdr(new) == new and current_tag_cdr(old) == new
+    back = deserialize_message(current_tag_cdr(old), EncounterTag)
+    assert (back.stamp.sec, back.stamp.nanosec, back.observer, back.observed) == (12, 500_000_000, 3, 7)
+    assert not back.mac.any()
