@@ -106,11 +106,14 @@ class RosParams:
     #: ``max_lead`` in a launched run).
     monitor_statuses_kept: int = 4096
     #: QoS depths: ``/swarm/status`` (transient local: a late reader gets the last ones), ``/clock``,
-    #: ``/barcodes`` (transient local: a late subscriber gets the last 50), ``/controller/phase``.
+    #: ``/barcodes`` (transient local: a late subscriber gets the last 50), ``/controller/phase`` (transient
+    #: local, the run's whole phase history: at depth 1 a new phase's message could replace the last one of
+    #: the phase before it in the writer's history before a slow reader had it, and the base station then
+    #: never computed that phase's phase-end barcode; seen in 2 of 7 full test runs).
     status_qos_depth: int = 100
     clock_qos_depth: int = 10
     barcode_qos_depth: int = 50
-    phase_qos_depth: int = 1
+    phase_qos_depth: int = 100
 
 
 ROS = RosParams()

@@ -50,9 +50,10 @@ def barcode_qos() -> QoSProfile:
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def phase_qos(depth: int = ROS.phase_qos_depth) -> QoSProfile:
-    """``/controller/phase``: reliable, transient local, depth 1 (a reader may keep more: ``depth``)."""
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+def phase_qos() -> QoSProfile:
+    """``/controller/phase``: reliable, transient local, depth ``ROS.phase_qos_depth`` (100: every phase
+    message of a run, so neither a slow reader nor a late one misses a phase)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=ROS.phase_qos_depth,
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 

@@ -83,7 +83,7 @@ class RunMonitorNode(Node):
         self.create_subscription(Barcode, ROS.barcode_topic, self._on_barcode, barcode_qos())
         # a deeper reader history than the contract's depth 1: an adaptive controller publishes
         # a phase's start and its extensions in quick succession, and every index must be seen
-        self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos(depth=20))
+        self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
         self._truth = FramesLog(frames_file)  # sim time s -> (N, 2) positions mm (ground truth)
         self.create_subscription(PoseArray, ROS.ground_truth_topic, self._on_poses, ground_truth_qos())
         self.create_subscription(RecorderStatus, ROS.recorder_status_topic, self._on_recorder, recorder_status_qos())

@@ -8,7 +8,12 @@ arrivals of the last ``kept`` statuses only, and takes each barcode's
 latency when it arrives, or, if it came before the status of its window end,
 when that status arrives.  A barcode whose status was already forgotten is
 counted in :attr:`BarcodeLatency.unknown` (none in a launched run: a barcode
-never lags its window end by more than ``max_lead`` s of sim time).
+never lags its window end by more than ``max_lead`` s of sim time).  A
+barcode that arrives before that status has latency 0: the base station
+cannot compute it before the status was published (it waits for the same
+status on its own subscription), so the monitor's copy of the status was
+simply delivered later than the barcode (seen once, by 4 ms, in a loaded
+full test run).
 """
 from __future__ import annotations
 
@@ -67,4 +72,5 @@ class BarcodeLatency:
         elif k == 0 and self._seen > len(arrivals) and arrivals[0][0] > window_end + self.eps:
             self.unknown += 1
         else:
-            self.latencies.append((float(window_end), bool(phase_end), float(arrived) - arrivals[k][1]))
+            latency = max(0.0, float(arrived) - arrivals[k][1])
+            self.latencies.append((float(window_end), bool(phase_end), latency))

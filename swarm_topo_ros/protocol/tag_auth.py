@@ -16,8 +16,9 @@ with a key, the base station rejects those too:
   (128-bit) digest, personalised with :data:`PERSON` (domain separation),
   over a fixed 16-byte encoding of the tag's fields, ``struct.pack("<iIII",
   sec, nanosec, observer, observed)``.  It goes in ``EncounterTag.mac``.
-  Python's ``hashlib`` has it; 1.0 us a tag here, against 2.9 us for
-  HMAC-SHA256 (``bench/bench_ros_graph.py`` measures it in the graph);
+  Python's ``hashlib`` has it; 1.0-1.8 us a tag here, against 2.9-3.2 us
+  for HMAC-SHA256 (``bench/bench_tag_auth.py``, which also measures the
+  cost of signing and checking a tag);
 - **the check**: :meth:`TagAuth.verify`, in constant time
   (``hmac.compare_digest``).
 
@@ -73,7 +74,7 @@ class TagAuth:
 
     def mac(self, sec: int, nanosec: int, observer: int, observed: int) -> bytes:
         """The tag's MAC, :data:`MAC_BYTES` bytes."""
-        return blake2b(_FIELDS.pack(sec, nanosec, observer, observed), key=self._key, digest_size=MAC_BYTES,
+        return blake2b(tag_bytes(sec, nanosec, observer, observed), key=self._key, digest_size=MAC_BYTES,
                        person=PERSON).digest()
 
     def verify(self, sec: int, nanosec: int, observer: int, observed: int, mac: bytes) -> bool:

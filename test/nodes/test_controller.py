@@ -109,10 +109,11 @@ def test_schedule_switches_every_biobot_at_the_scheduled_sim_times(ctx):
     assert fin.name == "C" and fin.t_end == 6.0 and h.ctl.finished
     assert [m.index for m in h.phases] == [0, 1, 2, 2]
     assert [r.t_sim for r in h.ctl.switcher.results] == [0.0, 2.0, 5.0]
-    # the final message is transient local: a late subscriber still gets it
+    # the phase history is transient local: a late subscriber still gets every message, the final one last
     late = []
     h.probe.create_subscription(ControllerPhase, ROS.phase_topic, late.append, phase_qos())
-    assert spin_until(h.ex, lambda: bool(late), 5.0) and late[0].finished
+    assert spin_until(h.ex, lambda: len(late) == 4, 5.0)
+    assert [m.index for m in late] == [0, 1, 2, 2] and late[-1].finished
 
 
 def test_a_biobot_that_refuses_or_does_not_answer_is_counted_and_named(ctx):

@@ -26,6 +26,9 @@ def test_a_barcode_before_its_status_waits_for_it_and_a_forgotten_status_is_coun
     assert lat.latencies == []
     lat.status(2.0, 4.0)
     assert lat.latencies == [(2.0, False, 1.0)]
+    lat.barcode(2.5, False, 6.0)  # the monitor's copy of status 2.5 comes after the barcode: latency 0, not < 0
+    lat.status(2.5, 6.004)
+    assert lat.latencies[-1] == (2.5, False, 0.0)
     for k in range(30):  # the deque keeps the last 10 of these
         lat.status(3.0 + k, 10.0 + k)
     lat.barcode(4.0, False, 50.0)  # status 4.0 was forgotten: not a wrong number, counted as unknown
