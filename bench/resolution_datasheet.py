@@ -2,14 +2,19 @@
 
     .venv/bin/python bench/resolution_datasheet.py --seeds 0-39 --out out/resolution_tuning
     .venv/bin/python bench/resolution_datasheet.py --seeds 1000-1039 --out out/resolution_heldout
+    .venv/bin/python bench/resolution_datasheet.py --seeds 2000-2019 --densities 1 \
+        --sides 800,1200,1600,2000 --diameters 0,250,300,400,500 --out out/resolution_sizes
 
-Each trial: a square room (``--side`` mm) with one centred disc hole of each
+Each trial: a square room (each of ``--sides`` mm) with one centred disc hole of each
 ``--diameters`` (0 = none, the false-alarm control), ``--densities`` x the
 paper's agent density, RW from a uniform start, the shipped estimate at
 ``--t-end`` s (:mod:`swarm_topo_ros.study.resolution`).  Writes
 ``OUT/records.json``, ``OUT/sheet.json`` and ``OUT/sheet.md`` and prints the
 diameter the rule (:func:`~swarm_topo_ros.study.resolution.resolved_diameter`)
-gives.  At most 2 worker processes (the machine has 2 shared cores).
+gives, the reference threshold of the stated-resolution rule
+(:func:`~swarm_topo_ros.study.resolution.reference_threshold`) and how that
+rule splits the trials (:func:`~swarm_topo_ros.study.resolution.stated_check`).
+At most 2 worker processes (the machine has 2 shared cores).
 """
 from __future__ import annotations
 
@@ -22,7 +27,15 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from swarm_topo_ros.study.resolution import Trial, resolved_diameter, run_trial, sheet
+from swarm_topo_ros.defaults import EXPLORED
+from swarm_topo_ros.study.resolution import (
+    Trial,
+    reference_threshold,
+    resolved_diameter,
+    run_trial,
+    sheet,
+    stated_check,
+)
 
 
 def _seeds(text: str) -> list[int]:
@@ -40,26 +53,49 @@ def _cell(c: dict) -> str:
 
 def markdown(rows: list[dict], seeds: list[int]) -> str:
     lines = [f"Seeds {seeds[0]}-{seeds[-1]} ({len(seeds)} per cell); cells `k/n = p [Wilson 95 %]`.", "",
-             "| density x paper | agents | hole diameter, mm | P(seen: b0 = 1, b1 >= 1) | P(detected: (1, 1)) | "
-             "P(detected and confident) |",
-             "|---|---|---|---|---|---|"]
+             "| room side, mm | density x paper | agents | hole diameter, mm | P(seen: b0 = 1, b1 >= 1) | "
+             "P(detected: (1, 1)) | P(detected and confident) | P(confident miss: b1 = 0) "
+             "| threshold, s: median | stated resolution, mm: median [min, max] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        thr = "-" if r.get("threshold_median") is None else f"{r['threshold_median']:.2f}"
+        res = ("-" if r.get("resolution_median") is None else
+               f"{r['resolution_median']:.0f} [{r['resolution_range'][0]:.0f}, {r['resolution_range'][1]:.0f}]")
+        head = f"| {r.get('side', Trial.side):g} | {r['density_factor']:g} | {r['agents']} "
         if r["d"] > 0:
-            lines.append(f"| {r['density_factor']:g} | {r['agents']} | {r['d']:g} | {_cell(r['seen'])} | "
-                         f"{_cell(r['detected'])} | {_cell(r['detected_confident'])} |")
+            lines.append(f"{head}| {r['d']:g} | {_cell(r['seen'])} | {_cell(r['detected'])} | "
+                         f"{_cell(r['detected_confident'])} | {_cell(r['confident_miss'])} | {thr} | {res} |")
         else:
-            lines.append(f"| {r['density_factor']:g} | {r['agents']} | none | false alarm (b1 >= 1): "
-                         f"{_cell(r['false_alarm'])} | - | confident false alarm: "
-                         f"{_cell(r['false_alarm_confident'])} |")
+            lines.append(f"{head}| none | false alarm (b1 >= 1): {_cell(r['false_alarm'])} | - | "
+                         f"confident false alarm: {_cell(r['false_alarm_confident'])} | - | {thr} | {res} |")
     return "\n".join(lines) + "\n"
 
 
-def report(rows: list[dict], seeds: list[int], densities: list[float]) -> str:
-    """The sheet's markdown and the diameter the rule gives at each density."""
+def report(rows: list[dict], records: list[dict], seeds: list[int], densities: list[float],
+           sides: list[float]) -> str:
+    """The sheet's markdown, the diameter the rule gives at each side and density, the reference threshold
+    and the stated-resolution check."""
     lines = [markdown(rows, seeds)]
-    for f in densities:
-        lines.append(f"density x{f:g}: resolved diameter (Wilson lower bound >= 0.85 from it on): P(seen) "
-                     f"{resolved_diameter(rows, f)} mm, P(detected) {resolved_diameter(rows, f, key='detected')} mm")
+    for side in sides:
+        for f in densities:
+            lines.append(f"side {side:g} mm, density x{f:g}: resolved diameter (Wilson lower bound >= 0.85 from it "
+                         f"on): P(seen) {resolved_diameter(rows, f, side=side)} mm, "
+                         f"P(detected) {resolved_diameter(rows, f, key='detected', side=side)} mm")
+    if all("threshold" in r for r in records):
+        try:
+            ref = reference_threshold([r for r in records if r.get("side", Trial.side) == Trial.side],
+                                      EXPLORED.resolved_hole_diameter)
+            lines.append(f"reference threshold (95th percentile, {Trial.side:g} mm room, x1, holes >= "
+                         f"{EXPLORED.resolved_hole_diameter:g} mm): {ref:.3f} s")
+        except ValueError as exc:
+            lines.append(f"reference threshold: {exc}")
+    if all("resolution_mm" in r for r in records):
+        names = {"at_or_above": "hole >= the estimate's stated resolution",
+                 "below": "hole < the estimate's stated resolution",
+                 "product": f"hole >= {EXPLORED.resolved_hole_diameter:g} mm (the product's resolution)"}
+        for k, c in stated_check(records).items():
+            lines.append(f"{names[k]}: {c['n']} trials; P(seen) {_cell(c['seen'])}; P(confident) "
+                         f"{_cell(c['confident'])}; P((1, 1) given confident) {_cell(c['right_given_confident'])}")
     return "\n".join(lines)
 
 
@@ -70,7 +106,7 @@ def main(argv=None) -> int:
                     help="mm, comma list (0 = no hole)")
     ap.add_argument("--densities", type=_floats, default=_floats("0.5,1,2"), help="x the paper's density")
     ap.add_argument("--t-end", type=float, default=60.0, help="s of RW from a uniform start")
-    ap.add_argument("--side", type=float, default=800.0, help="room side, mm")
+    ap.add_argument("--sides", type=_floats, default=[Trial.side], help="room sides, mm, comma list")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--resheet", action="store_true", help="re-make the sheet from OUT/records.json (no runs)")
@@ -81,8 +117,10 @@ def main(argv=None) -> int:
             if r["d"] > 0 and "seen" not in r:
                 r["seen"] = r["betti"][0] == 1 and r["betti"][1] >= 1
         a.seeds, a.densities = sorted({r["seed"] for r in records}), sorted({r["density_factor"] for r in records})
+        a.sides = sorted({r.get("side", Trial.side) for r in records})
     else:
-        trials = [Trial(d, f, s, a.t_end, a.side) for f in a.densities for d in a.diameters for s in a.seeds]
+        trials = [Trial(d, f, s, a.t_end, side) for side in a.sides for f in a.densities for d in a.diameters
+                  for s in a.seeds]
         tic = time.perf_counter()
         if a.workers > 1:
             with Pool(a.workers) as pool:
@@ -95,7 +133,7 @@ def main(argv=None) -> int:
     (a.out / "records.json").write_text(json.dumps(records, indent=1))
     (a.out / "sheet.json").write_text(json.dumps(rows, indent=1))
     (a.out / "sheet.md").write_text(markdown(rows, a.seeds))
-    print(report(rows, a.seeds, a.densities))
+    print(report(rows, records, a.seeds, a.densities, a.sides))
     return 0
 
 

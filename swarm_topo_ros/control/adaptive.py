@@ -165,10 +165,12 @@ class AdaptivePolicy:
             return False
         return not describe_map(self.history + [PhaseRecord(motion="WF", betti=(int(betti[0]), int(betti[1])))]).consistent
 
-    def end_phase(self, t: float, betti: tuple[int, int], confident: bool | None = None) -> bool:
-        """Close the current phase at ``t`` (s) with its final Betti numbers and verdict; True if the run is over."""
+    def end_phase(self, t: float, betti: tuple[int, int], confident: bool | None = None,
+                  threshold: float | None = None) -> bool:
+        """Close the current phase at ``t`` (s) with its final Betti numbers, verdict and persistence
+        threshold (s); True if the run is over."""
         self.history.append(PhaseRecord(motion=self.motion(), betti=(int(betti[0]), int(betti[1])), t_end=t,
-                                        verdict=verdict_of(confident)))
+                                        verdict=verdict_of(confident), threshold=threshold))
         self._obs = []
         m = describe_map(self.history)
         had_rw = any(p.motion == "RW" for p in self.history)

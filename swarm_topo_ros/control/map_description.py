@@ -29,6 +29,11 @@ The map states only what the encounter data can support (docs/mapping.md):
   estimate at any time, contradicts the interior (``consistent`` False):
   walls do not move.  An undetermined closed WF estimate with more circles
   makes the holes claim undetermined.
+- **resolution**: the holes claim says from which diameter on (mm) its
+  estimate resolves holes, from that estimate's persistence threshold
+  (:func:`~swarm_topo_ros.topology.hole_resolution.hole_resolution`: the
+  significance rule is scale-free, so a larger arena's estimate counts only
+  larger holes).  "0 holes of at least 350 mm" does not deny a 250 mm one.
 - **passages**: no claim.  A narrow passage between rooms would need positive
   evidence of a bottleneck in the encounters; the one candidate measured (a
   sparse cut of the agents' encounter graph) does not tell a passage from the
@@ -45,6 +50,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from swarm_topo_ros.control.phase_record import PhaseRecord
+from swarm_topo_ros.topology.hole_resolution import hole_resolution
 
 __all__ = ["EXPLORING_MOTION", "INTERIOR_MOTIONS", "MapClaim", "TopologicalMap", "describe_map",
            "judge_map", "map_matches"]
@@ -62,7 +68,9 @@ class MapClaim:
     """One statement of the map: ``kind`` (components / holes / boundaries), its value, verdict, evidence.
 
     ``phases`` are the indices (in run order) of the phases whose estimates
-    support it; ``against`` those that contradict it.
+    support it; ``against`` those that contradict it.  ``resolution``: for
+    the holes claim, the smallest hole diameter (mm) its estimate resolves
+    (None: not known); smaller holes are neither claimed nor denied.
     """
 
     kind: str
@@ -71,10 +79,12 @@ class MapClaim:
     phases: tuple[int, ...] = ()
     against: tuple[int, ...] = ()
     note: str = ""
+    resolution: float | None = None
 
     def to_dict(self) -> dict:
         return {"kind": self.kind, "value": self.value, "confident": self.confident,
-                "phases": list(self.phases), "against": list(self.against), "note": self.note}
+                "phases": list(self.phases), "against": list(self.against), "note": self.note,
+                "resolution_mm": self.resolution}
 
 
 @dataclass
@@ -107,10 +117,16 @@ class TopologicalMap:
     def boundaries(self) -> int | None:
         return self.value("boundaries")
 
+    @property
+    def hole_resolution(self) -> float | None:
+        """The smallest hole diameter (mm) the holes claim resolves (None: no claim, or not known)."""
+        c = self.claim("holes")
+        return None if c is None else c.resolution
+
     def to_dict(self) -> dict:
         return {"components": self.components, "holes": self.holes, "boundaries": self.boundaries,
-                "passages": None, "consistent": self.consistent, "confident": self.confident,
-                "claims": [c.to_dict() for c in self.claims], "text": self.text}
+                "hole_resolution_mm": self.hole_resolution, "passages": None, "consistent": self.consistent,
+                "confident": self.confident, "claims": [c.to_dict() for c in self.claims], "text": self.text}
 
 
 def _plural(n: int, one: str, many: str) -> str:
@@ -140,7 +156,8 @@ def _interior_claims(phases: list[PhaseRecord], interior: list[int]) -> tuple[Ma
     comp = MapClaim("components", b0, ok and not fewer_parts, agree0, fewer_parts,
                     "an earlier confident estimate saw fewer components" if fewer_parts else why)
     holes = MapClaim("holes", b1, ok and not more_holes, agree1, more_holes,
-                     "another estimate saw more holes" if more_holes else why)
+                     "another estimate saw more holes" if more_holes else why,
+                     hole_resolution(phases[basis].threshold))
     return comp, holes, basis
 
 
@@ -188,7 +205,7 @@ def describe_map(phases: list[PhaseRecord]) -> TopologicalMap:
     doubt = _more_circles(phases, walls, expected)
     if doubt and holes.confident:
         holes = MapClaim("holes", holes.value, False, holes.phases, holes.against + doubt,
-                         "a wall-following estimate closed more boundaries than the holes imply")
+                         "a wall-following estimate closed more boundaries than the holes imply", holes.resolution)
     claims = [comp, holes]
     consistent = None
     if walls:
@@ -196,7 +213,8 @@ def describe_map(phases: list[PhaseRecord]) -> TopologicalMap:
         claims.append(bound)
     confident = comp.confident and holes.confident and consistent is not False
     parts = _plural(comp.value, "component", "components")
-    text = (f"free space: {parts}, {_plural(holes.value, 'hole', 'holes')} "
+    sized = "" if holes.resolution is None else f" of at least {holes.resolution:.0f} mm"
+    text = (f"free space: {parts}, {_plural(holes.value, 'hole', 'holes')}{sized} "
             f"({_phase_names(phases, holes.phases)}"
             + ("" if holes.confident and comp.confident
                else "; undetermined: " + "; ".join(dict.fromkeys(n for n in (comp.note, holes.note) if n))) + ")")
@@ -212,27 +230,42 @@ def describe_map(phases: list[PhaseRecord]) -> TopologicalMap:
     return TopologicalMap(claims=claims, consistent=consistent, confident=confident, text=text)
 
 
-def judge_map(m: TopologicalMap, truth: dict) -> dict[str, bool]:
+def _stated_ranges(m: TopologicalMap, truth: dict) -> tuple[list[int], list[int]]:
+    """The truth's holes and boundaries ranges at the map's stated resolution: the holes the map says it
+    resolves (``truth["hole_diameters"]`` at least ``m.hole_resolution``, mm) must be counted."""
+    lo, hi = truth["holes"]
+    res = m.hole_resolution
+    if res is not None:
+        lo = min(lo, sum(1 for d in truth["hole_diameters"] if d >= res))
+    return [lo, hi], [truth["components"] + lo, truth["components"] + hi]
+
+
+def judge_map(m: TopologicalMap, truth: dict, stated: bool = False) -> dict[str, bool]:
     """Each claim of ``m`` against a truth of :func:`~swarm_topo_ros.sim.map_truth.map_truth`: kind -> right.
 
     ``truth`` has ``components`` (int) and ``holes`` / ``boundaries`` as
     ``[fewest, most]`` a correct map may state.  A boundary claim that does
     not say it traced them all (``consistent`` not True) is a lower bound.
+    ``stated``: judge the holes at the map's own stated resolution (holes
+    smaller than ``m.hole_resolution`` may be counted or not); default: at
+    ``ExploredParams.resolved_hole_diameter`` for every map.
     """
+    holes, bounds = _stated_ranges(m, truth) if stated else (truth["holes"], truth["boundaries"])
     out: dict[str, bool] = {}
     for c in m.claims:
         if c.kind == "components":
             out[c.kind] = c.value == truth["components"]
         elif c.kind == "holes":
-            lo, hi = truth["holes"]
+            lo, hi = holes
             out[c.kind] = lo <= c.value <= hi
         elif c.kind == "boundaries":
-            lo, hi = truth["boundaries"]
+            lo, hi = bounds
             out[c.kind] = lo <= c.value <= hi if m.consistent else c.value <= hi
     return out
 
 
-def map_matches(m: TopologicalMap, truth: dict) -> bool:
-    """Whether the map makes its free-space claims and every claim it makes is right against ``truth``."""
-    verdicts = judge_map(m, truth)
+def map_matches(m: TopologicalMap, truth: dict, stated: bool = False) -> bool:
+    """Whether the map makes its free-space claims and every claim it makes is right against ``truth``
+    (``stated``: at the map's own stated resolution, :func:`judge_map`)."""
+    verdicts = judge_map(m, truth, stated)
     return "holes" in verdicts and all(verdicts.values())

@@ -35,6 +35,8 @@ class PhaseRecord:
             confident.
         name, t_start (s), n_events: the phase's name, start, and the events in that estimate's window
             ("", 0.0, 0 where not known).
+        threshold: that estimate's persistence threshold, s (None: not known); an interior estimate's
+            resolution in mm follows from it (topology/hole_resolution.py).
     """
 
     motion: str
@@ -44,6 +46,7 @@ class PhaseRecord:
     name: str = ""
     t_start: float = 0.0
     n_events: int = 0
+    threshold: float | None = None
 
     @property
     def trusted(self) -> bool:
@@ -56,7 +59,8 @@ class PhaseRecord:
         return None if self.verdict is None else self.verdict == CONFIDENT
 
     def to_dict(self) -> dict:
-        """JSON-native: name, motion, t_start, t_end, betti (a list), n_events, verdict."""
+        """JSON-native: name, motion, t_start, t_end, betti (a list), n_events, verdict, threshold."""
         d = dataclasses.asdict(self)
         return {k: d[k] for k in ("name", "motion", "t_start", "t_end")} | {
-            "betti": list(self.betti), "n_events": self.n_events, "verdict": self.verdict}
+            "betti": list(self.betti), "n_events": self.n_events, "verdict": self.verdict,
+            "threshold": self.threshold}

@@ -95,6 +95,13 @@ class TopologyParams:
     #: (topology/agent_groups.py, significance.check_components: agents that met share a component of
     #: free space).  A physical argument, no fitted number; False = the rule of before (measurements).
     physical_components: bool = True
+    #: The persistence threshold (s) up to which the resolution datasheet's ``resolved_hole_diameter``
+    #: holds: the 95th percentile of the thresholds of its tuning trials at the paper's density (seeds
+    #: 0-39, 800 mm room, holes 200-400 mm, 160 trials: median 3.63 s, 95th percentile 4.16 s).  An
+    #: interior estimate with a larger threshold resolves proportionally larger holes only
+    #: (topology/hole_resolution.py; a fit, checked on held-out seeds and arena sizes in
+    #: docs/resolution.md "Arena size").
+    resolution_reference_threshold: float = 4.16
 
 
 TOPOLOGY = TopologyParams()

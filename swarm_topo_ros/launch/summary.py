@@ -124,7 +124,8 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     sim_time = (mon.sim_time if mon is not None else None) or 0.0
     # the topological map from the phases' Betti numbers only (paper Sec. V.B), judged against the geometry
     estimated = [PhaseRecord(name=p["name"], motion=p["motion"], betti=tuple(p["betti"]), t_start=p["t_start"],
-                             t_end=p["t_end"], verdict=p["verdict"], n_events=p["n_events"] or 0)
+                             t_end=p["t_end"], verdict=p["verdict"], n_events=p["n_events"] or 0,
+                             threshold=p["persistence_threshold"])
                  for p in phases if p["betti"] is not None]
     topo_map = describe_map(estimated)
     rooms = arena.map_regions()[0]
@@ -148,6 +149,8 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
         "map": {**topo_map.to_dict(), "truth": truth_map, "correct": map_matches(topo_map, truth_map),
                 "explored_truth": explored_map,
                 "correct_explored": None if explored_map is None else map_matches(topo_map, explored_map),
+                "correct_explored_stated": None if explored_map is None else map_matches(topo_map, explored_map,
+                                                                                         stated=True),
                 "claims_right": None if explored_map is None else judge_map(topo_map, explored_map)},
         "tags_published": None if mon is None else mon.tags_published,
         "tags_received": None if mon is None else mon.tags_received,

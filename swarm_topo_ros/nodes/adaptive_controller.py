@@ -156,7 +156,7 @@ class AdaptiveControllerNode(ControllerNodeBase):
         self._barcodes = {t: m for t, m in self._barcodes.items() if t > T + self.time_tolerance}
         betti = (int(msg.betti[0]), int(msg.betti[1])) if len(msg.betti) >= 2 else (int(msg.betti[0]), 0)
         d = self.loop.decide(T, betti, int(msg.n_events_window), float(msg.window_end) - float(msg.window_start),
-                             msg.verdict or CONFIDENT)
+                             msg.verdict or CONFIDENT, float(msg.persistence_threshold))
         if d.kind == EXTEND:
             sw.phase = d.phase
             self.output.publish(sw, self.t_sim)

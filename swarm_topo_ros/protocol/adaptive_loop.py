@@ -84,9 +84,10 @@ class AdaptiveLoop:
         """Sim time (s) of the next decision (the current phase's provisional end); None once finished."""
         return None if self.finished else self.phase.t_end
 
-    def decide(self, t: float, betti: tuple[int, int], n_events: int, window: float, verdict: str) -> Decision:
+    def decide(self, t: float, betti: tuple[int, int], n_events: int, window: float, verdict: str,
+               threshold: float | None = None) -> Decision:
         """Take the periodic barcode at decision time ``t`` (s): its Betti numbers, the events in its
-        window, the window's length (s) and its verdict."""
+        window, the window's length (s), its verdict and its persistence threshold (s, None: not known)."""
         if self.finished:
             raise RuntimeError(f"the adaptive run is over; no decision at t = {t:g} s")
         betti = (int(betti[0]), int(betti[1]))
@@ -96,9 +97,9 @@ class AdaptiveLoop:
             return Decision(EXTEND, self.phase, self.index)
         ended = dataclasses.replace(self.phase, t_end=t)
         record = PhaseRecord(name=ended.name, motion=ended.motion, t_start=ended.t_start, t_end=t, betti=betti,
-                             n_events=int(n_events), verdict=verdict)
+                             n_events=int(n_events), verdict=verdict, threshold=threshold)
         self.records.append(record)
-        if self.policy.end_phase(t, betti, confident):
+        if self.policy.end_phase(t, betti, confident, threshold):
             self.finished = True
             self.phase = ended
             return Decision(FINISH, ended, self.index, record)

@@ -59,6 +59,8 @@ class LoopResult:
     explored_map: dict = field(default_factory=dict)
     #: the final map against ``explored_map``
     map_correct_explored: bool = False
+    #: the same at the map's own stated hole resolution (``judge_map(..., stated=True)``)
+    map_correct_stated: bool = False
     #: the final map's claims against ``explored_map``: kind -> right
     claims_right: dict = field(default_factory=dict)
     #: sim time (s) at which the map, as known then, first became correct and stayed so (None: never)
@@ -119,7 +121,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             if step % stride:
                 continue
             est, n_ev, win = _barcode(events, barcodes.periodic_job(t), topology, seed)
-            decision = loop.decide(t, tuple(est.betti), n_ev, win, est.verdict)
+            decision = loop.decide(t, tuple(est.betti), n_ev, win, est.verdict, float(est.threshold))
             if decision.kind == EXTEND:
                 _publish(barcodes, decision.index, decision.phase, t)
                 continue
@@ -140,7 +142,8 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             assert job is not None
             est, n_ev, _ = _barcode(events, job, topology, seed)
             record = PhaseRecord(name=phase.name, motion=phase.motion, t_start=phase.t_start, t_end=t,
-                                 betti=tuple(est.betti), n_events=n_ev, verdict=est.verdict)
+                                 betti=tuple(est.betti), n_events=n_ev, verdict=est.verdict,
+                                 threshold=float(est.threshold))
         res.phases.append(record)
         history.append(record)
         now = describe_map(history)
@@ -164,6 +167,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     res.map_correct = map_matches(m, truth_map)
     res.explored_map = map_truth(arena, np.asarray(frames), regions=regions)
     res.map_correct_explored = map_matches(m, res.explored_map)
+    res.map_correct_stated = map_matches(m, res.explored_map, stated=True)
     res.claims_right = judge_map(m, res.explored_map)
     res.sim_time = swarm.t
     res.wall_time = time.perf_counter() - tic

@@ -60,7 +60,8 @@ def map_truth(arena: Arena, frames: np.ndarray | None = None, params: ExploredPa
     ``frames`` None: every room counts as covered (the whole arena's truth).
     ``regions``: ``arena.map_regions()[0]`` if already computed.  Returns
     ``{"components": int, "holes": [lo, hi], "boundaries": [lo, hi], "rooms": covered rooms,
-    "coverage": [per room], "covered": [per room]}``.
+    "coverage": [per room], "covered": [per room], "hole_diameters": [mm, of every covered hole of at
+    least min_hole_diameter, largest first]}``.
     """
     rooms = arena.map_regions()[0] if regions is None else regions
     coverage = [1.0] * len(rooms) if frames is None else region_coverage(rooms, frames, params)
@@ -71,4 +72,5 @@ def map_truth(arena: Arena, frames: np.ndarray | None = None, params: ExploredPa
     hi = sum(1 for d in diam if d >= params.min_hole_diameter)
     components = sum(1 for p in arena.polygons if any(p.buffer(1.0).intersects(r) for r in kept))
     return {"components": components, "holes": [lo, hi], "boundaries": [components + lo, components + hi],
-            "rooms": len(kept), "coverage": [round(c, 4) for c in coverage], "covered": covered}
+            "rooms": len(kept), "coverage": [round(c, 4) for c in coverage], "covered": covered,
+            "hole_diameters": sorted((round(d, 1) for d in diam if d >= params.min_hole_diameter), reverse=True)}

@@ -96,9 +96,9 @@ def run_map_trial(trial: MapTrial) -> dict:
     wrong = [k for k, ok in res.claims_right.items() if not ok]
     return {**rec, "arena": arena.source, "agents": agents, "unambiguous": arena_unambiguous(arena),
             "hole_diameters": [round(d, 1) for d in hole_diameters(arena)],
-            "phases": [[p.motion, list(p.betti), p.t_end, p.verdict] for p in res.phases],
+            "phases": [[p.motion, list(p.betti), p.t_end, p.verdict, p.threshold] for p in res.phases],
             "map": m, "truth": truth, "confident": bool(m.get("confident")),
-            "correct": res.map_correct_explored, "wrong_claims": wrong,
+            "correct": res.map_correct_explored, "correct_stated": res.map_correct_stated, "wrong_claims": wrong,
             "t_confident": res.t_map_confident, "sim_time": res.sim_time, "wall_time": res.wall_time}
 
 
@@ -111,8 +111,12 @@ def _row(name: str, rs: list[dict]) -> dict:
     conf = [r for r in rs if r["confident"]]
     times = [r["t_confident"] for r in conf if r["t_confident"] is not None]
     wrong = {k: sum(k in r["wrong_claims"] for r in rs) for k in CLAIM_KINDS}
+    res = [r.get("map", {}).get("hole_resolution_mm") for r in conf]
+    res = [x for x in res if x is not None]
     return {"set": name, "n": len(rs), "confident": _cell(len(conf), len(rs)),
             "correct_given_confident": _cell(sum(r["correct"] for r in conf), len(conf)),
+            "stated_correct_given_confident": _cell(sum(bool(r.get("correct_stated")) for r in conf), len(conf)),
+            "resolution_median": float(np.median(res)) if res else None,
             "correct": _cell(sum(r["correct"] for r in rs), len(rs)),
             "correct_and_confident": _cell(sum(r["correct"] for r in conf), len(rs)),
             "t_confident_median": float(np.median(times)) if times else None,
@@ -138,11 +142,14 @@ def map_markdown(rows: list[dict], title: str) -> str:
     """A markdown table of :func:`map_table`'s rows under a bold ``title``."""
     lines = [f"**{title}**", "",
              "| set | runs | confident map | correct, given confident | correct | correct and confident "
+             "| correct at the stated resolution, given confident | stated resolution, median (mm) "
              "| t to confident map: median / p90 (s) | wrong claims (" + " / ".join(CLAIM_KINDS) + ") |",
-             "|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         t = "-" if r["t_confident_median"] is None else f"{r['t_confident_median']:.0f} / {r['t_confident_p90']:.0f}"
         w = " / ".join(str(r["wrong_claims"][k]) for k in CLAIM_KINDS)
+        res = "-" if r["resolution_median"] is None else f"{r['resolution_median']:.0f}"
         lines.append(f"| {r['set']} | {r['n']} | {_fmt(r['confident'])} | {_fmt(r['correct_given_confident'])} "
-                     f"| {_fmt(r['correct'])} | {_fmt(r['correct_and_confident'])} | {t} | {w} |")
+                     f"| {_fmt(r['correct'])} | {_fmt(r['correct_and_confident'])} "
+                     f"| {_fmt(r['stated_correct_given_confident'])} | {res} | {t} | {w} |")
     return "\n".join(lines) + "\n"

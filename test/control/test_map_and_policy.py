@@ -101,6 +101,27 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
     assert (old.components, old.holes) == (1, 1) and old.claim("holes").against == (1,) and not old.confident
 
 
+def test_the_holes_claim_states_its_resolution_and_is_judged_at_it_on_request():
+    """The estimate's persistence threshold sets the smallest hole it resolves (topology/hole_resolution.py)."""
+    from swarm_topo_ros.defaults import EXPLORED, TOPOLOGY
+
+    ref = TOPOLOGY.resolution_reference_threshold
+    big = [PhaseRecord(motion="RW", betti=(1, 0), t_end=300.0, verdict="confident", threshold=1.75 * ref)]
+    m = describe_map(big)
+    assert m.hole_resolution == 1.75 * EXPLORED.resolved_hole_diameter == 350.0
+    assert "0 holes of at least 350 mm" in m.text and m.to_dict()["hole_resolution_mm"] == 350.0
+    # a room with one 300 mm hole: wrong at the product's 200 mm, right at the 350 mm the map states
+    room = {"components": 1, "holes": [1, 1], "boundaries": [2, 2], "rooms": 1, "hole_diameters": [300.0]}
+    assert not map_matches(m, room) and map_matches(m, room, stated=True)
+    assert judge_map(m, room, stated=True) == {"components": True, "holes": True}
+    # a 400 mm hole is one the map says it resolves: wrong either way
+    assert not map_matches(m, {**room, "hole_diameters": [400.0]}, stated=True)
+    # a small arena's estimate resolves no finer than the datasheet showed; an unknown threshold states none
+    small = describe_map([PhaseRecord(motion="RW", betti=(1, 1), verdict="confident", threshold=0.5 * ref)])
+    assert small.hole_resolution == EXPLORED.resolved_hole_diameter
+    assert describe_map([ph("RW", (1, 1), 10.0, True)]).hole_resolution is None
+
+
 def test_truth_maps_from_geometry():
     assert builtin_arena("d1").truth_map() == {"regions": [{"holes": 0}], "passages": 0}
     assert builtin_arena("d3").truth_map() == {"regions": [{"holes": 0}, {"holes": 1}], "passages": 1}

@@ -29,13 +29,16 @@ def test_one_trial_is_a_real_adaptive_run_judged_claim_by_claim():
     json.dumps(r, allow_nan=False)
 
 
-def _rec(confident: bool, correct: bool, unambiguous: bool = True, t: float | None = 300.0, wrong=()) -> dict:
+def _rec(confident: bool, correct: bool, unambiguous: bool = True, t: float | None = 300.0, wrong=(),
+         stated: bool | None = None, resolution: float | None = 200.0) -> dict:
     return {"confident": confident, "correct": correct, "unambiguous": unambiguous,
-            "t_confident": t if confident else None, "wrong_claims": list(wrong)}
+            "t_confident": t if confident else None, "wrong_claims": list(wrong),
+            "correct_stated": correct if stated is None else stated, "map": {"hole_resolution_mm": resolution}}
 
 
 def test_the_table_counts_with_wilson_intervals_and_sets_apart_ambiguous_arenas():
-    recs = [_rec(True, True, t=100.0), _rec(True, True, t=300.0), _rec(True, False, wrong=["holes"]),
+    recs = [_rec(True, True, t=100.0), _rec(True, True, t=300.0),
+            _rec(True, False, wrong=["holes"], stated=True, resolution=400.0),
             _rec(False, False, wrong=["holes", "boundaries"]), _rec(False, True, unambiguous=False),
             {"error": "no valid draw", "seed": 0}]
     rows = map_table(recs)
@@ -44,6 +47,9 @@ def test_the_table_counts_with_wilson_intervals_and_sets_apart_ambiguous_arenas(
     assert a["n"] == 5 and (a["confident"]["k"], a["confident"]["n"]) == (3, 5)
     assert (a["correct_given_confident"]["k"], a["correct_given_confident"]["n"]) == (2, 3)
     assert a["correct"]["k"] == 3 and a["correct_and_confident"]["k"] == 2
+    # the map that missed a hole under the 400 mm it stated is right at its stated resolution
+    assert (a["stated_correct_given_confident"]["k"], a["stated_correct_given_confident"]["n"]) == (3, 3)
+    assert a["resolution_median"] == 200.0
     assert (a["confident"]["lo"], a["confident"]["hi"]) == wilson_interval(3, 5)
     assert a["t_confident_median"] == 300.0 and a["wrong_claims"] == {"components": 0, "holes": 2, "boundaries": 1,
                                                                       "passages": 0}
