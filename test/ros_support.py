@@ -140,10 +140,13 @@ def wait_until(pred, timeout: float, period: float = 0.05) -> bool:
 
 # --- processes --------------------------------------------------------------------------------------------
 
-def start_recorder(bag: Path, env: dict, *, flush_period: float = 0.2, log: Path | None = None) -> subprocess.Popen:
-    """The recorder node as a process writing ``bag``."""
+def start_recorder(bag: Path, env: dict, *, flush_period: float = 0.2, log: Path | None = None,
+                   **params) -> subprocess.Popen:
+    """The recorder node as a process writing ``bag`` (``params``: more of its parameters)."""
     cmd = [sys.executable, "-m", "swarm_topo_ros.nodes.recorder", str(bag), "--ros-args",
            "-p", f"flush_period:={flush_period}"]
+    for k, v in params.items():
+        cmd += ["-p", f"{k}:={v}"]
     out = open(log, "w") if log else subprocess.DEVNULL
     return subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT)
 

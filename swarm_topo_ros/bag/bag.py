@@ -16,6 +16,8 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..defaults import ROS
+from ..protocol.tag_shards import tag_topics_in
 from ..timebase import ns_to_seconds
 from .mcap_scan import McapScan
 
@@ -108,6 +110,22 @@ class Bag:
             raise BagTopicError(f"{self.path}: topic {topic} has type {have.type}, expected {msgtype}; the "
                                 f"bag has {self.topic_list()}")
         return have
+
+    @property
+    def tag_topics(self) -> list[str]:
+        """The bag's encounter-tag topics: ``/encounter_tags``, or the shards of a sharded run
+        (``protocol/tag_shards.py``)."""
+        return tag_topics_in(self.topics)
+
+    def require_tags(self, msgtype: str) -> list[str]:
+        """:attr:`tag_topics`, each of type ``msgtype``; :class:`BagTopicError` when there is none (named as
+        ``/encounter_tags``) or one has another type."""
+        topics = self.tag_topics
+        if not topics:
+            self.require(ROS.tag_topic, msgtype)
+        for t in topics:
+            self.require(t, msgtype)
+        return topics
 
     def topic_list(self) -> str:
         """The topics as one line: ``name (type, N messages), ...`` by name, or ``no topics at all``."""

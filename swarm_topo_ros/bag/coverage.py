@@ -28,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..defaults import ROS
 from ..protocol.lossless_tracker import LosslessTracker
 
 __all__ = ["CdrError", "RecordingProgress", "Shortfall", "bag_shortfall", "cdr_stamp_ns", "cdr_status",
@@ -161,5 +160,5 @@ def bag_shortfall(bag, tag_stamps_ns: np.ndarray | None = None, statuses: list |
         return None
     last = max(statuses, key=lambda m: (m.stamp.sec, m.stamp.nanosec))
     if tag_stamps_ns is None:
-        tag_stamps_ns = read_tags(bag)[0] if ROS.tag_topic in bag.topics else np.zeros(0, dtype=np.int64)
+        tag_stamps_ns = read_tags(bag)[0] if bag.tag_topics else np.zeros(0, dtype=np.int64)
     return tag_shortfall(tag_stamps_ns, stamp_to_ns(last.stamp.sec, last.stamp.nanosec), int(last.tags_published))

@@ -1,7 +1,7 @@
 """Decoding a bag's messages: encounter tags, events, statuses, phases (pure: rosbags + numpy, no rclpy).
 
 - :func:`read_tags`: every ``swarm_topo_msgs/msg/EncounterTag`` of the tag
-  topic (``ROS.tag_topic``) as three int64 arrays of shape ``(n,)``:
+  topics (``ROS.tag_topic``, or the shards of a sharded run) as three int64 arrays of shape ``(n,)``:
   ``t_ns`` (the tag's stamp, sim time in integer ns), ``observer``,
   ``observed``; in log-time order, raw (duplicates kept; the ``mac`` is not
   read: a bag's integrity is its CRCs').  The common CDR layouts (little
@@ -73,14 +73,19 @@ def _tags_fast(datas: list[bytes]) -> tuple[np.ndarray, np.ndarray, np.ndarray] 
     return t_ns, words[:, 2].astype(np.int64), words[:, 3].astype(np.int64)
 
 
-def read_tags(bag: Bag | str | Path, topic: str = ROS.tag_topic) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every tag of ``topic`` as ``(t_ns, observer, observed)``, int64 arrays of shape ``(n,)``.
+def read_tags(bag: Bag | str | Path, topic: str | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every tag of ``topic`` (None: of every tag topic of the bag, the shards of a sharded run merged,
+    ``Bag.tag_topics``) as ``(t_ns, observer, observed)``, int64 arrays of shape ``(n,)``.
 
     ``t_ns`` is the tag's stamp (sim time, ns); log-time order; raw (duplicates and malformed tags kept).
     """
     bag = _as_bag(bag)
-    bag.require(topic, TAG_TYPE)
-    datas = [d for _t, _ts, d in bag.messages([topic])]
+    if topic is None:
+        topics = bag.require_tags(TAG_TYPE)
+    else:
+        bag.require(topic, TAG_TYPE)
+        topics = [topic]
+    datas = [d for _t, _ts, d in bag.messages(topics)]
     if not datas:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     fast = _tags_fast(datas)
@@ -93,7 +98,7 @@ def read_tags(bag: Bag | str | Path, topic: str = ROS.tag_topic) -> tuple[np.nda
     return rows[:, 0].copy(), rows[:, 1].copy(), rows[:, 2].copy()
 
 
-def read_events(bag: Bag | str | Path, topic: str = ROS.tag_topic) -> Events:
+def read_events(bag: Bag | str | Path, topic: str | None = None) -> Events:
     """Canonical :class:`Events` (sorted, deduplicated, ``a < b``) of the bag's encounter tags (t in s).
 
     Tags with observer == observed (malformed) are left out, as the base station drops them.

@@ -55,12 +55,13 @@ def bag_info(bag: Bag | str | Path) -> dict:
                     "serialization_format": t.serialization_format}
                    for t in sorted(bag.topics.values(), key=lambda t: t.name)],
     }
-    tag = bag.topics.get(ROS.tag_topic)
+    tags = [bag.topics[t] for t in bag.tag_topics]  # /encounter_tags, or every shard of a sharded run
     t_ns = np.zeros(0, dtype=np.int64)
-    if tag is not None and tag.type == TAG_TYPE and tag.count:
+    if tags and all(t.type == TAG_TYPE for t in tags) and sum(t.count for t in tags):
         t_ns, _i, _j = read_tags(bag)
         info["tags"] = {"count": int(t_ns.size), "sim_start_s": ns_to_seconds(int(t_ns.min())),
-                        "sim_end_s": ns_to_seconds(int(t_ns.max())), "events": len(read_events(bag))}
+                        "sim_end_s": ns_to_seconds(int(t_ns.max())), "events": len(read_events(bag)),
+                        "topics": [t.name for t in tags]}
     st = bag.topics.get(ROS.status_topic)
     statuses = read_statuses(bag) if st is not None and st.type == STATUS_TYPE and st.count else []
     if statuses:

@@ -5,7 +5,7 @@ means preloading, not the random seed.)
 
 A base station restarted mid-run has missed every tag published while it
 was down; the recorder has not.  :func:`preload_base_station` replays the
-bag's tag (``ROS.tag_topic``), status (``ROS.status_topic``) and phase
+bag's tags (``ROS.tag_topic``, or every shard of a sharded run), status (``ROS.status_topic``) and phase
 (``ROS.phase_topic``) messages, in the recorder's receive order, through the
 node's public ``ingest_tag`` / ``ingest_status`` / ``ingest_phase``, so its
 event store, lossless accounting, phases and barcode schedule are exactly
@@ -67,8 +67,8 @@ def preload_base_station(node, bag_path: str | Path, *, settle_s: float = 1.0, o
         time.sleep(wait)
     read_ns = time.time_ns()
     bag = open_bag(bag_path)
-    bag.require(ROS.tag_topic, TAG_TYPE)
-    handlers = {ROS.tag_topic: (EncounterTag, node.ingest_tag)}
+    tag_topics = set(bag.require_tags(TAG_TYPE))  # every shard of a sharded run
+    handlers = {t: (EncounterTag, node.ingest_tag) for t in sorted(tag_topics)}
     if ROS.status_topic in bag.topics:
         bag.require(ROS.status_topic, STATUS_TYPE)
         handlers[ROS.status_topic] = (SwarmStatus, node.ingest_status)
@@ -80,10 +80,11 @@ def preload_base_station(node, bag_path: str | Path, *, settle_s: float = 1.0, o
     counts = dict.fromkeys(handlers, 0)
     for topic, log_ns, data in bag.messages(list(handlers)):
         cls, ingest = handlers[topic]
-        msg = deserialize_message(current_tag_cdr(data) if topic == ROS.tag_topic else data, cls)
+        is_tag = topic in tag_topics
+        msg = deserialize_message(current_tag_cdr(data) if is_tag else data, cls)
         ingest(msg)
         counts[topic] += 1
-        if topic == ROS.tag_topic and log_ns >= cut:
+        if is_tag and log_ns >= cut:
             recent.add((msg.stamp.sec, msg.stamp.nanosec, msg.observer, msg.observed))
     node.get_logger().info(f"preloaded from {bag.path}{'' if bag.complete else ' (being recorded)'}: "
                            + ", ".join(f"{t} {n}" for t, n in counts.items())

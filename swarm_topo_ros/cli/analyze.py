@@ -18,7 +18,8 @@ from swarm_topo_ros.topology.agent_groups import run_labels
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("analyze", help="run the topology pipeline offline on a recorded bag",
-                       description="Read the encounter tags of a rosbag2 bag (/encounter_tags; duplicates, other "
+                       description="Read the encounter tags of a rosbag2 bag (/encounter_tags, or every "
+                                   "/encounter_tags/shard_K of a sharded run; duplicates, other "
                                    "topics and any order are fine), run the encounter-complex pipeline on the "
                                    "window ending at --t-end and, if the bag holds /controller/phase messages, "
                                    "once per controller phase over that phase's window [max(t_start, t_end - "

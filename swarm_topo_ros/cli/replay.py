@@ -28,6 +28,7 @@ from swarm_topo_ros.cli import validate as v
 from swarm_topo_ros.cli.common import add_topology_args, bad_input, topology_params, warn_short_bag
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.jsonio import write_json
+from swarm_topo_ros.protocol.tag_shards import shards_in
 from swarm_topo_ros.timebase import ns_to_seconds
 
 #: Messages the player may be ahead of the base station, per topic.
@@ -80,9 +81,9 @@ def _env_domain_id() -> int:
         bad_input(f"ROS_DOMAIN_ID in the environment {exc} (or give --domain-id)")
 
 
-def _station_parameters(params, args: argparse.Namespace) -> list:
+def _station_parameters(params, args: argparse.Namespace, tag_shards: int = 1) -> list:
     """The base station's parameter overrides: the topology options, ``--seed``, ``--barcode-period``,
-    ``--tag-key``."""
+    ``--tag-key`` and the bag's tag shards."""
     from rclpy.parameter import Parameter
 
     window = math.inf if params.window is None else float(params.window)
@@ -92,7 +93,8 @@ def _station_parameters(params, args: argparse.Namespace) -> list:
             Parameter("window", Parameter.Type.DOUBLE, window),
             Parameter("min_persistence_fraction", Parameter.Type.DOUBLE, params.min_persistence_fraction),
             Parameter("seed", Parameter.Type.INTEGER, args.seed),
-            Parameter("barcode_period", Parameter.Type.DOUBLE, float(args.barcode_period))] + (
+            Parameter("barcode_period", Parameter.Type.DOUBLE, float(args.barcode_period)),
+            Parameter("tag_shards", Parameter.Type.INTEGER, int(tag_shards))] + (
         [Parameter("tag_key_file", Parameter.Type.STRING, str(args.tag_key))] if args.tag_key else [])
 
 
@@ -119,7 +121,7 @@ def _play(spin: _Spinner, station, player, messages: list, rate: float | None) -
     The player is never more than :data:`MAX_IN_FLIGHT` messages ahead of what the station has taken,
     and each phase is taken before the next is sent (its history is 1).  Returns the messages sent.
     """
-    kind = {ROS.tag_topic: "tags", ROS.status_topic: "status", ROS.phase_topic: "phase"}
+    kind = {ROS.status_topic: "status", ROS.phase_topic: "phase"} | {t: "tags" for t in player.tag_topics}
     sent = {"tags": 0, "status": 0, "phase": 0}
     tic = time.perf_counter()
     t_log0 = messages[0][1] if messages else 0
@@ -154,7 +156,8 @@ def _wait_for_barcodes(spin: _Spinner, station, player) -> None:
             n, quiet = len(player.barcodes), time.monotonic()
 
 
-def _replay(messages: list, topics: list[str], params, args: argparse.Namespace, domain: int) -> dict:
+def _replay(messages: list, topics: list[str], tag_topics: list[str], params, args: argparse.Namespace,
+            domain: int) -> dict:
     """Run the station and the player on their own context; the replayed barcodes (dicts) and the counts."""
     import rclpy
     from rclpy.experimental import EventsExecutor
@@ -166,8 +169,9 @@ def _replay(messages: list, topics: list[str], params, args: argparse.Namespace,
     rclpy.init(context=ctx, domain_id=domain)
     station = None
     try:
-        station = CountingBaseStation(context=ctx, parameter_overrides=_station_parameters(params, args))
-        player = BagPlayer(context=ctx)
+        shards = shards_in(tag_topics)
+        station = CountingBaseStation(context=ctx, parameter_overrides=_station_parameters(params, args, shards))
+        player = BagPlayer(context=ctx, tag_topics=tag_topics)
         executor = EventsExecutor(context=ctx)
         executor.add_node(station)
         executor.add_node(player)
@@ -221,15 +225,16 @@ def _print_report(bag, r: dict, cmp: dict | None, out: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarm_topo_ros.bag import BagError, bag_shortfall, open_bag
+    from swarm_topo_ros.bag import bag_shortfall, open_bag
     from swarm_topo_ros.bag.compare import compare_barcodes
     from swarm_topo_ros.bag.types import TAG_TYPE
 
     try:
         bag = open_bag(args.bag)
-        bag.require(ROS.tag_topic, TAG_TYPE)
+        tag_topics = bag.require_tags(TAG_TYPE)
+        shards_in(tag_topics)
         short = bag_shortfall(bag)
-    except BagError as exc:
+    except ValueError as exc:  # a BagError, or the tags of two runs (shards_in)
         bad_input(str(exc))
     if args.tag_key is not None:
         from swarm_topo_ros.protocol.tag_auth import TagKeyError, load_key
@@ -247,8 +252,8 @@ def run(args: argparse.Namespace) -> int:
     domain = args.domain_id if args.domain_id is not None else _env_domain_id()
     from swarm_topo_ros.nodes.bag_player import PLAYED_TOPICS
 
-    topics = [t for t in PLAYED_TOPICS if t in bag.topics]
-    r = _replay(list(bag.messages(topics)), topics, params, args, domain)
+    topics = tag_topics + [t for t in PLAYED_TOPICS if t in bag.topics]
+    r = _replay(list(bag.messages(topics)), topics, tag_topics, params, args, domain)
 
     recorded = _recorded_barcodes(bag)
     cmp = compare_barcodes(recorded, r["barcodes"]) if recorded else None

@@ -72,6 +72,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="authenticate the encounter tags: a fresh key in DIR/tag.key (mode 0600, never on the "
                         "graph) for the emulator and the base station; every tag carries its MAC and the base "
                         "station refuses tags whose MAC does not check (forged pairs included; docs/ros_graph.md)")
+    p.add_argument("--tag-shards", type=v.positive_int, default=None, metavar="K",
+                   help="carry the encounter tags on K topics, /encounter_tags/shard_0 .. shard_{K-1} (biobot i "
+                        "on shard i mod K), one reader each in the base station and the recorder: one DDS reader "
+                        f"does not carry 1000 writers (default: one shard per {ROS.max_writers_per_tag_reader} "
+                        "biobots, so /encounter_tags alone up to that; docs/ros_graph.md 'Swarm size')")
     p.add_argument("--ground-truth", action="store_true",
                    help="evaluation only, for viewers (RViz, Foxglove): the emulator also publishes "
                         f"{ROS.ground_truth_markers_topic} (visualization_msgs/MarkerArray in sim time, metres, "
@@ -143,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
                         controller=args.controller, adaptive=adaptive,
                         realtime_factor=args.realtime_factor, domain_id=args.domain_id,
                         barcode_period=args.barcode_period, dt=args.dt, record=args.record, tag_auth=args.tag_auth,
-                        ground_truth=args.ground_truth,
+                        tag_shards=args.tag_shards, ground_truth=args.ground_truth,
                         run_timeout=args.timeout, progress_period=0.0 if args.quiet else 1.0,
                         figures=not args.no_figures)
     code = launch(opt)

@@ -68,6 +68,10 @@ class RosParams:
     #: runs in docs/defaults_history.md).  Larger swarms run offline (``swarm-topo simulate`` /
     #: ``estimate`` / ``study``: the same core).
     max_graph_biobots: int = 250
+    #: Writers one tag reader is given at most when the launcher chooses the number of tag shards
+    #: (``protocol/tag_shards.py``; ``swarm-topo run --tag-shards``): the largest swarm one reader carried
+    #: lossless in every run here (``max_graph_biobots``), so up to 250 biobots keep the single topic.
+    max_writers_per_tag_reader: int = 250
     #: Worker processes of the base station's estimates (``estimate_workers``, ``protocol/estimate_pool.py``).
     #: With 2, a barcode's window and its confirming window are computed at once; on 2 cores that did not
     #: lower the barcode latency (bench/README.md), so 1; more cores may use 2.

@@ -27,6 +27,7 @@ class LaunchOptions:
     dt: float = MOTION.dt
     record: Path | None = None  # bag directory (recorder node)
     tag_auth: bool = False  # a per-run key in OUT/tag.key; every tag carries its MAC (protocol/tag_auth.py)
+    tag_shards: int | None = None  # tag topics, one reader each (protocol/tag_shards.py); None = 1 per 250 biobots
     ground_truth: bool = False  # viewer stream (/ground_truth/markers, /ground_truth/arena), recorded with record
     startup_timeout: float = 120.0  # wall s for the controller to find the biobots
     run_timeout: float | None = None  # wall s for the whole run; None = 120 + 2 x duration

@@ -32,6 +32,7 @@ from swarm_topo_ros.fastdds_profile import ensure_profile
 from swarm_topo_ros.launch.options import LaunchOptions
 from swarm_topo_ros.launch.scenario import LaunchError, RunScenario, resolve_scenario
 from swarm_topo_ros.protocol.tag_auth import new_key_file
+from swarm_topo_ros.protocol.tag_shards import shards_for
 
 PACKAGE_PARENT = Path(__file__).resolve().parents[2]
 RECORDER_MODULE = Path(__file__).resolve().parents[1] / "nodes" / "recorder.py"
@@ -140,7 +141,7 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
            "ground_truth_period": float(EXPLORED.sample_period),
            "timing_file": str((logs / "emulator_timing.json").resolve())}
     base: dict[str, object] = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
-    # every reader of the phases must see every phase message (the writer keeps depth 1)
+    # every reader of the phases must be there for phase 0's messages (a monitor matched late lost its counts)
     ctl: dict[str, object] = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
            "min_phase_subscribers": readers(ROS.phase_topic), "clock_hold": True,
            "timing_file": str((logs / "controller_timing.json").resolve())}
@@ -154,6 +155,11 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
         emu["recorder_hold"] = True
     if opt.tag_auth:  # the key's path, never the key, goes on the command lines
         emu["tag_key_file"] = base["tag_key_file"] = str((out / TAG_KEY_FILE).resolve())
+    shards = run_tag_shards(opt, sc)
+    if shards > 1:  # one tag reader per shard in the base station and the recorder; K = 1: the lines of before
+        emu["tag_shards"] = base["tag_shards"] = shards
+        if opt.record:
+            rec["tag_shards"] = shards
     if opt.ground_truth:  # evaluation only; off, the command lines are those of a run without it
         emu["publish_ground_truth"] = True
         rec["ground_truth"] = True
@@ -161,6 +167,15 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
         d.update(opt.extra.get(key, {}))
     params: dict[str, dict[str, object]] = {"recorder": rec, "base_station": base, "controller": ctl, "emulator": emu}
     return [ChildSpec(name, module, params[name], subs[name]) for name, module in roster]
+
+
+def run_tag_shards(opt: LaunchOptions, sc: RunScenario) -> int:
+    """The run's tag shards: ``opt.tag_shards``, else one per ``ROS.max_writers_per_tag_reader`` biobots;
+    :class:`LaunchError` when there are more shards than biobots."""
+    shards = int(opt.tag_shards) if opt.tag_shards is not None else shards_for(sc.agents)
+    if shards > sc.agents:
+        raise LaunchError(f"--tag-shards {shards} is more than the {sc.agents} biobots (a shard without a writer)")
+    return shards
 
 
 def child_env(domain_id: int, out: Path) -> dict:
@@ -225,6 +240,7 @@ def prepare(opt: LaunchOptions) -> RunPlan:
     Timing files of an earlier run in ``OUT/logs`` are removed.
     """
     sc = resolve_scenario(opt)
+    run_tag_shards(opt, sc)  # more shards than biobots: refused before anything is created
     if opt.record is not None:
         if not RECORDER_MODULE.exists():
             raise LaunchError(f"--record needs the recorder node ({RECORDER_MODULE}), which is not installed")

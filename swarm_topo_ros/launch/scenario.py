@@ -93,6 +93,9 @@ def check_options(opt) -> None:
             raise bad(f"LaunchOptions.{name}", "a finite number of seconds >= 0", value)
     if not isinstance(getattr(opt, "ground_truth", False), bool):
         raise bad("--ground-truth", "true or false", opt.ground_truth)
+    shards = getattr(opt, "tag_shards", None)
+    if shards is not None and not (_is_int(shards) and shards >= 1):
+        raise bad("--tag-shards", "an integer >= 1", shards)
     if opt.duration is not None and opt.duration < opt.dt - 1e-12:
         raise LaunchError(f"--duration {opt.duration:g} s is shorter than one time step (--dt {opt.dt:g} s)")
 

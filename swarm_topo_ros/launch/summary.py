@@ -85,6 +85,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     """
     from swarm_topo_ros.control.map_description import describe_map, judge_map, map_matches
     from swarm_topo_ros.control.phase_record import PhaseRecord
+    from swarm_topo_ros.launch.prepare import run_tag_shards
     from swarm_topo_ros.sim.arena import load_arena
     from swarm_topo_ros.sim.explored import explored_truth
     from swarm_topo_ros.sim.map_truth import map_truth
@@ -136,6 +137,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     return {
         "status": status, "problems": [*problems, *tag_problems],
         "scenario": sc.name, "arena": sc.arena, "agents": sc.agents, "seed": opt.seed,
+        "tag_shards": run_tag_shards(opt, sc),
         "duration_s": sc.duration, "notes": list(sc.notes),
         "controller": sc.controller,
         "adaptive": None if sc.adaptive is None else {k: list(v) if isinstance(v, tuple) else v

@@ -23,30 +23,38 @@ from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_q
 
 __all__ = ["PLAYED_TOPICS", "BagPlayer", "CountingBaseStation"]
 
-#: The topics a replay publishes (what a base station takes, and the clock).
-PLAYED_TOPICS = (ROS.tag_topic, ROS.status_topic, ROS.clock_topic, ROS.phase_topic)
+#: The topics a replay publishes besides the tags (what a base station takes, and the clock).
+PLAYED_TOPICS = (ROS.status_topic, ROS.clock_topic, ROS.phase_topic)
 
 
 class BagPlayer(Node):
-    """Publishes recorded messages on :data:`PLAYED_TOPICS`; collects ``/barcodes``.
+    """Publishes recorded messages on ``tag_topics`` (the bag's: ``/encounter_tags`` or every shard,
+    ``protocol/tag_shards.py``) and :data:`PLAYED_TOPICS`; collects ``/barcodes``.
 
     Attributes:
         barcodes: every ``Barcode`` received, in arrival order.
     """
 
-    def __init__(self, *, context: Context | None = None) -> None:
+    def __init__(self, *, context: Context | None = None, tag_topics: Iterable[str] = (ROS.tag_topic,)) -> None:
         super().__init__("bag_player", context=context, start_parameter_services=False)
-        self._pubs = {ROS.tag_topic: self.create_publisher(EncounterTag, ROS.tag_topic, tag_qos()),
-                      ROS.status_topic: self.create_publisher(SwarmStatus, ROS.status_topic, status_qos()),
+        self._tag_topics = frozenset(tag_topics)
+        self._pubs = {t: self.create_publisher(EncounterTag, t, tag_qos()) for t in sorted(self._tag_topics)}
+        self._pubs |= {ROS.status_topic: self.create_publisher(SwarmStatus, ROS.status_topic, status_qos()),
                       ROS.clock_topic: self.create_publisher(Clock, ROS.clock_topic, clock_qos()),
                       ROS.phase_topic: self.create_publisher(ControllerPhase, ROS.phase_topic, phase_qos())}
         self.barcodes: list[Barcode] = []
         self.create_subscription(Barcode, ROS.barcode_topic, self.barcodes.append, barcode_qos())
 
+    @property
+    def tag_topics(self) -> frozenset[str]:
+        """The tag topics it publishes."""
+        return self._tag_topics
+
     def play(self, topic: str, data: bytes) -> None:
-        """Publish one recorded message of ``topic`` (one of :data:`PLAYED_TOPICS`): its CDR bytes, untouched
-        (a tag recorded before ``EncounterTag.mac`` existed gets its 16 zero bytes: ``decode.current_tag_cdr``)."""
-        self._pubs[topic].publish(current_tag_cdr(data) if topic == ROS.tag_topic else data)
+        """Publish one recorded message of ``topic`` (a tag topic or one of :data:`PLAYED_TOPICS`): its CDR bytes,
+        untouched (a tag recorded before ``EncounterTag.mac`` existed gets its 16 zero bytes:
+        ``decode.current_tag_cdr``)."""
+        self._pubs[topic].publish(current_tag_cdr(data) if topic in self._tag_topics else data)
 
     def matched(self, topics: Iterable[str]) -> bool:
         """True once every topic of ``topics`` but the clock has a subscriber (the volatile topics lose

@@ -1,7 +1,8 @@
 """The base station node: encounter tags in, persistence barcodes out.
 
 ``BaseStationNode`` ("base_station", ``use_sim_time`` true unless overridden) subscribes to
-``/encounter_tags`` (reliable, KEEP_ALL, volatile: ``qos.tag_subscription_qos``), ``/swarm/status`` and
+``/encounter_tags`` (reliable, KEEP_ALL, volatile: ``qos.tag_subscription_qos``; with ``tag_shards`` K > 1
+one reader on each of ``/encounter_tags/shard_0`` .. ``shard_{K-1}``), ``/swarm/status`` and
 ``/controller/phase`` and publishes ``/barcodes`` (reliable, transient local, depth 50).  It holds no science:
 
 - each tag goes through the :class:`~swarm_topo_ros.protocol.tag_admission.TagFilter` (the topic is open to
@@ -48,6 +49,7 @@ from swarm_topo_ros.protocol.barcode_schedule import (
 )
 from swarm_topo_ros.protocol.estimator import Estimator, make_estimator
 from swarm_topo_ros.protocol.tag_admission import MALFORMED_REASONS, Admission, TagFilter
+from swarm_topo_ros.protocol.tag_shards import tag_topics
 from swarm_topo_ros.timebase import seconds_to_ns
 from swarm_topo_ros.topology.event_store import EventStore
 
@@ -87,8 +89,9 @@ class BaseStationNode(Node):
         self.n_agents: int | None = None
         self.schedule = BarcodeScheduler(self.barcode_period, self.topology)
         self._last_confirm_wall = time.monotonic()
-        self.create_subscription(EncounterTag, ROS.tag_topic, self.ingest_tag,
-                                 tag_subscription_qos() if self.keep_all else tag_qos(cfg.tag_qos_depth))
+        for topic in tag_topics(cfg.tag_shards):  # one reader per shard, one store (protocol/tag_shards.py)
+            self.create_subscription(EncounterTag, topic, self.ingest_tag,
+                                     tag_subscription_qos() if self.keep_all else tag_qos(cfg.tag_qos_depth))
         self.create_subscription(SwarmStatus, ROS.status_topic, self.ingest_status, status_qos())
         self.create_subscription(ControllerPhase, ROS.phase_topic, self.ingest_phase, phase_qos())
         self.create_timer(ROS.watchdog_period, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))

@@ -21,6 +21,8 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
     tag_key_file (str): the run's tag key (``protocol/tag_auth.py``, a file only its owner can read):
         tags whose ``mac`` does not check are refused as "not authenticated" ("" = tags are not
         authenticated; the default).
+    tag_shards (int): the run's tag topics (``protocol/tag_shards.py``): one reader per shard, all
+        into the same store, admission and accounting (default 1: ``/encounter_tags``).
 """
 from __future__ import annotations
 
@@ -32,6 +34,7 @@ from rclpy.node import Node
 from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
 from swarm_topo_ros.nodes.params import read_only, tag_key
 from swarm_topo_ros.protocol.tag_auth import TagAuth
+from swarm_topo_ros.protocol.tag_shards import validate_shards
 
 __all__ = ["BaseStationParams", "declare_base_station_params"]
 
@@ -51,6 +54,7 @@ class BaseStationParams:
     compute_in_process: bool = True
     estimate_workers: int = ROS.estimate_workers
     tag_auth: TagAuth | None = None
+    tag_shards: int = 1
 
 
 def declare_base_station_params(node: Node) -> BaseStationParams:
@@ -86,6 +90,8 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
                                      "(restart mid-run)"))
     key_file = str(p("tag_key_file", "", "the run's tag key file (mode 0600): refuse tags whose mac does not "
                                          "check ('' = tags not authenticated)"))
+    shards = validate_shards(p("tag_shards", 1, "tag topics, one reader each (1 = /encounter_tags; else "
+                                                "/encounter_tags/shard_0 ...)"))
     t = topology
     if not (t.n_events is not None and t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2)
             and window > 0 and period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
@@ -94,4 +100,4 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
                          f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0), "
                          f"estimate_workers={workers} (>= 1)")
     return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag, in_process,
-                             workers, tag_key(key_file))
+                             workers, tag_key(key_file), shards)

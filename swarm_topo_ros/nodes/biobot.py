@@ -9,7 +9,8 @@ A biobot node is the ROS face of one agent of the emulator's
   are refused with ``SetParametersResult(successful=False, reason=...)`` and
   leave the agent unchanged.  An integer value (``tau_exit := 0``) is accepted
   and stored as a double;
-- a publisher of ``EncounterTag`` on ``/encounter_tags`` (reliable, keep_last
+- a publisher of ``EncounterTag`` on ``/encounter_tags``, or on its shard
+  topic ``/encounter_tags/shard_K`` in a sharded run (``protocol/tag_shards.py``; reliable, keep_last
   ``ROS.tag_qos_depth``, volatile): one tag ``(stamp, observer=self,
   observed=other)`` per contact onset of this agent, with its MAC when the run
   authenticates tags (``protocol/tag_auth.py``).
@@ -70,6 +71,7 @@ class BiobotNode(Node):
         tag_qos_depth: history depth of the tag publisher.
         apply_tau_exit: ``f(index, value)`` called with an accepted tau_exit (s) instead of
             ``swarm.set_tau_exit(index, value)`` (the emulator defers the exit-time draw to its next step).
+        tag_topic: the topic of its tags (``ROS.tag_topic``, or its shard's: ``protocol/tag_shards.py``).
 
     Attributes:
         index: agent id.
@@ -80,7 +82,8 @@ class BiobotNode(Node):
                  start_parameter_services: bool = True,
                  tag_qos_depth: int = ROS.tag_qos_depth,
                  apply_tau_exit: Callable[[int, float], None] | None = None,
-                 type_description_service: bool = False, tag_auth: TagAuth | None = None) -> None:
+                 type_description_service: bool = False, tag_auth: TagAuth | None = None,
+                 tag_topic: str = ROS.tag_topic) -> None:
         if not 0 <= int(index) < swarm.n:
             raise ValueError(f"biobot index {index} outside the swarm of {swarm.n}")
         # use_global_arguments=False: the process's command-line parameters (the emulator's
@@ -102,7 +105,7 @@ class BiobotNode(Node):
         self.add_pre_set_parameters_callback(self._coerce_int)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
-        self._pub = self.create_publisher(EncounterTag, ROS.tag_topic, tag_qos(tag_qos_depth))
+        self._pub = self.create_publisher(EncounterTag, tag_topic, tag_qos(tag_qos_depth))
 
     # ------------------------------------------------------------ parameters
     @staticmethod
@@ -141,7 +144,7 @@ class BiobotNode(Node):
     # ------------------------------------------------------------------ tags
     @property
     def tag_publisher(self):
-        """The ``/encounter_tags`` publisher (e.g. to wait for matched subscriptions)."""
+        """The tag publisher (e.g. to wait for matched subscriptions)."""
         return self._pub
 
     def publish_tags(self, t_ns: int, observed: Sequence[int]) -> int:

@@ -39,6 +39,7 @@ from swarm_topo_ros.nodes.qos import clock_qos, status_qos
 from swarm_topo_ros.nodes.step_chain import StepChain
 from swarm_topo_ros.nodes.timing_file import write_timing_file
 from swarm_topo_ros.protocol.emulated_world import EmulatedWorld
+from swarm_topo_ros.protocol.tag_shards import shard_of, tag_topic
 from swarm_topo_ros.sim.arena import load_arena
 from swarm_topo_ros.sim.encounters import tags_by_observer
 from swarm_topo_ros.timebase import TIME_TOL, seconds_to_ns
@@ -76,9 +77,11 @@ class EmulatorNode(Node):
                                    init=cfg.init, seed=cfg.seed)
         self.swarm = self.world.swarm
         tic = time.perf_counter()
+        k = cfg.tag_shards
         self.biobots = [BiobotNode(self.swarm, i, context=context, start_parameter_services=biobot_parameter_services,
                                    apply_tau_exit=self.world.queue_tau_exit, tag_auth=cfg.tag_auth,
-                                   type_description_service=biobot_type_description_service)
+                                   type_description_service=biobot_type_description_service,
+                                   tag_topic=tag_topic(shard_of(i, k), k))
                         for i in range(cfg.agents)]
         self.biobot_creation_s = time.perf_counter() - tic
         self.timing["created"] = time.monotonic()

@@ -40,6 +40,8 @@ Parameters (all read-only after start):
         end; "" = none (default).  The launcher puts them in ``summary.json``.
     tag_key_file (str): the run's tag key (``protocol/tag_auth.py``, a file only its owner can read):
         every tag carries its MAC ("" = tags are not authenticated, ``mac`` all zeros; the default).
+    tag_shards (int): the tags travel on this many topics, biobot i on shard i mod K
+        (``protocol/tag_shards.py``; default 1: ``/encounter_tags``); at most ``agents``.
 """
 from __future__ import annotations
 
@@ -51,6 +53,7 @@ from rclpy.node import Node
 from swarm_topo_ros.defaults import EXPLORED, INIT, MOTION, TAU_EXIT_NM
 from swarm_topo_ros.nodes.params import read_only, tag_key
 from swarm_topo_ros.protocol.tag_auth import TagAuth
+from swarm_topo_ros.protocol.tag_shards import validate_shards
 
 __all__ = ["EmulatorParams", "declare_emulator_params"]
 
@@ -78,6 +81,7 @@ class EmulatorParams:
     publish_ground_truth: bool
     timing_file: str
     tag_auth: TagAuth | None = None
+    tag_shards: int = 1
 
 
 def declare_emulator_params(node: Node) -> EmulatorParams:
@@ -118,10 +122,12 @@ def declare_emulator_params(node: Node) -> EmulatorParams:
         gt_period = EXPLORED.sample_period
     timing_file = str(p("timing_file", "", "write the start-up and stepping times as JSON to this file ('' = none)"))
     key = tag_key(str(p("tag_key_file", "", "the run's tag key file (mode 0600): sign every tag ('' = none)")))
+    shards = validate_shards(p("tag_shards", 1, "tag topics: biobot i publishes on shard i mod tag_shards "
+                                                "(1 = /encounter_tags)"), n)
     if not (n >= 1 and dt > 0 and rtf >= 0 and duration >= 0 and max_lead >= 0 and log_period > 0):
         raise ValueError(f"bad emulator parameters: agents={n} (>= 1), dt={dt} (> 0), realtime_factor="
                          f"{rtf} (>= 0), duration={duration} (>= 0), "
                          f"max_lead={max_lead} (>= 0), log_period={log_period} (> 0)")
     return EmulatorParams(str(arena), int(n), int(seed), duration, tau0, str(init), dt, rtf, hold, max_lead,
                           recorder_hold, min_tag, min_status, settle, log_period, gt_period, viewer, timing_file,
-                          key)
+                          key, shards)

@@ -27,6 +27,8 @@ Parameters (read-only):
     tag_qos_depth (int): the writers' keep_last depth written into the bag's offered QoS (default
         ROS.tag_qos_depth); the recorder's own tag reader is KEEP_ALL.
     ground_truth (bool): also record the three ground-truth topics (default false).
+    tag_shards (int): the run's tag topics (``protocol/tag_shards.py``; default 1): every shard is
+        recorded, each as its own topic of the bag.
 """
 from __future__ import annotations
 
@@ -49,6 +51,7 @@ from swarm_topo_ros.nodes.qos import (
     recorder_subscription_qos,
 )
 from swarm_topo_ros.nodes.recorder_topics import qos_to_rosbags, recorded_topics
+from swarm_topo_ros.protocol.tag_shards import is_tag_topic, validate_shards
 
 __all__ = ["RecorderNode", "main"]
 
@@ -76,6 +79,7 @@ class RecorderNode(Node):
         self.drain_s = float(p("drain_s", 0.3, read_only("on shutdown, quiet wall s that end the drain")).value)
         depth = int(p("tag_qos_depth", ROS.tag_qos_depth, read_only("keep_last depth of the tag writers, as recorded in the bag's offered QoS")).value)
         ground_truth = p("ground_truth", False, read_only("also record the /ground_truth/* topics")).value
+        shards = validate_shards(p("tag_shards", 1, read_only("tag topics of the run (1 = /encounter_tags)")).value)
         if not bag:
             raise ValueError("recorder: parameter 'bag' (the bag directory to create) is required")
         if not (self.flush_period > 0 and self.drain_s >= 0 and depth >= 1 and isinstance(ground_truth, bool)):
@@ -93,7 +97,7 @@ class RecorderNode(Node):
         self.progress = RecordingProgress()
         self._published_progress: tuple | None = None
         self._progress_pub = self.create_publisher(RecorderStatus, ROS.recorder_status_topic, recorder_status_qos())
-        for topic, cls, typ, qos in recorded_topics(depth, ground_truth):
+        for topic, cls, typ, qos in recorded_topics(depth, ground_truth, shards):
             self._types[topic] = (typ, qos)
             self.received[topic] = 0
             # KEEP_ALL readers; the bag's metadata keeps the writers' profiles
@@ -111,7 +115,7 @@ class RecorderNode(Node):
 
     def _callback(self, topic: str):
         write = self.writer.write
-        account = {ROS.tag_topic: self.progress.add_tag, ROS.status_topic: self.progress.add_status}.get(topic)
+        account = self.progress.add_tag if is_tag_topic(topic) else {ROS.status_topic: self.progress.add_status}.get(topic)
 
         def on_message(data: bytes) -> None:
             if self._closed:

@@ -33,15 +33,17 @@ from swarm_topo_ros.nodes.qos import (
     status_qos,
     tag_qos,
 )
+from swarm_topo_ros.protocol.tag_shards import tag_topics
 
 __all__ = ["recorded_topics", "qos_to_rosbags"]
 
 
-def recorded_topics(tag_depth: int = ROS.tag_qos_depth, ground_truth: bool = False):
-    """(topic, message class, rosbag type name, subscription QoS) of every recorded topic
-    (the ground-truth topics only with ``ground_truth``)."""
-    topics = [
-        (ROS.tag_topic, EncounterTag, TAG_TYPE, tag_qos(tag_depth)),
+def recorded_topics(tag_depth: int = ROS.tag_qos_depth, ground_truth: bool = False, tag_shards: int = 1):
+    """(topic, message class, rosbag type name, subscription QoS) of every recorded topic: every tag
+    topic of ``tag_shards`` shards (``protocol/tag_shards.py``), status, clock, barcodes, phases, and the
+    ground-truth topics only with ``ground_truth``."""
+    topics = [(t, EncounterTag, TAG_TYPE, tag_qos(tag_depth)) for t in tag_topics(tag_shards)]
+    topics += [
         (ROS.status_topic, SwarmStatus, STATUS_TYPE, status_qos()),
         (ROS.clock_topic, Clock, CLOCK_TYPE, clock_qos()),
         (ROS.barcode_topic, Barcode, BARCODE_TYPE, barcode_qos()),

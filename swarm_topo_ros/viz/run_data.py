@@ -242,7 +242,7 @@ def resimulate(summary: dict, arena: Arena, t_until: float):
 
 def compare_events(sim_events, bag: Bag, t_max: float) -> tuple[bool | None, str]:
     """Whether the re-simulated events up to ``t_max`` s are the bag's (None if the bag has no tags), and why."""
-    if ROS.tag_topic not in bag.topics:
+    if not bag.tag_topics:
         return None, "no encounter tags in the bag to check it against"
     rec = read_events(bag)
     keys = []

@@ -138,8 +138,11 @@ def test_a_new_reader_changes_the_counts():
 
 def _subscribed_in(path: Path) -> set[str]:
     """Topics of the ``create_subscription(Type, ROS.x_topic, ...)`` calls in a node's source."""
-    names = re.findall(r"create_subscription\(\s*\w+,\s*ROS\.(\w+)", path.read_text())
-    return {getattr(ROS, n) for n in names}
+    text = path.read_text()
+    names = re.findall(r"create_subscription\(\s*\w+,\s*ROS\.(\w+)", text)
+    # one reader per tag shard (protocol/tag_shards.py): counted as the tag topic, one reader per biobot
+    shard_readers = re.search(r"for (\w+) in tag_topics\(.*\n\s*self\.create_subscription\(EncounterTag, \1,", text)
+    return {getattr(ROS, n) for n in names} | ({ROS.tag_topic} if shard_readers else set())
 
 
 @pytest.mark.parametrize("module", sorted(set(NODE_SUBSCRIPTIONS) - {prep.RECORDER}))
@@ -154,17 +157,32 @@ def test_declared_subscriptions_are_the_nodes(module):
 
 
 def test_declared_recorder_and_monitor_subscriptions_are_the_nodes():
-    text = (NODES / "recorder_topics.py").read_text()
-    body = text[text.index("def recorded_topics"):]
-    body = body[:body.index("\n    return topics")]
-    always, with_gt = body.split("if ground_truth:")
+    pytest.importorskip("swarm_topo_msgs.msg")
+    from swarm_topo_ros.nodes.recorder_topics import recorded_topics
 
-    def topics(src: str) -> set[str]:
-        return {getattr(ROS, n) for n in re.findall(r"\(ROS\.(\w+_topic), ", src)}
+    def topics(**kw) -> set[str]:
+        return {t for t, _cls, _typ, _qos in recorded_topics(**kw)}
 
-    assert node_subscriptions(prep.RECORDER) == topics(always)
-    assert node_subscriptions(prep.RECORDER, ground_truth=True) == topics(always) | topics(with_gt)
+    assert node_subscriptions(prep.RECORDER) == topics()
+    assert node_subscriptions(prep.RECORDER, ground_truth=True) == topics(ground_truth=True)
+    # a sharded run: one tag reader per shard, the counts per biobot unchanged (each matches its shard's)
+    assert topics(tag_shards=2) == topics() - {ROS.tag_topic} | {"/encounter_tags/shard_0", "/encounter_tags/shard_1"}
     assert RUN_MONITOR_SUBSCRIPTIONS == _subscribed_in(NODES / "run_monitor.py")
+
+
+def test_tag_shards_go_to_the_emulator_the_base_station_and_the_recorder(tmp_path):
+    by = {c.name: c for c in specs(options(tmp_path, record=True, tag_shards=2))}
+    assert by["emulator"].params["tag_shards"] == by["base_station"].params["tag_shards"] == 2
+    assert by["recorder"].params["tag_shards"] == 2
+    # the default: one shard per ROS.max_writers_per_tag_reader biobots, so none up to 250 (the lines of before)
+    assert all("tag_shards" not in c.params for c in specs(options(tmp_path, record=True, agents=250)))
+    big = {c.name: c for c in specs(options(tmp_path, agents=251, max_biobots=1000))}
+    assert big["emulator"].params["tag_shards"] == big["base_station"].params["tag_shards"] == 2
+    with pytest.raises(LaunchError, match="more than the 2 biobots"):
+        prepare(options(tmp_path, agents=2, tag_shards=3))
+    assert not (tmp_path / "run").exists()
+    with pytest.raises(LaunchError, match="--tag-shards must be an integer >= 1"):
+        prepare(options(tmp_path, tag_shards=0))
 
 
 def test_prepare_makes_the_output_directory_and_the_schedule(tmp_path, monkeypatch):
