@@ -19,8 +19,9 @@ E  base-station ingestion: 250 publisher nodes in this process push M tags as fa
    tags / (wall time from the first tag to that barcode), with and without the reader profile.
 F  base-station ingestion in ONE process: 250 publisher nodes + base station in one executor.
 G  Table II through the launcher (``swarm-topo run --scenario switching``, separate processes, seed 0,
-   --runs runs): start-up stages, stepping wall time, barcode latency, wall time, real-time factor, tags,
-   CPU s per process (the run's summary.json fields)
+   --arena, --agents, --duration (Table II scaled to it), --tag-shards, --runs runs): start-up stages,
+   stepping wall time, barcode latency, wall time, real-time factor, tags, CPU s and peak memory per
+   process (the run's summary.json fields)
 
 Prints one JSON line per measurement.
 """
@@ -280,6 +281,9 @@ def part_g(args) -> None:
         with tempfile.TemporaryDirectory(prefix="bench_ros_graph_g_") as tmp:
             load = os.getloadavg()[0]
             code = launch(LaunchOptions(out=Path(tmp) / "run", scenario="switching", seed=0, domain_id=DOMAIN,
+                                        arena=args.arena, agents=args.agents, duration=args.duration,
+                                        max_biobots=max(args.agents, ROS.max_graph_biobots),
+                                        tag_shards=args.tag_shards, run_timeout=args.timeout,
                                         progress_period=0.0, figures=False), log=lambda _s: None)
             s = json.loads((Path(tmp) / "run" / "summary.json").read_text())
         lat = s.get("barcode_latency_s") or {}
@@ -290,7 +294,8 @@ def part_g(args) -> None:
             x_real_time_stepping=round(s["realtime_factor_stepping"] or 0, 1),
             tags_published=s["tags_published"], tags_received=s["tags_received"],
             barcode_latency_s={"median": lat.get("median"), "max": lat.get("max"), "n": lat.get("n")},
-            cpu_s=s.get("cpu_s"), betti=[p["betti"] for p in s["phases"]])
+            cpu_s=s.get("cpu_s"), betti=[p["betti"] for p in s["phases"]], agents=s["agents"], arena=s["arena"],
+            tag_shards=s.get("tag_shards"), memory_mb=s.get("memory_mb"), problems=s.get("problems"))
 
 
 def main() -> None:
@@ -302,6 +307,8 @@ def main() -> None:
     ap.add_argument("--parts", default="A,B,C,D,E,F,G")
     ap.add_argument("--repeat", type=int, default=3, help="runs of A per configuration")
     ap.add_argument("--runs", type=int, default=1, help="launcher runs in G")
+    ap.add_argument("--tag-shards", type=int, default=None, help="G: swarm-topo run --tag-shards (default: its own)")
+    ap.add_argument("--timeout", type=float, default=None, help="G: wall s for the whole run (default: the launcher's)")
     ap.add_argument("--no-local-endpoints", action="store_true",
                     help="this process matches no endpoint of its own (not with C, F)")
     args = ap.parse_args()

@@ -26,23 +26,13 @@ import numpy as np
 
 from ..defaults import ROS
 from ..events import Events
+from ..protocol.tag_cdr import TAG_CDR_BYTES
 from ..timebase import NS_PER_S, ns_to_seconds, stamp_to_ns
 from .bag import Bag
 from .open import open_bag
 from .types import PHASE_TYPE, STATUS_TYPE, TAG_TYPE, typestore
 
-__all__ = ["deserialize", "read_tags", "read_events", "read_statuses", "read_phases", "current_tag_cdr"]
-
-#: Bytes of one little-endian EncounterTag CDR message: header 4, sec 4, nanosec 4, observer 4, observed 4,
-#: mac 16 (and 20, without the mac, in bags recorded before it).
-TAG_CDR_BYTES = (36, 20)
-
-
-def current_tag_cdr(data: bytes) -> bytes:
-    """An EncounterTag's CDR bytes in the current layout: a tag recorded before ``mac`` existed (20 bytes,
-    little endian) gets 16 zero bytes, an unauthenticated tag (a ``uint8[16]`` follows the ``uint32`` with no
-    padding); any other message is returned as it is.  For what replays or preloads recorded tags."""
-    return bytes(data) + bytes(16) if len(data) == TAG_CDR_BYTES[1] else data
+__all__ = ["deserialize", "read_tags", "read_events", "read_statuses", "read_phases"]
 
 
 def deserialize(data: bytes, msgtype: str):

@@ -31,8 +31,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..defaults import ROS
+from ..protocol.tag_cdr import current_tag_cdr
 from ..timebase import ns_to_seconds, seconds_to_ns
-from .decode import current_tag_cdr
 from .open import open_bag
 from .types import PHASE_TYPE, STATUS_TYPE, TAG_TYPE
 

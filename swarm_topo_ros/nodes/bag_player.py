@@ -16,10 +16,10 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
-from swarm_topo_ros.bag.decode import current_tag_cdr
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.qos import barcode_qos, clock_qos, phase_qos, status_qos, tag_qos
+from swarm_topo_ros.protocol.tag_cdr import current_tag_cdr
 
 __all__ = ["PLAYED_TOPICS", "BagPlayer", "CountingBaseStation"]
 
@@ -53,7 +53,7 @@ class BagPlayer(Node):
     def play(self, topic: str, data: bytes) -> None:
         """Publish one recorded message of ``topic`` (a tag topic or one of :data:`PLAYED_TOPICS`): its CDR bytes,
         untouched (a tag recorded before ``EncounterTag.mac`` existed gets its 16 zero bytes:
-        ``decode.current_tag_cdr``)."""
+        ``protocol.tag_cdr.current_tag_cdr``)."""
         self._pubs[topic].publish(current_tag_cdr(data) if topic in self._tag_topics else data)
 
     def matched(self, topics: Iterable[str]) -> bool:

@@ -39,7 +39,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.context import Context
 from rclpy.node import Node
@@ -51,6 +50,7 @@ from swarm_topo_ros.defaults import ROS, biobot_name
 from swarm_topo_ros.nodes.convert import ns_to_time
 from swarm_topo_ros.nodes.qos import tag_qos
 from swarm_topo_ros.protocol.tag_auth import TagAuth
+from swarm_topo_ros.protocol.tag_cdr import ZERO_MAC, encode_tag
 from swarm_topo_ros.sim.motion import Swarm, validate_tau_exit
 
 TAU_EXIT_DESCRIPTION = ("mean time on the wall before leaving it, s (inf = pure wall following, "
@@ -149,13 +149,15 @@ class BiobotNode(Node):
 
     def publish_tags(self, t_ns: int, observed: Sequence[int]) -> int:
         """Publish one tag per agent in ``observed`` met at sim time ``t_ns`` (ns); returns how many."""
-        stamp = ns_to_time(t_ns)
+        stamp = ns_to_time(t_ns)  # refuses a negative time
+        sec, nanosec = stamp.sec, stamp.nanosec
+        auth, me = self._auth, self.index
         n = 0
         for other in observed:
-            msg = EncounterTag(stamp=stamp, observer=self.index, observed=int(other))
-            if self._auth is not None:
-                msg.mac = np.frombuffer(self._auth.mac(stamp.sec, stamp.nanosec, self.index, int(other)), np.uint8)
-            self._pub.publish(msg)
+            other = int(other)
+            mac = ZERO_MAC if auth is None else auth.mac(sec, nanosec, me, other)
+            # the CDR bytes, published as they are (protocol/tag_cdr.py: 15 us a tag less than a message object)
+            self._pub.publish(encode_tag(sec, nanosec, me, other, mac))
             n += 1
         self.tags_published += n
         return n

@@ -273,7 +273,7 @@ def test_a_tag_recorded_before_the_mac_existed_reads_as_an_unauthenticated_tag()
     from rclpy.serialization import deserialize_message, serialize_message
 
     from swarm_topo_msgs.msg import EncounterTag
-    from swarm_topo_ros.bag.decode import current_tag_cdr
+    from swarm_topo_ros.protocol.tag_cdr import current_tag_cdr
 
     new = serialize_message(tag(12_500_000_000, 3, 7))
     old = new[:20]  # the layout before the mac: header, stamp, observer, observed
