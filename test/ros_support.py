@@ -151,6 +151,16 @@ def start_recorder(bag: Path, env: dict, *, flush_period: float = 0.2, log: Path
     return subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT)
 
 
+def end_recording(rec: subprocess.Popen, em: Emulation, *nodes) -> None:
+    """A recorded test's cleanup: kill the recorder if it still runs, destroy ``nodes``, close ``em``."""
+    if rec.poll() is None:
+        rec.kill()
+        rec.wait()
+    for node in nodes:
+        node.destroy_node()
+    em.close()
+
+
 def stop(proc: subprocess.Popen, sig=signal.SIGTERM, timeout: float = 20.0) -> int:
     """Send ``sig`` and wait; kill (and raise) if it does not end in ``timeout`` s."""
     if proc.poll() is None:

@@ -63,11 +63,12 @@ class RosParams:
     #: 100,000 tags (a few MB) bound what a flood sent before the run can take.
     tags_before_status_max: int = 100_000
     #: Largest swarm ``swarm-topo run`` launches through the node graph unless
-    #: told otherwise (``--max-biobots``): the largest size that completed lossless in every run on 2 cores;
-    #: one DDS reader's per-tag cost grows with its matched writers (docs/ros_graph.md, "Swarm size"; the
-    #: runs in docs/defaults_history.md).  Larger swarms run offline (``swarm-topo simulate`` /
-    #: ``estimate`` / ``study``: the same core).
-    max_graph_biobots: int = 250
+    #: told otherwise (``--max-biobots``): the largest size that completed lossless on 2 cores, with one tag
+    #: shard per ``max_writers_per_tag_reader`` biobots (session 11: 1000 biobots on 4 shards, 676,756 of
+    #: 676,756 tags, at 0.29 x real time; 500 on 2 shards at 3.2 x; before the shards 500 stalled or crawled
+    #: and 1000 stalled: docs/ros_graph.md, "Swarm size").  Larger swarms were not tried; they run offline
+    #: (``swarm-topo simulate`` / ``estimate`` / ``study``: the same core).
+    max_graph_biobots: int = 1000
     #: Writers one tag reader is given at most when the launcher chooses the number of tag shards
     #: (``protocol/tag_shards.py``; ``swarm-topo run --tag-shards``): the largest swarm one reader carried
     #: lossless in every run here (``max_graph_biobots``), so up to 250 biobots keep the single topic.

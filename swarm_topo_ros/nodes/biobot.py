@@ -156,7 +156,7 @@ class BiobotNode(Node):
         for other in observed:
             other = int(other)
             mac = ZERO_MAC if auth is None else auth.mac(sec, nanosec, me, other)
-            # the CDR bytes, published as they are (protocol/tag_cdr.py: 15 us a tag less than a message object)
+            # the CDR bytes, published as they are (protocol/tag_cdr.py: 8-17 us a tag less than a message object)
             self._pub.publish(encode_tag(sec, nanosec, me, other, mac))
             n += 1
         self.tags_published += n

@@ -6,8 +6,8 @@ header ``00 01 00 00``, ``stamp.sec`` (int32), ``stamp.nanosec``,
 ``observer``, ``observed`` (uint32 each) and ``mac`` (``uint8[16]``: no
 length, no padding).  A biobot publishes these bytes directly
 (``Publisher.publish`` takes serialized bytes): building and converting an
-``EncounterTag`` object cost about 15 us of the publish (16-22 us against
-2.4-5.7 us a tag, no subscriber matched, one core; bench/README.md).  Tags
+``EncounterTag`` object cost 8-17 us of the publish (10-22 us against
+2.4-5.7 us a tag, no subscriber matched, one core; ``bench/bench_tag_publish.py``).  Tags
 recorded before ``mac`` existed are 20 bytes (:func:`current_tag_cdr` pads
 them).  ``test/protocol/test_tag_cdr.py`` checks the bytes against rclpy's
 serializer.

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("swarm_topo_msgs.msg")
-from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop
+from ros_support import Emulation, end_recording, next_domain_id, ros_env, set_process_env, start_recorder, stop
 
 STATION = {"window": 30.0, "n_events": 500, "n_landmarks": 30}
 STATION_ARGS = ["--window", "30", "--n-events", "500", "--n-landmarks", "30"]
@@ -130,11 +130,7 @@ def live_run(tmp_path_factory):
         spin(em, 1.5)
         assert stop(rec) == 0, (tmp / "recorder.log").read_text()
     finally:
-        if rec.poll() is None:
-            rec.kill()
-            rec.wait()
-        bs.destroy_node()
-        em.close()
+        end_recording(rec, em, bs)
     live = [barcode_to_dict(m) for m in got]
     assert bs.tags_admitted == em.tags_published  # every signed tag checked
     return bag, live, env, em.tags_published, tag_key

@@ -91,7 +91,7 @@ LAUNCHER_BAD = [
     ({"controller": "adaptive", "adaptive": {"max_duration": 1e12}}, "max_duration"),
     ({"duration": 1e12}, "--duration"),
     ({"run_timeout": 1e12}, "--timeout"),
-    ({"agents": 251}, "--max-biobots 250"),  # more than the node graph carried here: refused with the reason
+    ({"agents": 1001}, "--max-biobots 1000"),  # more than the node graph carried here: refused with the reason
     ({"agents": 40, "max_biobots": 30}, "--max-biobots 30"),
     ({"max_biobots": 1}, "--max-biobots"),
 ]
@@ -139,9 +139,9 @@ def test_launch_script_refuses_nan_duration(tmp_path):
 
 def test_a_swarm_beyond_max_biobots_is_refused_with_the_reason_and_the_way_out(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["run", "--agents", "1000", "--out", str(out)]) == 2
+    assert main(["run", "--agents", "1200", "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "--agents 1000" in err and "--max-biobots 250" in err and "stalled" in err and "offline" in err
+    assert "--agents 1200" in err and "--max-biobots 1000" in err and "0.29 x real time" in err and "offline" in err
     assert "Traceback" not in err and not out.exists()
     # the limit is a default, not a wall: raised, the same swarm resolves
-    assert resolve_scenario(LaunchOptions(out=out, agents=1000, max_biobots=1000)).agents == 1000
+    assert resolve_scenario(LaunchOptions(out=out, agents=1200, max_biobots=1200)).agents == 1200

@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 pytest.importorskip("swarm_topo_msgs.msg")
-from ros_support import Emulation, next_domain_id, ros_env, set_process_env, start_recorder, stop
+from ros_support import Emulation, end_recording, next_domain_id, ros_env, set_process_env, start_recorder, stop
 
 from swarm_topo_ros.bag import open_bag, read_statuses, read_tags
 from swarm_topo_ros.bag.types import TAG_TYPE, type_hash
@@ -32,10 +32,7 @@ def record_run(tmp_path: Path, sig, *, settle: float = 1.0, **emu):
         time.sleep(settle)  # > flush_period: the recorder has received and flushed everything
         rc = stop(rec, sig)
     finally:
-        if rec.poll() is None:
-            rec.kill()
-            rec.wait()
-        em.close()
+        end_recording(rec, em)
     return bag, em, rc, env
 
 

@@ -19,6 +19,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 from ros_support import (
     Emulation,
+    end_recording,
     make_context,
     next_domain_id,
     ros_env,
@@ -100,11 +101,7 @@ def test_a_sharded_run_is_recorded_per_shard_and_replays_identically(tmp_path):
         assert stop(rec) == 0, (tmp_path / "recorder.log").read_text()
         live = [key(barcode_to_dict(b)) for b in bs.barcodes]
     finally:
-        if rec.poll() is None:
-            rec.kill()
-            rec.wait()
-        bs.destroy_node()
-        em.close()
+        end_recording(rec, em, bs)
     b = open_bag(bag)
     # a topic enters the bag with its first message: both shards carried tags
     assert b.complete and b.tag_topics == ["/encounter_tags/shard_0", "/encounter_tags/shard_1"]
