@@ -2,7 +2,8 @@
 
 The bag is read back (:func:`~swarm_topo_ros.bag.open_bag`, the counts of the
 file itself) and held against what the run published, as the run monitor saw
-it: every tag of the last ``/swarm/status`` (``tags_published``), and at
+it: every tag of the last ``/swarm/status`` (``tags_published``, over every
+tag shard of a sharded run), and at
 least the barcodes the monitor received.  The bag's own last status must
 also be the run's (a recorder that stopped taking statuses has an old one),
 and the bag's tags must cover it (:func:`~swarm_topo_ros.bag.bag_shortfall`).
@@ -30,7 +31,7 @@ def check_bag(path: Path | str, tags_published: int, barcodes: int) -> tuple[dic
         return {}, [f"the bag {path} cannot be read: {exc}"]
     counts: dict = {name: t.count for name, t in sorted(bag.topics.items())}
     problems = [f"the bag {path}: {p}" for p in bag.problems]
-    tags = counts.get(ROS.tag_topic, 0)
+    tags = sum(counts[t] for t in bag.tag_topics)  # /encounter_tags, or every shard of a sharded run
     if tags < tags_published:
         problems.append(f"the bag {path} holds {tags} of the {tags_published} tags published "
                         f"({tags_published - tags} missing)")

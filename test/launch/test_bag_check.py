@@ -30,3 +30,14 @@ def test_a_bag_whose_statuses_stopped_early_is_short_of_the_run(tmp_path):
 def test_a_missing_bag_is_a_problem_not_an_error(tmp_path):
     counts, problems = check_bag(tmp_path / "nothing", tags_published=1, barcodes=0)
     assert counts == {} and len(problems) == 1 and "cannot be read" in problems[0]
+
+
+def test_the_tags_of_every_shard_count(tmp_path):
+    """A sharded run's bag holds its tags on /encounter_tags/shard_K: all of them are the run's tags."""
+    bag = write_tag_bag(tmp_path / "whole", shards=2)
+    counts, problems = check_bag(bag, tags_published=60, barcodes=0)
+    assert problems == [] and ROS.tag_topic not in counts
+    assert counts["/encounter_tags/shard_0"] + counts["/encounter_tags/shard_1"] == 60 and counts["tags_missing"] == 0
+    short = write_tag_bag(tmp_path / "short", steps=30, keep=20, shards=2)
+    _counts, problems = check_bag(short, tags_published=60, barcodes=0)
+    assert f"the bag {short} holds 40 of the 60 tags published (20 missing)" in problems

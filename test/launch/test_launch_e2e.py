@@ -148,3 +148,21 @@ def processes_with_env(entry: str) -> list[int]:
             if entry.encode() in env:
                 pids.append(int(d.name))
     return pids
+
+
+def test_a_sharded_recorded_run_is_complete_with_every_shard_in_the_bag(tmp_path):
+    """``--tag-shards 2 --record``: the launcher's bag check counts every shard's tags (it once read only
+    /encounter_tags and called a whole bag incomplete)."""
+    from swarm_topo_ros.bag import open_bag, read_tags
+
+    out, bag = tmp_path / "run", tmp_path / "bag"
+    lines = []
+    code = launch(LaunchOptions(out=out, scenario="case1", agents=20, duration=20.0, tag_shards=2, record=bag,
+                                domain_id=next_domain_id(), run_timeout=150.0, progress_period=0.0, figures=False),
+                  log=lines.append)
+    assert code == 0, "\n".join(lines)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "complete" and s["problems"] == [] and s["tag_shards"] == 2
+    b = open_bag(bag)
+    assert b.tag_topics == ["/encounter_tags/shard_0", "/encounter_tags/shard_1"]
+    assert read_tags(b)[0].size == s["tags_published"] == s["tags_received"] > 0
