@@ -83,8 +83,7 @@ def report(rows: list[dict], records: list[dict], seeds: list[int], densities: l
                          f"P(detected) {resolved_diameter(rows, f, key='detected', side=side)} mm")
     if all("threshold" in r for r in records):
         try:
-            ref = reference_threshold([r for r in records if r.get("side", Trial.side) == Trial.side],
-                                      EXPLORED.resolved_hole_diameter)
+            ref = reference_threshold(records, EXPLORED.resolved_hole_diameter)
             lines.append(f"reference threshold (95th percentile, {Trial.side:g} mm room, x1, holes >= "
                          f"{EXPLORED.resolved_hole_diameter:g} mm): {ref:.3f} s")
         except ValueError as exc:

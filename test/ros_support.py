@@ -128,6 +128,28 @@ def spin_for(executor, seconds: float) -> None:
         executor.spin_once(timeout_sec=0.01)
 
 
+def run_graph(ctx, executor, base_params=None, **emu_params):
+    """An emulator (``emu_params``; ``min_tag_subscribers`` 1, ``log_period`` 1000 s) and a base station
+    (``base_params``) in one executor, run to the emulator's duration, every tag confirmed and every barcode
+    computed; returns ``(emulator, base station)``, for the caller to destroy."""
+    from rclpy.parameter import Parameter
+
+    from swarm_topo_ros.nodes.base_station import BaseStationNode
+    from swarm_topo_ros.nodes.emulator import EmulatorNode
+
+    emu_params = {"log_period": 1000.0, "min_tag_subscribers": 1, **emu_params}
+    emu = EmulatorNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in emu_params.items()])
+    bs = BaseStationNode(context=ctx, parameter_overrides=[Parameter(k, value=v)
+                                                            for k, v in (base_params or {}).items()])
+    for n in [*emu.all_nodes(), bs]:
+        executor.add_node(n)
+    assert emu.run(executor, wall_timeout=120.0), "the emulator did not reach its duration"
+    assert spin_until(executor, lambda: bs.tracker.confirmed == emu.t, timeout=20.0)
+    assert bs.wait_idle(60.0)
+    spin_for(executor, 0.1)
+    return emu, bs
+
+
 def wait_until(pred, timeout: float, period: float = 0.05) -> bool:
     """Poll ``pred()`` (no spinning) until true or ``timeout`` wall s."""
     end = time.monotonic() + timeout

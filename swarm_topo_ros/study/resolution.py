@@ -136,7 +136,7 @@ def resolved_diameter(rows: list[dict], density_factor: float = 1.0, floor: floa
     room of ``side`` mm, has a Wilson 95 % lower bound of P(``key``: ``seen`` or ``detected``) >= ``floor``;
     None if the largest does not."""
     ds = sorted((r["d"], r[key]["lo"]) for r in rows
-                if r["density_factor"] == density_factor and r["d"] > 0 and r.get("side", Trial.side) == side)
+                if r["density_factor"] == density_factor and r["d"] > 0 and _side(r) == side)
     best = None
     for d, lo in reversed(ds):
         if lo < floor:
@@ -146,13 +146,15 @@ def resolved_diameter(rows: list[dict], density_factor: float = 1.0, floor: floa
 
 
 def reference_threshold(records: list[dict], resolved: float, density_factor: float = 1.0,
-                        quantile: float = 0.95) -> float:
+                        quantile: float = 0.95, side: float = Trial.side) -> float:
     """The persistence threshold (s) up to which a sheet showed the resolution ``resolved`` (mm): the
-    ``quantile`` of the thresholds of its trials at ``density_factor`` with holes of at least ``resolved``
-    (``TopologyParams.resolution_reference_threshold`` is this on the tuning seeds)."""
-    thr = [r["threshold"] for r in records if r["density_factor"] == density_factor and r["d"] >= resolved]
+    ``quantile`` of the thresholds of its trials in the room of ``side`` mm at ``density_factor`` with holes
+    of at least ``resolved`` (``TopologyParams.resolution_reference_threshold`` is this on the tuning seeds)."""
+    thr = [r["threshold"] for r in records
+           if _side(r) == side and r["density_factor"] == density_factor and r["d"] >= resolved]
     if not thr:
-        raise ValueError(f"no trial at density x{density_factor:g} with a hole of at least {resolved:g} mm")
+        raise ValueError(f"no trial in a {side:g} mm room at density x{density_factor:g} with a hole of at least "
+                         f"{resolved:g} mm")
     return float(np.quantile(thr, quantile))
 
 

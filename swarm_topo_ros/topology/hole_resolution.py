@@ -3,11 +3,12 @@
 The significance rule is scale-free (:mod:`.significance`): a bar counts as
 a feature only if it is at least ``min_persistence_fraction`` of its
 component's filtration end, the metric diameter of the explored space (s).
-A hole of a given size gives a bar of about the same length in any arena
-(6-10 s for 250 mm at the paper's density, docs/resolution.md "Arena
-size"), while the filtration end grows with the arena.  So the smallest
-hole an estimate can count grows in proportion to its threshold: a 250 mm
-hole is seen in 16/16 estimates of an 800 mm room and 0/16 of a 2 m one.
+A hole of a given size gives a bar that shrinks only a little with the
+arena (250 mm at the paper's density: medians 7.0 and 4.7 s in rooms of
+0.8 and 2 m), while the filtration end, and with it the threshold, doubles
+(docs/resolution.md "Arena size").  So the smallest hole an estimate can
+count grows with its threshold: a 250 mm hole is seen in 20/20 held-out
+estimates of an 800 mm room and 3/20 of a 2 m one.
 
 The resolution datasheet measured the resolution ``resolved_hole_diameter``
 (200 mm) for estimates whose thresholds were at most

@@ -13,7 +13,7 @@ from builtin_interfaces.msg import Time
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from ros_support import make_context, spin_for, spin_until
+from ros_support import make_context, run_graph, spin_for, spin_until
 
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, EncounterTag, SwarmStatus
 from swarm_topo_ros.defaults import ROS, TOPOLOGY
@@ -29,19 +29,6 @@ from swarm_topo_ros.topology.pipeline import estimate
 def emulator(ctx, **params) -> EmulatorNode:
     params.setdefault("log_period", 1000.0)
     return EmulatorNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
-
-
-def run_graph(ctx, executor, base_params=None, **emu_params):
-    emu = emulator(ctx, min_tag_subscribers=1, **emu_params)
-    bs = BaseStationNode(context=ctx, parameter_overrides=[Parameter(k, value=v)
-                                                            for k, v in (base_params or {}).items()])
-    for n in [*emu.all_nodes(), bs]:
-        executor.add_node(n)
-    assert emu.run(executor, wall_timeout=120.0), "the emulator did not reach its duration"
-    assert spin_until(executor, lambda: bs.tracker.confirmed == emu.t, timeout=20.0)
-    assert bs.wait_idle(60.0)
-    spin_for(executor, 0.1)
-    return emu, bs
 
 
 def test_every_tag_reaches_the_base_station(ros_context, executor):

@@ -23,7 +23,9 @@ from ros_support import (
     make_context,
     next_domain_id,
     ros_env,
+    run_graph,
     set_process_env,
+    spin_for,
     spin_until,
     start_recorder,
     stop,
@@ -31,9 +33,8 @@ from ros_support import (
 
 from swarm_topo_ros.nodes.base_station import BaseStationNode
 from swarm_topo_ros.nodes.convert import barcode_to_dict
-from swarm_topo_ros.nodes.emulator import EmulatorNode
 
-RUN = {"arena": "d2", "agents": 12, "duration": 30.0, "seed": 3, "log_period": 1000.0}
+RUN = {"arena": "d2", "agents": 12, "duration": 30.0, "seed": 3}
 STATION = {"n_events": 500, "n_landmarks": 30}
 
 
@@ -48,16 +49,8 @@ def run_in_process(tmp_path, shards: int) -> dict:
 
     ctx = make_context(tmp_path / f"ros_log_{shards}")
     ex = EventsExecutor(context=ctx)
-    emu = EmulatorNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in
-                                                         {**RUN, "min_tag_subscribers": 1, "tag_shards": shards}.items()])
-    bs = BaseStationNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in
-                                                           {**STATION, "tag_shards": shards}.items()])
+    emu, bs = run_graph(ctx, ex, {**STATION, "tag_shards": shards}, **RUN, tag_shards=shards)
     try:
-        for n in [*emu.all_nodes(), bs]:
-            ex.add_node(n)
-        assert emu.run(ex, wall_timeout=120.0), "the emulator did not reach its duration"
-        assert spin_until(ex, lambda: bs.tracker.confirmed == emu.t, timeout=20.0)
-        assert bs.wait_idle(60.0)
         topics = sorted({b.tag_publisher.topic_name for b in emu.biobots})
         per_topic = {t: sum(1 for b in emu.biobots if b.tag_publisher.topic_name == t) for t in topics}
         return {"published": emu.tags_published, "received": bs.tags_received, "admitted": bs.tags_admitted,
@@ -88,7 +81,7 @@ def test_a_sharded_run_is_recorded_per_shard_and_replays_identically(tmp_path):
     env = ros_env(tmp_path, domain)
     bag = tmp_path / "bag"
     rec = start_recorder(bag, env, flush_period=0.2, log=tmp_path / "recorder.log", tag_shards=2)
-    em = Emulation(domain, **RUN, min_tag_subscribers=2, tag_shards=2)
+    em = Emulation(domain, **RUN, log_period=1000.0, min_tag_subscribers=2, tag_shards=2)
     bs = BaseStationNode(context=em.ctx, parameter_overrides=[Parameter(k, value=v) for k, v in
                                                               {**STATION, "tag_shards": 2}.items()])
     em.executor.add_node(bs)
@@ -96,7 +89,7 @@ def test_a_sharded_run_is_recorded_per_shard_and_replays_identically(tmp_path):
         assert em.run(wall_timeout=90.0), "emulator did not finish"
         assert spin_until(em.executor, lambda: bs.tracker.confirmed == em.node.t, timeout=20.0)
         assert bs.wait_idle(30.0)
-        spin_until(em.executor, lambda: False, timeout=1.0)  # the last barcode reaches the recorder
+        spin_for(em.executor, 1.0)  # the last barcode reaches the recorder
         time.sleep(0.5)
         assert stop(rec) == 0, (tmp_path / "recorder.log").read_text()
         live = [key(barcode_to_dict(b)) for b in bs.barcodes]

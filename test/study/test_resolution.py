@@ -66,12 +66,14 @@ def test_the_stated_resolution_is_calibrated_on_the_reference_room_and_splits_th
             for d in (100.0, 200.0, 300.0) for t in (3.0, 3.5, 4.0, 4.5)]
     # only the trials with holes the sheet resolved (>= 200 mm) calibrate: quantile of 3.0..4.5 twice
     assert reference_threshold(recs, 200.0) == pytest.approx(float(np.quantile([3.0, 3.5, 4.0, 4.5] * 2, 0.95)))
-    with pytest.raises(ValueError, match="no trial"):
-        reference_threshold(recs, 200.0, density_factor=2.0)
     big = [{"d": 250.0, "density_factor": 1.0, "side": 2000.0, "threshold": 8.0, "agents": 4000, "seen": False,
             "detected": False, "confident": True, "betti": [1, 0], "resolution_mm": 380.0},
            {"d": 500.0, "density_factor": 1.0, "side": 2000.0, "threshold": 8.0, "agents": 4000, "seen": True,
             "detected": True, "confident": True, "betti": [1, 1], "resolution_mm": 380.0}]
+    # the calibration is the reference room's: a 2 m room's larger thresholds do not move it
+    assert reference_threshold(recs + big, 200.0) == reference_threshold(recs, 200.0)
+    with pytest.raises(ValueError, match="no trial in a 800 mm room at density x2"):
+        reference_threshold(recs, 200.0, density_factor=2.0)
     c = stated_check(recs + big)
     assert c["below"]["n"] == 4 + 1 and c["at_or_above"]["n"] == 8 + 1 and c["product"]["n"] == 8 + 2
     assert c["product"]["right_given_confident"]["k"] == 9  # the confident miss of the 250 mm hole
