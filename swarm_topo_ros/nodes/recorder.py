@@ -135,13 +135,15 @@ class RecorderNode(Node):
         """Publish ``/recorder/status`` if it changed since the last one (always with ``closed``)."""
         pr = self.progress
         confirmed = pr.confirmed_ns or 0
-        key = (confirmed, pr.tags, pr.statuses, closed)
+        barcodes = self.received.get(ROS.barcode_topic, 0)
+        key = (confirmed, pr.tags, pr.statuses, barcodes, closed)
         if key == self._published_progress and not closed:
             return
         self._published_progress = key
         self._progress_pub.publish(RecorderStatus(stamp=ns_to_time(confirmed), tags_recorded=pr.tags,
                                                   tags_published=pr.tags_published,
-                                                  statuses_recorded=pr.statuses, closed=closed))
+                                                  statuses_recorded=pr.statuses, barcodes_recorded=barcodes,
+                                                  closed=closed))
 
     def _add_topic(self, topic: str) -> None:
         typ, own_qos = self._types[topic]

@@ -93,9 +93,11 @@ class RunMonitorNode(Node):
             self.recorder = msg
 
     def recorder_caught_up(self) -> bool:
-        """True when the recorder's bag holds every tag of the newest status seen here."""
+        """True when the recorder's bag holds every tag of the newest status seen here and every barcode
+        received here (the recorder's reader of /barcodes can match the base station's writer after the
+        monitor's does: a short run once ended with 0 of its 3 barcodes in the bag)."""
         r = self.recorder
-        if r is None or self.sim_time is None:
+        if r is None or self.sim_time is None or int(r.barcodes_recorded) < self.n_barcodes:
             return False
         return bag_holds(time_to_seconds(r.stamp), int(r.tags_recorded), self.sim_time, self.tags_published, MATCH_TOL)
 
@@ -105,7 +107,7 @@ class RunMonitorNode(Node):
         if r is None:
             return "recorder: no /recorder/status"
         return (f"recorder: {r.tags_recorded} of {self.tags_published} tags, every tag through "
-                f"{time_to_seconds(r.stamp):g} s")
+                f"{time_to_seconds(r.stamp):g} s; {r.barcodes_recorded} of {self.n_barcodes} barcodes")
 
     def _on_poses(self, msg: PoseArray) -> None:
         t, xy = pose_array_to_positions(msg)
