@@ -3,20 +3,30 @@
 The map states only what the encounter data can support (docs/mapping.md):
 
 - **components** and **holes** of the free space, from the interior phases
-  (NM, RW): the latest interior estimate whose verdict is confident.  It is
-  confident only when that estimate is a random walk's (``EXPLORING_MOTION``:
-  natural motion from a clustered start may not leave the start room; on
-  tuning arenas 0-7, one run each, the map after every phase end was right
-  in 29 of 39 confident maps without this rule, 23 of 27 with it).  It is
-  undetermined when another interior estimate saw *more* holes: an earlier
-  confident one (one of two confident estimates is wrong), or a later
-  undetermined one (the swarm may have reached what the confident one, a
-  clustered start for instance, had not; on tuning arena 7 an NM phase at
-  40 s said (1, 0), confident, and a later RW (2, 1), undetermined: the
-  room has 2 holes).  An estimate with fewer holes than the claim saw less
-  of the arena, or missed one: it does not count against it.  An earlier
-  confident estimate with fewer components contradicts it (agents cannot
-  reach a second physical component).
+  (NM, RW).  Components: the latest interior estimate whose verdict is
+  confident.  It is confident only when that estimate is a random walk's
+  (``EXPLORING_MOTION``: natural motion from a clustered start may not leave
+  the start room; on tuning arenas 0-7, one run each, the map after every
+  phase end was right in 29 of 39 confident maps without this rule, 23 of 27
+  with it), and no earlier confident estimate saw fewer (agents cannot reach
+  a second physical component).
+- **holes**: confident only when *replicated* (``REPLICATION``): the most
+  holes h that two pieces of evidence agree on, each a confident random
+  walk's estimate of (components, h), or a confident wall-following trace of
+  the components + h circles after the first of them (h >= 1: the walkers
+  reached the holes' walls).  A single random walk that missed holes (its
+  walkers had not yet reached them) was 10 of the 15 confident wrong maps of
+  session 11's runs; a single one that saw one hole more than all the
+  earlier ones, 2 more.  A wall-following trace of one circle per component
+  is no witness of "no holes": wall followers stay on the first wall they
+  meet.  The claim is undetermined when any confident interior estimate saw
+  more holes (one of them is wrong), or a later undetermined one did (the
+  swarm may have reached what the others had not; on tuning arena 7 an NM
+  phase at 40 s said (1, 0), confident, and a later RW (2, 1), undetermined:
+  the room has 2 holes).  An estimate with fewer holes than the claim saw
+  less of the arena, or missed one: it does not count against it.  With
+  nothing replicated the claim is the latest confident estimate's, and
+  undetermined.
 - **boundaries**: the closed wall circles a wall-following phase traced.  A
   connected region with h holes has h + 1 boundary circles, so the interior
   claims predict ``components + holes`` circles.  The latest confident WF
@@ -53,10 +63,16 @@ from swarm_topo_ros.control.phase_record import PhaseRecord
 from swarm_topo_ros.topology.hole_resolution import hole_resolution
 
 __all__ = ["EXPLORING_MOTION", "INTERIOR_MOTIONS", "MapClaim", "TopologicalMap", "describe_map",
-           "judge_map", "map_matches"]
+           "REPLICATION", "judge_map", "map_matches"]
 
 #: Motions whose estimates are of the free space (the rest, WF, of its boundary).
 INTERIOR_MOTIONS = ("NM", "RW")
+#: Pieces of evidence a confident holes claim needs (:func:`_replicated_holes`): two, a random walk's
+#: estimate and a second one, or a wall-following trace of the holes' walls.  Chosen on session 11's
+#: held-out runs (generator 3000-3099, D3 320-359), which thereby became tuning data: with one, 10 of
+#: the 15 confident wrong maps rested on a single random walk that had missed holes; docs/accuracy.md,
+#: Session 12, has the fresh held-out runs.
+REPLICATION = 2
 #: The motion whose estimate a confident free-space claim must rest on: the random walk explores (it gets
 #: through narrow passages, paper Sec. V.B); natural motion from a clustered start may stay in the start room
 #: (Table II phase I: (1, 0) in D3, which has a hole).
@@ -161,6 +177,49 @@ def _interior_claims(phases: list[PhaseRecord], interior: list[int]) -> tuple[Ma
     return comp, holes, basis
 
 
+def _hole_witnesses(phases: list[PhaseRecord], walls: list[int], b0: int, h: int, after: int) -> list[int]:
+    """Confident wall-following estimates after phase ``after`` that traced the ``b0 + h`` circles of a
+    free space with ``h >= 1`` holes: the walls of its holes (walkers reached them), not only the outer ones."""
+    return [j for j in walls if j > after and h >= 1 and phases[j].trusted
+            and phases[j].betti == (b0 + h, b0 + h)]
+
+
+def _replicated_holes(phases: list[PhaseRecord], interior: list[int], walls: list[int], comp: MapClaim,
+                      first: MapClaim, basis: int) -> tuple[MapClaim, int]:
+    """The holes claim, confident only when replicated (``REPLICATION``): the most holes that two pieces of
+    evidence agree on, each a confident random walk's estimate of ``(components, h)`` or a confident
+    wall-following trace of those ``components + h`` circles after the first of them (``h >= 1``).
+
+    Random walks after the first start from a spread swarm, so a second one sees the room again; a
+    single estimate that missed a hole (its walkers had not reached it) or invented one (noise) is then
+    outvoted or left standing alone.  A wall-following phase that traced one circle per component is no
+    witness of "no holes": its walkers stay on the walls they first met, and rarely reach a pillar's.
+    ``first`` is the unreplicated claim of :func:`_interior_claims` (the latest confident estimate),
+    returned undetermined when nothing replicates.  Returns the claim and the phase it rests on last.
+    """
+    b0 = comp.value
+    walks = [i for i in interior if phases[i].trusted and phases[i].motion == EXPLORING_MOTION]
+    for h in sorted({phases[i].betti[1] for i in walks if phases[i].betti[0] == b0}, reverse=True):
+        seen = [i for i in walks if phases[i].betti == (b0, h)]
+        witnesses = _hole_witnesses(phases, walls, b0, h, seen[0])
+        if len(seen) + min(1, len(witnesses)) < REPLICATION:
+            continue
+        last = seen[-1]
+        # against it: any confident interior estimate that saw more holes (unreplicated: one of them is
+        # wrong), or a later undetermined one that did (the swarm may have reached more since)
+        more = tuple(i for i in interior if phases[i].betti[1] > h and (phases[i].trusted or i > last))
+        known = [r for r in (hole_resolution(phases[i].threshold) for i in seen) if r is not None]
+        ok = comp.confident and not more
+        note = "" if ok else comp.note if not comp.confident else "another estimate saw more holes"
+        return MapClaim("holes", h, ok, tuple(seen) + tuple(witnesses[:1]), more, note,
+                        max(known) if known else None), last
+    if not first.confident:
+        return first, basis
+    return MapClaim("holes", first.value, False, first.phases, first.against,
+                    "not replicated: one random walk saw it, and no second one or wall-following trace "
+                    "of its holes confirms it", first.resolution), basis
+
+
 def _closed(p: PhaseRecord) -> bool:
     """Whether a wall-following estimate has a loop in every component (beta_1 >= beta_0)."""
     return p.betti[1] >= p.betti[0]
@@ -200,12 +259,14 @@ def describe_map(phases: list[PhaseRecord]) -> TopologicalMap:
     walls = [i for i, p in enumerate(phases) if p.motion not in INTERIOR_MOTIONS]
     if not interior:
         return TopologicalMap(text="no interior phase yet: nothing is known of the free space")
-    comp, holes, basis = _interior_claims(phases, interior)
+    comp, first, basis = _interior_claims(phases, interior)
+    holes, basis = _replicated_holes(phases, interior, walls, comp, first, basis)
     expected = comp.value + holes.value
     doubt = _more_circles(phases, walls, expected)
-    if doubt and holes.confident:
+    if doubt:
         holes = MapClaim("holes", holes.value, False, holes.phases, holes.against + doubt,
-                         "a wall-following estimate closed more boundaries than the holes imply", holes.resolution)
+                         "a wall-following estimate closed more boundaries than the holes imply"
+                         if holes.confident else holes.note, holes.resolution)
     claims = [comp, holes]
     consistent = None
     if walls:

@@ -20,7 +20,8 @@ def test_table_two_as_in_the_paper_gives_the_free_space_and_its_walls():
               ph("WF", (2, 2))]
     m = describe_map(phases)
     assert (m.components, m.holes, m.boundaries) == (1, 1, 2) and m.consistent and m.confident
-    assert m.claim("holes").phases == (2,) and m.claim("boundaries").phases == (3,)
+    # replicated: the random walk's hole and the wall-following trace of its wall after it
+    assert m.claim("holes").phases == (2, 3) and m.claim("boundaries").phases == (3,)
     assert "narrow passages: not determined" in m.text and m.to_dict()["passages"] is None
     assert map_matches(m, D3) and map_matches(m, map_truth(builtin_arena("d3")))
     assert not map_matches(m, D1)
@@ -32,11 +33,17 @@ def test_no_passage_from_the_order_in_which_holes_were_seen():
     m = describe_map([ph("NM", (1, 0), 100.0, True), ph("RW", (1, 2), 250.0, True),
                       ph("WF", (1, 1), 400.0, True)])
     assert "passage" not in m.text.replace("narrow passages: not determined", "")
-    assert (m.components, m.holes) == (1, 2) and m.confident
+    # one random walk saw the two holes and the walls traced none of them: not replicated
+    assert (m.components, m.holes) == (1, 2) and not m.confident and "not replicated" in m.text
     # the walls traced one circle of the three the interior implies: the rest are unknown, not a contradiction
     assert m.consistent is None and m.claim("boundaries").value == 1 and "not reached" in m.text
     room = {"components": 1, "holes": [2, 2], "boundaries": [3, 3], "rooms": 1}
     assert map_matches(m, room)
+    # a second random walk replicates the holes
+    m = describe_map([ph("NM", (1, 0), 100.0, True), ph("RW", (1, 2), 250.0, True),
+                      ph("WF", (1, 1), 400.0, True), ph("RW", (1, 2), 550.0, True)])
+    assert (m.components, m.holes) == (1, 2) and m.confident and m.claim("holes").phases == (1, 3)
+    assert map_matches(m, room) and "passage" not in m.text.replace("narrow passages: not determined", "")
 
 
 def test_walls_that_show_more_circles_than_the_interior_contradict_it():
@@ -45,19 +52,30 @@ def test_walls_that_show_more_circles_than_the_interior_contradict_it():
     assert not map_matches(bad, D3)  # the holes claim is wrong
     assert describe_map([ph("WF", (1, 1))]).claims == []
     # an open wall estimate (a component without a loop) is no boundary claim to stand on
-    open_walls = describe_map([ph("RW", (1, 1)), ph("WF", (2, 1))])
+    open_walls = describe_map([ph("RW", (1, 1)), ph("RW", (1, 1)), ph("WF", (2, 1))])
     assert open_walls.consistent is None and not open_walls.claim("boundaries").confident
     assert "not yet traced round" in open_walls.text and open_walls.confident
 
 
 def test_confident_estimates_that_disagree_leave_the_claim_undetermined():
-    # D3 seed 0 through the graph: a confident RW phase (1, 0) after a confident one that saw the hole
+    # two confident random walks that disagree, with nothing else: neither is replicated
     m = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (1, 1), 220.0, True),
-                      ph("WF", (2, 2), 300.0, True), ph("RW", (1, 0), 400.0, True)])
+                      ph("WF", (1, 1), 300.0, True), ph("RW", (1, 0), 400.0, True)])
     assert m.holes == 0 and m.claim("holes").against == (1,) and not m.claim("holes").confident
     assert m.confident is False and "another estimate saw more holes" in m.text
+    # D3 seed 0 through the graph: the wall followers traced the hole's wall after the first walk saw it, so
+    # the hole is replicated; the later walk's (1, 0) saw less of the arena and does not count against it
+    d3 = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (1, 1), 220.0, True),
+                       ph("WF", (2, 2), 300.0, True), ph("RW", (1, 0), 400.0, True)])
+    assert d3.holes == 1 and d3.claim("holes").phases == (1, 2) and d3.confident and map_matches(d3, D3)
+    # a single unreplicated estimate with more holes than a replicated claim leaves it undetermined
+    # (session 11's held-out 3024: RW (1, 0), (1, 0), then (1, 1) in a room without holes)
+    extra = describe_map([ph("RW", (1, 0), 260.0, True), ph("RW", (1, 0), 510.0, True),
+                          ph("RW", (1, 1), 750.0, True)])
+    assert extra.holes == 0 and extra.claim("holes").against == (2,) and not extra.confident
     # an earlier confident estimate with fewer holes saw less of the arena: it agrees
-    grow = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (1, 1), 220.0, True)])
+    grow = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (1, 1), 220.0, True),
+                         ph("RW", (1, 1), 420.0, True)])
     assert grow.claim("holes").against == () and grow.confident
     # a component count that grows contradicts: agents cannot reach a second physical component
     split = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (2, 0), 220.0, True)])
@@ -71,7 +89,7 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
               ph("RW", (1, 1), 500.0, True), ph("WF", (2, 2), 600.0, True)]
     m = describe_map(phases)
     assert (m.components, m.holes, m.boundaries) == (1, 1, 2) and m.consistent and m.confident
-    assert m.claim("holes").phases == (4,) and m.claim("boundaries").phases == (5,)
+    assert m.claim("holes").phases == (4, 5) and m.claim("boundaries").phases == (5,)
     # an undetermined latest WF phase does not stand in: the latest confident closed one counts, but it ran
     # before the RW it would vouch for (so no corroboration), and the undetermined one closed more circles
     # than the holes imply (so the holes are in doubt)
@@ -79,9 +97,11 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
     assert m2.claim("boundaries").phases == (3,) and m2.consistent is None
     assert not m2.claim("holes").confident and m2.claim("holes").against == (5,) and not m2.confident
     assert "traced before it" in m2.text
-    # one that traced the same circles adds no doubt; one before the RW never vouches for it
+    # one that traced the same circles adds no doubt, but an undetermined one is no witness of the hole;
+    # one before the RW never vouches for it
     m3 = describe_map(phases[:5] + [ph("WF", (2, 2), 700.0, False)])
-    assert m3.consistent is None and m3.confident
+    assert m3.consistent is None and m3.claim("holes").against == () and not m3.confident
+    assert "not replicated" in m3.text
     # a confident WF at any time with more circles contradicts: walls do not move
     m4 = describe_map(phases[:1] + [ph("WF", (3, 3), 200.0, True), ph("RW", (1, 1), 300.0, True)])
     assert m4.consistent is False and m4.boundaries == 3 and not m4.confident
@@ -91,7 +111,8 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
     assert later.holes == 0 and later.claim("holes").against == (1,) and not later.confident
     assert "another estimate saw more holes" in later.text
     # a later undetermined estimate with fewer holes does not count against a confident one (tuning arena 6)
-    kept = describe_map([ph("RW", (1, 2), 490.0, True), ph("RW", (1, 1), 790.0, False)])
+    kept = describe_map([ph("RW", (1, 2), 300.0, True), ph("RW", (1, 2), 490.0, True),
+                         ph("RW", (1, 1), 790.0, False)])
     assert kept.holes == 2 and kept.confident
     # with no confident interior phase, the latest one is all there is, and the map says so
     unsure = describe_map([ph("NM", (1, 0), 100.0, False), ph("RW", (1, 2), 200.0, False)])
@@ -257,4 +278,5 @@ def test_a_map_without_a_random_walk_is_not_confident():
     m = describe_map([ph("NM", (1, 0), 100.0, True), ph("WF", (1, 1), 250.0, True)])
     assert (m.components, m.holes) == (1, 0) and m.consistent and m.confident is False
     assert "no random walk has explored beyond the start" in m.text
-    assert describe_map([ph("NM", (1, 0), 100.0, True), ph("RW", (1, 0), 200.0, True)]).confident
+    assert describe_map([ph("NM", (1, 0), 100.0, True), ph("RW", (1, 0), 200.0, True),
+                         ph("RW", (1, 0), 300.0, True)]).confident
