@@ -13,8 +13,8 @@ The map states only what the encounter data can support (docs/mapping.md):
 - **holes**: confident only when *replicated* (``REPLICATION``): the most
   holes h that two pieces of evidence agree on, each a confident random
   walk's estimate of (components, h), or a confident wall-following trace of
-  the components + h circles after the first of them (h >= 1: the walkers
-  reached the holes' walls).  A single random walk that missed holes (its
+  the components + h circles at any time (h >= 1: the walkers reached the
+  holes' walls, and walls do not move).  A single random walk that missed holes (its
   walkers had not yet reached them) was 10 of the 15 confident wrong maps of
   session 11's runs; a single one that saw one hole more than all the
   earlier ones, 2 more.  A wall-following trace of one circle per component
@@ -177,18 +177,18 @@ def _interior_claims(phases: list[PhaseRecord], interior: list[int]) -> tuple[Ma
     return comp, holes, basis
 
 
-def _hole_witnesses(phases: list[PhaseRecord], walls: list[int], b0: int, h: int, after: int) -> list[int]:
-    """Confident wall-following estimates after phase ``after`` that traced the ``b0 + h`` circles of a
-    free space with ``h >= 1`` holes: the walls of its holes (walkers reached them), not only the outer ones."""
-    return [j for j in walls if j > after and h >= 1 and phases[j].trusted
-            and phases[j].betti == (b0 + h, b0 + h)]
+def _hole_witnesses(phases: list[PhaseRecord], walls: list[int], b0: int, h: int) -> list[int]:
+    """Confident wall-following estimates that traced the ``b0 + h`` circles of a free space with ``h >= 1``
+    holes: the walls of its holes (walkers reached them), not only the outer ones.  At any time: walls do
+    not move (D3 seed 0: WF (2, 2) at 440 s, then RW (1, 1) at 520 s)."""
+    return [j for j in walls if h >= 1 and phases[j].trusted and phases[j].betti == (b0 + h, b0 + h)]
 
 
 def _replicated_holes(phases: list[PhaseRecord], interior: list[int], walls: list[int], comp: MapClaim,
                       first: MapClaim, basis: int) -> tuple[MapClaim, int]:
     """The holes claim, confident only when replicated (``REPLICATION``): the most holes that two pieces of
     evidence agree on, each a confident random walk's estimate of ``(components, h)`` or a confident
-    wall-following trace of those ``components + h`` circles after the first of them (``h >= 1``).
+    wall-following trace of those ``components + h`` circles (``h >= 1``, at any time).
 
     Random walks after the first start from a spread swarm, so a second one sees the room again; a
     single estimate that missed a hole (its walkers had not reached it) or invented one (noise) is then
@@ -201,7 +201,7 @@ def _replicated_holes(phases: list[PhaseRecord], interior: list[int], walls: lis
     walks = [i for i in interior if phases[i].trusted and phases[i].motion == EXPLORING_MOTION]
     for h in sorted({phases[i].betti[1] for i in walks if phases[i].betti[0] == b0}, reverse=True):
         seen = [i for i in walks if phases[i].betti == (b0, h)]
-        witnesses = _hole_witnesses(phases, walls, b0, h, seen[0])
+        witnesses = _hole_witnesses(phases, walls, b0, h)
         if len(seen) + min(1, len(witnesses)) < REPLICATION:
             continue
         last = seen[-1]
@@ -211,7 +211,7 @@ def _replicated_holes(phases: list[PhaseRecord], interior: list[int], walls: lis
         known = [r for r in (hole_resolution(phases[i].threshold) for i in seen) if r is not None]
         ok = comp.confident and not more
         note = "" if ok else comp.note if not comp.confident else "another estimate saw more holes"
-        return MapClaim("holes", h, ok, tuple(seen) + tuple(witnesses[:1]), more, note,
+        return MapClaim("holes", h, ok, tuple(sorted(seen + witnesses)), more, note,
                         max(known) if known else None), last
     if not first.confident:
         return first, basis

@@ -68,6 +68,13 @@ def test_confident_estimates_that_disagree_leave_the_claim_undetermined():
     d3 = describe_map([ph("NM", (1, 0), 80.0, True), ph("RW", (1, 1), 220.0, True),
                        ph("WF", (2, 2), 300.0, True), ph("RW", (1, 0), 400.0, True)])
     assert d3.holes == 1 and d3.claim("holes").phases == (1, 2) and d3.confident and map_matches(d3, D3)
+    # walls do not move: a WF trace of the hole's wall before the walk that saw the hole witnesses it too
+    # (D3 seed 0 in the closed loop: RW (1, 0), WF (2, 2), RW (1, 1))
+    seed0 = describe_map([ph("NM", (1, 0), 80.0, True), ph("WF", (1, 1), 220.0, True), ph("RW", (1, 0), 290.0, True),
+                          ph("WF", (2, 2), 440.0, True), ph("RW", (1, 1), 520.0, True)])
+    assert seed0.holes == 1 and seed0.claim("holes").phases == (3, 4) and seed0.confident
+    # an undetermined WF trace witnesses nothing
+    assert not describe_map([ph("RW", (1, 1), 220.0, True), ph("WF", (2, 2), 300.0, False)]).confident
     # a single unreplicated estimate with more holes than a replicated claim leaves it undetermined
     # (session 11's held-out 3024: RW (1, 0), (1, 0), then (1, 1) in a room without holes)
     extra = describe_map([ph("RW", (1, 0), 260.0, True), ph("RW", (1, 0), 510.0, True),
@@ -89,7 +96,7 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
               ph("RW", (1, 1), 500.0, True), ph("WF", (2, 2), 600.0, True)]
     m = describe_map(phases)
     assert (m.components, m.holes, m.boundaries) == (1, 1, 2) and m.consistent and m.confident
-    assert m.claim("holes").phases == (4, 5) and m.claim("boundaries").phases == (5,)
+    assert m.claim("holes").phases == (3, 4, 5) and m.claim("boundaries").phases == (5,)
     # an undetermined latest WF phase does not stand in: the latest confident closed one counts, but it ran
     # before the RW it would vouch for (so no corroboration), and the undetermined one closed more circles
     # than the holes imply (so the holes are in doubt)
@@ -97,11 +104,11 @@ def test_an_undetermined_phase_gives_way_to_a_confident_one_of_its_kind():
     assert m2.claim("boundaries").phases == (3,) and m2.consistent is None
     assert not m2.claim("holes").confident and m2.claim("holes").against == (5,) and not m2.confident
     assert "traced before it" in m2.text
-    # one that traced the same circles adds no doubt, but an undetermined one is no witness of the hole;
-    # one before the RW never vouches for it
+    # one that traced the same circles adds no doubt, and is no witness (undetermined); the confident WF (2, 2)
+    # before the RW witnesses the hole (walls do not move) but does not vouch for the walls being all traced
     m3 = describe_map(phases[:5] + [ph("WF", (2, 2), 700.0, False)])
-    assert m3.consistent is None and m3.claim("holes").against == () and not m3.confident
-    assert "not replicated" in m3.text
+    assert m3.consistent is None and m3.claim("holes").against == () and m3.confident
+    assert m3.claim("holes").phases == (3, 4)
     # a confident WF at any time with more circles contradicts: walls do not move
     m4 = describe_map(phases[:1] + [ph("WF", (3, 3), 200.0, True), ph("RW", (1, 1), 300.0, True)])
     assert m4.consistent is False and m4.boundaries == 3 and not m4.confident
