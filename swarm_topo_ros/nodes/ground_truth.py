@@ -3,8 +3,9 @@
 The emulator publishes, when its ``ground_truth_period`` parameter is > 0,
 one PoseArray every that many seconds of sim time on ``ROS.ground_truth_topic``
 (``header.frame_id = ROS.ground_truth_frame``, positions in metres as ROS
-expects, z = 0, identity orientation, pose i = agent i).  Viewers (RViz,
-Foxglove) show it as is.  The base station never subscribes: the mapper sees
+expects, z = 0, identity orientation, pose i = agent i), as its CDR bytes built
+with numpy (``protocol/pose_array_cdr.py``: a Python ``Pose`` per agent cost
+about 1 ms a message on each side).  Viewers (RViz, Foxglove) show it as is.  The base station never subscribes: the mapper sees
 encounter tags only.  The launcher's run monitor keeps the samples and judges
 each phase's barcode against the explored-region truth of its window
 (:mod:`swarm_topo_ros.sim.explored`).
@@ -19,7 +20,8 @@ from std_msgs.msg import Header
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import ns_to_time, time_to_seconds
 from swarm_topo_ros.nodes.qos import ground_truth_qos
-from swarm_topo_ros.timebase import TIME_TOL, seconds_to_ns
+from swarm_topo_ros.protocol.pose_array_cdr import decode_pose_array, encode_pose_array
+from swarm_topo_ros.timebase import TIME_TOL, ns_to_stamp, seconds_to_ns, stamp_to_seconds
 
 #: mm per m: the simulator works in mm, ROS messages in m.
 MM_PER_M = 1000.0
@@ -43,6 +45,20 @@ def pose_array_to_positions(msg: PoseArray) -> tuple[float, np.ndarray]:
     return time_to_seconds(msg.header.stamp), xy * MM_PER_M
 
 
+def positions_to_cdr(t: float, pos_mm: np.ndarray) -> bytes:
+    """(N, 2) positions in mm at sim time ``t`` (s) -> the CDR bytes of :func:`positions_to_pose_array`'s
+    message (the same message and length; ``test/protocol/test_pose_array_cdr.py``)."""
+    sec, nanosec = ns_to_stamp(seconds_to_ns(t))
+    return encode_pose_array(sec, nanosec, ROS.ground_truth_frame, np.asarray(pos_mm, dtype=np.float64) / MM_PER_M)
+
+
+def cdr_to_positions(data: bytes) -> tuple[float, np.ndarray]:
+    """A PoseArray's CDR bytes -> (sim time s, (N, 2) positions in mm); raises
+    ``pose_array_cdr.PoseArrayCdrError`` on bytes that are not one."""
+    sec, nanosec, _frame, poses = decode_pose_array(data)
+    return stamp_to_seconds(sec, nanosec), poses[:, :2] * MM_PER_M
+
+
 class GroundTruthPublisher:
     """Publishes the swarm's positions every ``period`` s of sim time on a node's behalf, and feeds the
     viewer stream (``viewer``: a ``ground_truth_markers.GroundTruthMarkers``, or None) in :meth:`after_step`."""
@@ -64,7 +80,7 @@ class GroundTruthPublisher:
         """Publish if sim time ``t`` (s) reached the next sample time; returns whether it did."""
         if t + TIME_TOL < self._next:
             return False
-        self._pub.publish(positions_to_pose_array(t, pos_mm))
+        self._pub.publish(positions_to_cdr(t, pos_mm))
         while self._next <= t + TIME_TOL:
             self._next += self.period
         return True

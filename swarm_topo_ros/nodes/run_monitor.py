@@ -4,7 +4,7 @@
 listens: ``/swarm/status`` (sim time, tags published), ``/ground_truth/poses``
 (evaluation only: positions, for the explored-region truth), ``/barcodes``
 (transient local, so none published before it joined is missed while the 50
-deep history lasts), ``/controller/phase`` (transient local, depth 1) and, in a
+deep history lasts), ``/controller/phase`` (transient local, depth 100) and, in a
 recorded run, ``/recorder/status`` (what the bag holds).  It
 keeps the latest status, every phase message, the latest periodic barcode and
 the ``phase_end`` barcode of each phase (by phase name), and renders a one-line
@@ -35,7 +35,7 @@ from rclpy.node import Node
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, RecorderStatus, SwarmStatus
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
-from swarm_topo_ros.nodes.ground_truth import pose_array_to_positions
+from swarm_topo_ros.nodes.ground_truth import cdr_to_positions
 from swarm_topo_ros.nodes.qos import barcode_qos, ground_truth_qos, phase_qos, recorder_status_qos, status_qos
 from swarm_topo_ros.protocol.barcode_latency import BarcodeLatency
 from swarm_topo_ros.protocol.hold_gate import bag_holds
@@ -60,6 +60,7 @@ class RunMonitorNode(Node):
             admission counts, the largest any barcode carried (they only grow).
         latency: the barcode latencies (:class:`~swarm_topo_ros.protocol.barcode_latency.BarcodeLatency`).
         recorder: the newest ``RecorderStatus`` (None before one, or in a run without the recorder).
+        poses_malformed: ``/ground_truth/poses`` messages that were not a PoseArray's CDR (dropped).
     """
 
     def __init__(self, *, context: Context | None = None, frames_file: str | Path | None = None) -> None:
@@ -85,7 +86,9 @@ class RunMonitorNode(Node):
         # a phase's start and its extensions in quick succession, and every index must be seen
         self.create_subscription(ControllerPhase, ROS.phase_topic, self._on_phase, phase_qos())
         self._truth = FramesLog(frames_file)  # sim time s -> (N, 2) positions mm (ground truth)
-        self.create_subscription(PoseArray, ROS.ground_truth_topic, self._on_poses, ground_truth_qos())
+        # raw: the poses are decoded with numpy (protocol/pose_array_cdr.py), not as 250 Pose objects
+        self.poses_malformed = 0
+        self.create_subscription(PoseArray, ROS.ground_truth_topic, self._on_poses, ground_truth_qos(), raw=True)
         self.create_subscription(RecorderStatus, ROS.recorder_status_topic, self._on_recorder, recorder_status_qos())
 
     def _on_recorder(self, msg: RecorderStatus) -> None:
@@ -109,8 +112,12 @@ class RunMonitorNode(Node):
         return (f"recorder: {r.tags_recorded} of {self.tags_published} tags, every tag through "
                 f"{time_to_seconds(r.stamp):g} s; {r.barcodes_recorded} of {self.n_barcodes} barcodes")
 
-    def _on_poses(self, msg: PoseArray) -> None:
-        t, xy = pose_array_to_positions(msg)
+    def _on_poses(self, data: bytes) -> None:
+        try:
+            t, xy = cdr_to_positions(data)
+        except ValueError:  # not a PoseArray of this layout: counted, dropped
+            self.poses_malformed += 1
+            return
         self._truth.add(t, xy)
 
     def ground_truth(self) -> tuple[np.ndarray, np.ndarray]:
