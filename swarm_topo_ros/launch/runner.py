@@ -97,7 +97,8 @@ class Child:
 
     ``cpu_s``: user + system CPU s of the process over its whole life (its reaped children, such as the
     base station's estimate worker, included), from ``wait4`` once it has ended (None before, or where
-    ``os.wait4`` does not exist).
+    ``os.wait4`` does not exist).  ``signalled_at`` / ``ended_at``: ``time.monotonic()`` s of the first
+    stop signal sent and of the exit seen (None: not yet).
     """
 
     name: str
@@ -107,6 +108,15 @@ class Child:
     proc: subprocess.Popen | None = None
     code: int | None = None
     cpu_s: float | None = None
+    signalled_at: float | None = None
+    ended_at: float | None = None
+
+    @property
+    def stop_s(self) -> float | None:
+        """Wall s from the first stop signal to the exit (0.0: it had ended before; None: not stopped)."""
+        if self.ended_at is None:
+            return None
+        return 0.0 if self.signalled_at is None else max(0.0, self.ended_at - self.signalled_at)
 
     @classmethod
     def from_spec(cls, spec: ChildSpec, logs: Path) -> Child:
@@ -123,13 +133,18 @@ class Child:
         if self.proc is not None and self.code is None:
             if not hasattr(os, "wait4"):
                 self.code = self.proc.poll()
+                if self.code is not None:
+                    self.ended_at = time.monotonic()
                 return self.code
             try:
                 pid, status, usage = os.wait4(self.proc.pid, os.WNOHANG)
             except ChildProcessError:  # reaped elsewhere
                 self.code = self.proc.poll()
+                if self.code is not None:
+                    self.ended_at = time.monotonic()
                 return self.code
             if pid:
+                self.ended_at = time.monotonic()
                 self.proc.returncode = os.waitstatus_to_exitcode(status)  # Popen.poll/wait then return it
                 self.code = self.proc.returncode
                 self.cpu_s = usage.ru_utime + usage.ru_stime
@@ -137,6 +152,8 @@ class Child:
 
     def signal(self, sig) -> None:
         if self.proc is not None and self.poll() is None:
+            if self.signalled_at is None:
+                self.signalled_at = time.monotonic()
             try:
                 self.proc.send_signal(sig)
             except ProcessLookupError:
@@ -168,7 +185,9 @@ def stop_children(children: list[Child], timeouts: tuple[float, float], log) -> 
             for c in alive:
                 c.signal(sig)
             end = time.monotonic() + wait
-            while time.monotonic() < end and any(c.poll() is None for c in alive):
+            # poll every child each time round (not any(), which stops at the first alive one): each exit
+            # time is seen within 20 ms (summary.json stop_s)
+            while time.monotonic() < end and [c for c in alive if c.poll() is None]:
                 time.sleep(0.02)
 
 
@@ -342,6 +361,8 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
               # what each process used over its life (2 cores: the sum over the wall time is the load)
               "cpu_s": {**{c.name: None if c.cpu_s is None else round(c.cpu_s, 2) for c in run.children},
                         "launcher": round(time.process_time(), 2)},
+              # wall s from each child's stop signal to its exit (0: it had ended on its own)
+              "stop_s": {c.name: None if c.stop_s is None else round(c.stop_s, 2) for c in run.children},
               # resident MB of each process (and its own children) over the run (launch/memory.py)
               "memory_mb": run.memory.summary()}
     summary = build_summary(opt, plan.scenario, mon, wall_time=run.wall, step_wall=step_wall_launcher,
