@@ -343,6 +343,9 @@ def finish(plan: RunPlan, opt: LaunchOptions, run: RunState, log) -> int:
         run.problems.extend(bag_problems)
         if bag_problems and run.status == "complete":
             run.status, run.code = "bag incomplete", 1
+    if mon is not None and mon.poses_malformed:  # evaluation only: the truth lacks those samples
+        run.problems.append(f"{mon.poses_malformed} /ground_truth/poses messages were not PoseArrays of the "
+                            "expected layout and were dropped")
     if mon is not None and mon.tags_excess and run.status == "complete":
         # forged two-sided pairs got past corroboration: the barcodes whose windows hold them say
         # undetermined ("tags not accounted for by the swarm"), and the run is not a clean one

@@ -5,7 +5,8 @@ one PoseArray every that many seconds of sim time on ``ROS.ground_truth_topic``
 (``header.frame_id = ROS.ground_truth_frame``, positions in metres as ROS
 expects, z = 0, identity orientation, pose i = agent i), as its CDR bytes built
 with numpy (``protocol/pose_array_cdr.py``: a Python ``Pose`` per agent cost
-about 1 ms a message on each side).  Viewers (RViz, Foxglove) show it as is.  The base station never subscribes: the mapper sees
+2-4 ms a 250-pose message on each side, bench/README.md).  Viewers (RViz,
+Foxglove) show it as is.  The base station never subscribes: the mapper sees
 encounter tags only.  The launcher's run monitor keeps the samples and judges
 each phase's barcode against the explored-region truth of its window
 (:mod:`swarm_topo_ros.sim.explored`).
