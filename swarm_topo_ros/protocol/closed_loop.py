@@ -67,6 +67,10 @@ class LoopResult:
     t_map_correct: float | None = None
     #: sim time (s) at which the map first said it is confident (None: never)
     t_map_confident: float | None = None
+    #: every periodic barcode of an adaptive run, in order: [t (s), motion, [beta_0, beta_1], verdict,
+    #: threshold (s), window start (s), [reasons]] (empty for the schedule controller, which computes phase
+    #: ends only); ``bench/barcode_precision.py`` reads them from a map study
+    barcodes: list[list] = field(default_factory=list)
     sim_time: float = 0.0
     wall_time: float = 0.0
 
@@ -121,6 +125,8 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             if step % stride:
                 continue
             est, n_ev, win = _barcode(events, barcodes.periodic_job(t), topology, seed)
+            res.barcodes.append([round(t, 6), loop.phase.motion, [int(b) for b in est.betti], est.verdict,
+                                 float(est.threshold), round(float(est.window[0]), 6), list(est.reasons)])
             decision = loop.decide(t, tuple(est.betti), n_ev, win, est.verdict, float(est.threshold))
             if decision.kind == EXTEND:
                 _publish(barcodes, decision.index, decision.phase, t)

@@ -99,7 +99,7 @@ def run_map_trial(trial: MapTrial) -> dict:
             "phases": [[p.motion, list(p.betti), p.t_end, p.verdict, p.threshold] for p in res.phases],
             "map": m, "truth": truth, "confident": bool(m.get("confident")),
             "correct": res.map_correct_explored, "correct_stated": res.map_correct_stated, "wrong_claims": wrong,
-            "t_confident": res.t_map_confident, "sim_time": res.sim_time, "wall_time": res.wall_time}
+            "barcodes": res.barcodes, "t_confident": res.t_map_confident, "sim_time": res.sim_time, "wall_time": res.wall_time}
 
 
 def _cell(k: int, n: int) -> dict:

@@ -26,6 +26,13 @@ def test_one_trial_is_a_real_adaptive_run_judged_claim_by_claim():
     assert r["map"]["passages"] is None and "passages" not in r["wrong_claims"]
     assert r["correct"] == (r["wrong_claims"] == [] and r["map"]["holes"] is not None)
     assert r["confident"] == bool(r["map"]["confident"])
+    # every periodic barcode, one per 10 s, the phase ends among them with the same Betti numbers
+    bcs = r["barcodes"]
+    assert [b[0] for b in bcs] == [10.0 * k for k in range(1, 7)]
+    assert all(b[1] in ("NM", "WF", "RW") and b[3] in ("confident", "undetermined") for b in bcs)
+    assert all((b[3] == "confident") == (b[6] == []) for b in bcs)
+    at = {b[0]: b for b in bcs}
+    assert all(at[p[2]][1] == p[0] and at[p[2]][2] == p[1] and at[p[2]][3] == p[3] for p in r["phases"])
     json.dumps(r, allow_nan=False)
 
 

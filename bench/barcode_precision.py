@@ -1,0 +1,101 @@
+"""Every periodic barcode of a map study's adaptive runs against the run's truth: how often confident, how often right.
+
+    .venv/bin/python bench/map_study.py ... --out study.json      # records every barcode (t, motion, verdict, ...)
+    .venv/bin/python bench/barcode_precision.py study.json [--motions RW]
+
+Issue 20 asks for precision >= 0.98 on the estimates the adaptive controller acts on, which its stopping rule
+selects.  This table judges each interior barcode (and, apart, each phase-end one) against the explored truth
+of its run (``sim.map_truth.map_truth`` over the rooms the swarm covered by the end of the run), at the
+barcode's own stated hole resolution (``topology/hole_resolution.py``).  Errors are split by kind: a wrong
+number of components; fewer holes than the truth (the swarm may not yet have reached them: the truth is the
+end of the run's); more holes (a loop in the encounter complex that the free space does not have, never
+explained by coverage).  Undetermined barcodes are counted by their reasons.  Prints markdown.
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from swarm_topo_ros.study.stats import wilson_interval
+from swarm_topo_ros.topology.hole_resolution import hole_resolution
+
+
+def _cell(k: int, n: int) -> str:
+    if n == 0:
+        return "0/0"
+    lo, hi = wilson_interval(k, n)
+    return f"{k}/{n} = {k / n:.2f} [{lo:.2f}, {hi:.2f}]"
+
+
+def judge(betti: list[int], threshold: float | None, truth: dict) -> str:
+    """"right", "components", "fewer holes" or "more holes" for an interior estimate against ``truth``."""
+    lo, hi = truth["holes"]
+    res = hole_resolution(threshold)
+    if res is not None:
+        lo = min(lo, sum(1 for d in truth["hole_diameters"] if d >= res))
+    if betti[0] != truth["components"]:
+        return "components"
+    if betti[1] < lo:
+        return "fewer holes"
+    if betti[1] > hi:
+        return "more holes"
+    return "right"
+
+
+def rows(records: list[dict], motions: tuple[str, ...], phase_end_only: bool) -> dict[str, collections.Counter]:
+    out: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
+    for r in records:
+        if "error" in r or "barcodes" not in r:
+            continue
+        name = "D3" if r["arena_seed"] < 0 else "generated"
+        ends = {round(p[2], 6) for p in r["phases"]}
+        for t, motion, betti, verdict, threshold, _w0, *rest in r["barcodes"]:
+            if motion not in motions or (phase_end_only and round(t, 6) not in ends):
+                continue
+            c = out[name]
+            c["barcodes"] += 1
+            if verdict == "confident":
+                c["confident"] += 1
+                c["confident " + judge(betti, threshold, r["truth"])] += 1
+            else:
+                for reason in (rest[0] if rest else ["(not recorded)"]):
+                    c["reason: " + reason] += 1
+    return out
+
+
+def table(stats: dict[str, collections.Counter], title: str) -> str:
+    lines = [f"**{title}**", "",
+             "| set | barcodes | confident | right given confident | wrong: components / fewer holes / more holes |",
+             "|---|---|---|---|---|"]
+    for name, c in sorted(stats.items()):
+        lines.append(f"| {name} | {c['barcodes']} | {_cell(c['confident'], c['barcodes'])} | "
+                     f"{_cell(c['confident right'], c['confident'])} | {c['confident components']} / "
+                     f"{c['confident fewer holes']} / {c['confident more holes']} |")
+    reasons = collections.Counter()
+    for c in stats.values():
+        reasons.update({k[len("reason: "):]: v for k, v in c.items() if k.startswith("reason: ")})
+    if reasons:
+        lines += ["", "Undetermined barcodes by reason (one barcode may give several): "
+                  + "; ".join(f"{k} {v}" for k, v in reasons.most_common())]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("study", type=Path, nargs="+", help="map study JSON (bench/map_study.py --out)")
+    p.add_argument("--motions", default="RW", help="comma-separated motions judged as interior estimates")
+    a = p.parse_args(argv)
+    records = [r for f in a.study for r in json.loads(f.read_text())]
+    motions = tuple(a.motions.split(","))
+    print(table(rows(records, motions, False), f"every {'/'.join(motions)} barcode"))
+    print(table(rows(records, motions, True), f"the {'/'.join(motions)} barcodes that ended a phase"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
