@@ -1,6 +1,6 @@
 """The Fast DDS XML profile of this package's processes (no rclpy: the launcher writes it too).
 
-Two settings, each measured (``bench/README.md``, "ROS graph"):
+Three settings, each measured (``bench/README.md``, "ROS graph"):
 
 - **Reader sample cap.** A Fast DDS reader never holds more than its
   ``max_samples`` unread samples (default 5000) whatever the QoS depth: in one
@@ -16,6 +16,15 @@ Two settings, each measured (``bench/README.md``, "ROS graph"):
   subscribes only to topics published by other processes), and for the
   emulator process (its biobots publish, the readers are elsewhere), not in
   general: in-process graphs (tests, one-executor benches) need it off.
+- **No piggyback heartbeats on the tag shard topics** (``ROS.tag_heartbeat_piggyback``).
+  A reliable writer sends a heartbeat with each sample, and a reader walks
+  its history and its list of matched writers for each one: at 500 biobots
+  that was most of the base station's time.  rmw_fastrtps gives a publisher
+  the ``data_writer`` profile named after its topic
+  ("/encounter_tags/shard_0"), so only the tag writers of a sharded run (more
+  than 250 biobots) lose them; phases, barcodes, parameter replies and the
+  single tag topic keep the default.  A lost tag is repaired after the
+  writers' periodic heartbeat (3 s).
 
 :func:`ensure_profile` points ``FASTRTPS_DEFAULT_PROFILES_FILE`` at the
 profile unless a profile file is already configured (the user's wins),
@@ -26,10 +35,17 @@ from __future__ import annotations
 
 import os
 import tempfile
+import zlib
 from collections.abc import MutableMapping
 from pathlib import Path
 
 from swarm_topo_ros.defaults import ROS
+from swarm_topo_ros.protocol.tag_shards import shards_for, tag_topics
+
+#: The tag topics the profile names when not told: the shards of the largest swarm the launcher runs by
+#: default (``ROS.max_graph_biobots``).  The single topic of up to 250 biobots is not among them: there the
+#: setting was within the run-to-run noise (docs/ros_graph.md), so those runs keep Fast DDS's heartbeats.
+DEFAULT_TAG_TOPICS: tuple[str, ...] = tag_topics(shards_for(ROS.max_graph_biobots))
 
 #: The environment variables Fast DDS reads the default profile file from (either one is the user's choice).
 PROFILE_ENV = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
@@ -61,19 +77,33 @@ _READER = """  <data_reader profile_name="swarm_topo_default_reader" is_default_
 """
 
 
-def profile_xml(max_samples: int = ROS.tag_qos_depth, ignore_local_endpoints: bool = False) -> str:
-    """The profile text: a default reader holding ``max_samples`` unread samples, and with
-    ``ignore_local_endpoints`` a default participant that does not match its own endpoints."""
-    body = (_PARTICIPANT if ignore_local_endpoints else "") + _READER.format(n=int(max_samples))
+_TAG_WRITER = """  <data_writer profile_name="{topic}">
+    <qos>
+      <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
+    </qos>
+  </data_writer>
+"""
+
+
+def profile_xml(max_samples: int = ROS.tag_qos_depth, ignore_local_endpoints: bool = False,
+                tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS) -> str:
+    """The profile text: a default reader holding ``max_samples`` unread samples, with
+    ``ignore_local_endpoints`` a default participant that does not match its own endpoints, and (unless
+    ``ROS.tag_heartbeat_piggyback``) a writer profile without piggyback heartbeats for each of
+    ``tag_writer_topics`` (fully qualified names, as rmw_fastrtps looks them up)."""
+    writers = "" if ROS.tag_heartbeat_piggyback else "".join(
+        _TAG_WRITER.format(topic=t) for t in dict.fromkeys(tag_writer_topics))
+    body = (_PARTICIPANT if ignore_local_endpoints else "") + _READER.format(n=int(max_samples)) + writers
     return ('<?xml version="1.0" encoding="UTF-8" ?>\n'
             '<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">\n' + body + "</profiles>\n")
 
 
 def write_profile(path: Path | str, max_samples: int = ROS.tag_qos_depth,
-                  ignore_local_endpoints: bool = False) -> Path:
+                  ignore_local_endpoints: bool = False, tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS
+                  ) -> Path:
     """Write :func:`profile_xml` to ``path`` (atomically; left alone when it already holds that text)."""
     path = Path(path)
-    text = profile_xml(max_samples, ignore_local_endpoints)
+    text = profile_xml(max_samples, ignore_local_endpoints, tag_writer_topics)
     try:
         if path.read_text() == text:
             return path
@@ -92,7 +122,8 @@ def profile_configured(env: MutableMapping[str, str] | None = None) -> bool:
 
 
 def ensure_profile(env: MutableMapping[str, str] | None = None, *, max_samples: int = ROS.tag_qos_depth,
-                   ignore_local_endpoints: bool = False, path: Path | str | None = None) -> Path | None:
+                   ignore_local_endpoints: bool = False, path: Path | str | None = None,
+                   tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS) -> Path | None:
     """Point ``env`` (default ``os.environ``; before ``rclpy.init``) at this package's profile.
 
     Nothing is done (None) when :func:`profile_configured` or ``NO_PROFILE_ENV`` is set.  ``path``
@@ -103,7 +134,9 @@ def ensure_profile(env: MutableMapping[str, str] | None = None, *, max_samples: 
         return None
     if path is None:
         tag = "_no_local" if ignore_local_endpoints else ""
+        if tuple(tag_writer_topics) != DEFAULT_TAG_TOPICS:
+            tag += f"_{zlib.crc32(' '.join(tag_writer_topics).encode()):08x}"
         path = Path(tempfile.gettempdir()) / f"swarm_topo_fastdds_{int(max_samples)}{tag}.xml"
-    written = write_profile(path, max_samples, ignore_local_endpoints)
+    written = write_profile(path, max_samples, ignore_local_endpoints, tag_writer_topics)
     env[PROFILE_ENV[0]] = str(written)
     return written

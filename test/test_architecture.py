@@ -15,10 +15,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "swarm_topo_ros"
 #: Folders (and top-level modules) by layer, bottom first.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("(root)", "defaults", "timebase", "jsonio", "events", "parent_death"),
-    ("sim", "topology", "fastdds_profile"),
+    ("sim", "topology"),
     ("control",),
     ("protocol",),
-    ("bag", "study"),
+    ("bag", "study", "fastdds_profile"),
     ("nodes", "viz"),
     ("launch",),
     ("cli",),

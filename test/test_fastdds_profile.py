@@ -18,6 +18,7 @@ from ros_support import next_domain_id, ros_env, stop
 
 from swarm_topo_ros.defaults import ROS, biobot_name
 from swarm_topo_ros.fastdds_profile import (
+    DEFAULT_TAG_TOPICS,
     NO_PROFILE_ENV,
     PROFILE_ENV,
     ensure_profile,
@@ -61,6 +62,69 @@ def test_write_is_idempotent_and_replaces_other_text(tmp_path):
     write_profile(path, 10)
     assert path.stat().st_mtime_ns == mtime
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.xml"]
+
+
+def test_the_tag_writers_alone_lose_their_piggyback_heartbeats():
+    """One ``data_writer`` profile per tag shard topic, named as rmw_fastrtps looks it up; no default
+    writer profile, so phases, barcodes, parameter replies and the single tag topic keep Fast DDS's
+    heartbeats."""
+    root = ET.fromstring(profile_xml(ROS.tag_qos_depth, tag_writer_topics=("/encounter_tags", "/encounter_tags/shard_7")))
+    writers = root.findall("f:data_writer", NS)
+    assert [w.get("profile_name") for w in writers] == ["/encounter_tags", "/encounter_tags/shard_7"]
+    assert all(w.get("is_default_profile") is None for w in writers)
+    assert [w.findtext("f:qos/f:disable_heartbeat_piggyback", namespaces=NS) for w in writers] == ["true", "true"]
+    assert ROS.tag_topic not in DEFAULT_TAG_TOPICS and "/encounter_tags/shard_3" in DEFAULT_TAG_TOPICS
+    names = {w.get("profile_name") for w in ET.fromstring(profile_xml()).findall("f:data_writer", NS)}
+    assert names == set(DEFAULT_TAG_TOPICS)
+
+
+def test_the_launcher_names_every_shard_of_its_run(tmp_path, monkeypatch):
+    from swarm_topo_ros.launch.prepare import child_env
+
+    for k in (*PROFILE_ENV, NO_PROFILE_ENV, "RMW_IMPLEMENTATION"):
+        monkeypatch.delenv(k, raising=False)
+    env = child_env(0, tmp_path, tag_shards=6)
+    root = ET.parse(env[PROFILE_ENV[0]]).getroot()
+    names = {w.get("profile_name") for w in root.findall("f:data_writer", NS)}
+    assert names == {f"/encounter_tags/shard_{k}" for k in range(6)}
+    single = ET.parse(child_env(0, tmp_path, tag_shards=1)[PROFILE_ENV[0]]).getroot()
+    assert ROS.tag_topic not in {w.get("profile_name") for w in single.findall("f:data_writer", NS)}
+
+
+_TOPIC_PROFILE = textwrap.dedent("""
+    import time, rclpy
+    from std_msgs.msg import String
+    rclpy.init()
+    node = rclpy.create_node("topic_profile")
+    probe = rclpy.create_node("probe")
+    node.create_publisher(String, "/encounter_tags", 10)
+    node.create_publisher(String, "/barcodes", 10)
+    end = time.monotonic() + 5.0
+    while time.monotonic() < end and not (probe.get_publishers_info_by_topic("/encounter_tags")
+                                          and probe.get_publishers_info_by_topic("/barcodes")):
+        time.sleep(0.05)
+    for t in ("/encounter_tags", "/barcodes"):
+        print(t, probe.get_publishers_info_by_topic(t)[0].qos_profile.deadline.nanoseconds)
+""")
+
+
+def test_rmw_fastrtps_gives_a_publisher_the_profile_named_after_its_topic(tmp_path):
+    """What the tag writers' profile relies on: the writer of "/encounter_tags" gets the ``data_writer``
+    profile of that name and the writer of "/barcodes" does not (shown with a deadline, which discovery
+    carries; the piggyback setting it carries too is not visible from outside)."""
+    text = profile_xml(100, tag_writer_topics=("/encounter_tags",)).replace(
+        "<disable_heartbeat_piggyback>", "<deadline><period><sec>7</sec><nanosec>0</nanosec></period></deadline>"
+        "<disable_heartbeat_piggyback>")
+    (tmp_path / "p.xml").write_text(text)
+    env = ros_env(tmp_path, next_domain_id())
+    env.pop(PROFILE_ENV[1], None)
+    env[PROFILE_ENV[0]] = str(tmp_path / "p.xml")
+    out = subprocess.run([sys.executable, "-c", _TOPIC_PROFILE], env=env, capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0, out.stderr[-2000:]
+    got = dict(line.split() for line in out.stdout.splitlines() if line.startswith("/"))
+    assert got["/encounter_tags"] == str(7 * 10**9)
+    assert got["/barcodes"] != str(7 * 10**9)
 
 
 @pytest.mark.parametrize("env", [{PROFILE_ENV[0]: "/x.xml"}, {PROFILE_ENV[1]: "/x.xml"},

@@ -65,14 +65,24 @@ class RosParams:
     #: Largest swarm ``swarm-topo run`` launches through the node graph unless
     #: told otherwise (``--max-biobots``): the largest size that completed lossless on 2 cores, with one tag
     #: shard per ``max_writers_per_tag_reader`` biobots (session 11: 1000 biobots on 4 shards, 676,756 of
-    #: 676,756 tags, at 0.29 x real time; 500 on 2 shards at 3.2 x; before the shards 500 stalled or crawled
-    #: and 1000 stalled: docs/ros_graph.md, "Swarm size").  Larger swarms were not tried; they run offline
+    #: 676,756 tags, at 0.29 x real time; 500 on 2 shards at 3.2 x; session 13, the shard writers without
+    #: piggyback heartbeats: 0.49 x and 4.2-5.9 x; before the shards 500 stalled or crawled and 1000
+    #: stalled: docs/ros_graph.md, "Swarm size").  Larger swarms were not tried; they run offline
     #: (``swarm-topo simulate`` / ``estimate`` / ``study``: the same core).
     max_graph_biobots: int = 1000
     #: Writers one tag reader is given at most when the launcher chooses the number of tag shards
     #: (``protocol/tag_shards.py``; ``swarm-topo run --tag-shards``): the largest swarm one reader carried
     #: lossless in every run here (``max_graph_biobots``), so up to 250 biobots keep the single topic.
     max_writers_per_tag_reader: int = 250
+    #: Whether the tag writers of a sharded run (the biobots' publishers on the shard topics, and only
+    #: those: the package's Fast DDS profile names them, ``fastdds_profile.py``) send a heartbeat with every
+    #: tag.  Off: a reader walks its history and its writer list once per heartbeat (session 12's perf
+    #: profile: 70 % of a tag reader's time at 500 writers), and the writers' periodic heartbeat (3 s) still
+    #: repairs a lost tag.  Session 13, back to back, lossless: 500 biobots 5.89 / 5.12, 4.38 / 4.95,
+    #: 4.19 / 3.17 x without / with (the emulator's CPU 20-31 % lower in each pair), 1000 0.49 / 0.40 x
+    #: (base station 436 / 616 CPU s); the single topic (up to 250) keeps them (no difference outside the
+    #: noise).  docs/ros_graph.md, "Where a tag reader's time goes".
+    tag_heartbeat_piggyback: bool = False
     #: Worker processes of the base station's estimates (``estimate_workers``, ``protocol/estimate_pool.py``).
     #: With 2, a barcode's window and its confirming window are computed at once; on 2 cores that did not
     #: lower the barcode latency (bench/README.md), so 1; more cores may use 2.

@@ -28,11 +28,11 @@ from pathlib import Path
 
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.defaults import EXPLORED, ROS
-from swarm_topo_ros.fastdds_profile import ensure_profile
+from swarm_topo_ros.fastdds_profile import DEFAULT_TAG_TOPICS, ensure_profile
 from swarm_topo_ros.launch.options import LaunchOptions
 from swarm_topo_ros.launch.scenario import LaunchError, RunScenario, resolve_scenario
 from swarm_topo_ros.protocol.tag_auth import new_key_file
-from swarm_topo_ros.protocol.tag_shards import shards_for
+from swarm_topo_ros.protocol.tag_shards import shards_for, tag_topics
 
 PACKAGE_PARENT = Path(__file__).resolve().parents[2]
 RECORDER_MODULE = Path(__file__).resolve().parents[1] / "nodes" / "recorder.py"
@@ -178,14 +178,16 @@ def run_tag_shards(opt: LaunchOptions, sc: RunScenario) -> int:
     return shards
 
 
-def child_env(domain_id: int, out: Path) -> dict:
+def child_env(domain_id: int, out: Path, tag_shards: int = 1) -> dict:
     """The children's environment: the run's domain, localhost discovery, ``OUT/ros_log``, this package first,
     and (unless a profile file or another RMW is configured) ``OUT/fastdds_profile.xml``: the package's reader
     limits with no local endpoint matching, which no launched process needs (each one's node reads only
-    what other processes publish) and which makes creating the biobots about 3x faster
-    (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT`` must exist."""
+    what other processes publish) and which makes creating the biobots about 3x faster, and the tag
+    writers' settings for the run's ``tag_shards`` shard topics (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT``
+    must exist."""
     env = dict(os.environ)
-    ensure_profile(env, ignore_local_endpoints=True, path=out / "fastdds_profile.xml")
+    ensure_profile(env, ignore_local_endpoints=True, path=out / "fastdds_profile.xml",
+                   tag_writer_topics=DEFAULT_TAG_TOPICS + (tag_topics(tag_shards) if tag_shards > 1 else ()))
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_LOG_DIR"] = str((out / "ros_log").resolve())
@@ -258,5 +260,6 @@ def prepare(opt: LaunchOptions) -> RunPlan:
     if sc.adaptive is None:
         sched.dump_yaml(sc.phases, out / "schedule.yaml")
     run_timeout = opt.run_timeout if opt.run_timeout is not None else 120.0 + 2.0 * sc.duration
-    return RunPlan(sc, out, domain_id, child_specs(opt, sc, out), child_env(domain_id, out), run_timeout,
+    return RunPlan(sc, out, domain_id, child_specs(opt, sc, out),
+                   child_env(domain_id, out, run_tag_shards(opt, sc)), run_timeout,
                    ROS.max_lead_periods * opt.barcode_period)
