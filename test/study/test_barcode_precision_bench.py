@@ -1,27 +1,18 @@
 """bench/barcode_precision.py: each barcode of a map study judged against its run's truth at its own resolution."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parents[2] / "bench" / "barcode_precision.py"
+from bench_support import BENCH, load_bench
 
-
-def _bench():
-    spec = importlib.util.spec_from_file_location("barcode_precision", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
+SCRIPT = BENCH / "barcode_precision.py"
 TRUTH = {"components": 1, "holes": [1, 1], "hole_diameters": [300.0]}
 
 
 def test_errors_are_told_apart_and_a_hole_below_the_stated_resolution_may_be_missed():
-    b = _bench()
+    b = load_bench("barcode_precision")
     assert b.judge([1, 1], 3.0, TRUTH) == "right"
     assert b.judge([2, 1], 3.0, TRUTH) == "components"
     assert b.judge([1, 2], 3.0, TRUTH) == "more holes"
@@ -37,7 +28,7 @@ def _record(barcodes, phases, arena_seed=5):
 
 
 def test_rows_count_confident_barcodes_phase_ends_and_reasons(tmp_path):
-    b = _bench()
+    b = load_bench("barcode_precision")
     bcs = [[10.0, "NM", [1, 0], "confident", 3.0, 0.0, []],
            [20.0, "RW", [1, 0], "undetermined", 3.0, 10.0, ["too little time for a second window"]],
            [30.0, "RW", [1, 1], "confident", 3.0, 20.0, []],

@@ -2,24 +2,15 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
-from pathlib import Path
+
+from bench_support import load_bench
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams
 from swarm_topo_ros.study.map_study import MapTrial, run_map_trial
 
-SCRIPT = Path(__file__).resolve().parents[2] / "bench" / "policy_replay.py"
-
-
-def _bench():
-    spec = importlib.util.spec_from_file_location("policy_replay", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
 
 def test_a_replay_reproduces_the_run_and_a_changed_policy_diverges_or_stops_early():
-    b = _bench()
+    b = load_bench("policy_replay")
     rec = run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=120.0))
     m, t = b.replay(rec)
     assert m is not None and m.text == rec["map"]["text"] and t == rec["sim_time"]
