@@ -21,6 +21,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from swarm_topo_ros.control.map_description import stated_hole_range
 from swarm_topo_ros.study.stats import wilson_interval
 from swarm_topo_ros.topology.hole_resolution import hole_resolution
 
@@ -34,10 +35,7 @@ def _cell(k: int, n: int) -> str:
 
 def judge(betti: list[int], threshold: float | None, truth: dict) -> str:
     """"right", "components", "fewer holes" or "more holes" for an interior estimate against ``truth``."""
-    lo, hi = truth["holes"]
-    res = hole_resolution(threshold)
-    if res is not None:
-        lo = min(lo, sum(1 for d in truth["hole_diameters"] if d >= res))
+    lo, hi = stated_hole_range(truth, hole_resolution(threshold))
     if betti[0] != truth["components"]:
         return "components"
     if betti[1] < lo:

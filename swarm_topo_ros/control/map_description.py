@@ -63,7 +63,7 @@ from swarm_topo_ros.control.phase_record import PhaseRecord
 from swarm_topo_ros.topology.hole_resolution import hole_resolution
 
 __all__ = ["EXPLORING_MOTION", "INTERIOR_MOTIONS", "MapClaim", "TopologicalMap", "describe_map",
-           "REPLICATION", "judge_map", "map_matches"]
+           "REPLICATION", "judge_map", "map_matches", "stated_hole_range"]
 
 #: Motions whose estimates are of the free space (the rest, WF, of its boundary).
 INTERIOR_MOTIONS = ("NM", "RW")
@@ -291,13 +291,18 @@ def describe_map(phases: list[PhaseRecord]) -> TopologicalMap:
     return TopologicalMap(claims=claims, consistent=consistent, confident=confident, text=text)
 
 
-def _stated_ranges(m: TopologicalMap, truth: dict) -> tuple[list[int], list[int]]:
-    """The truth's holes and boundaries ranges at the map's stated resolution: the holes the map says it
-    resolves (``truth["hole_diameters"]`` at least ``m.hole_resolution``, mm) must be counted."""
+def stated_hole_range(truth: dict, resolution: float | None) -> list[int]:
+    """The truth's ``[fewest, most]`` holes for an estimate that states ``resolution`` (mm; None: not
+    known): the holes it says it resolves (``truth["hole_diameters"]`` at least that) must be counted."""
     lo, hi = truth["holes"]
-    res = m.hole_resolution
-    if res is not None:
-        lo = min(lo, sum(1 for d in truth["hole_diameters"] if d >= res))
+    if resolution is not None:
+        lo = min(lo, sum(1 for d in truth["hole_diameters"] if d >= resolution))
+    return [lo, hi]
+
+
+def _stated_ranges(m: TopologicalMap, truth: dict) -> tuple[list[int], list[int]]:
+    """The truth's holes and boundaries ranges at the map's stated resolution (:func:`stated_hole_range`)."""
+    lo, hi = stated_hole_range(truth, m.hole_resolution)
     return [lo, hi], [truth["components"] + lo, truth["components"] + hi]
 
 

@@ -79,7 +79,7 @@ class RosParams:
     #: tag.  Off: a reader walks its history and its writer list once per heartbeat (session 12's perf
     #: profile: 70 % of a tag reader's time at 500 writers), and the writers' periodic heartbeat (3 s) still
     #: repairs a lost tag.  Session 13, back to back, lossless: 500 biobots 5.89 / 5.12, 4.38 / 4.95,
-    #: 4.19 / 3.17 x without / with (the emulator's CPU 20-31 % lower in each pair), 1000 0.49 / 0.40 x
+    #: 4.19 / 3.17 x without / with (the emulator's CPU 20-32 % lower in each pair), 1000 0.49 / 0.40 x
     #: (base station 436 / 616 CPU s); the single topic (up to 250) keeps them (no difference outside the
     #: noise).  docs/ros_graph.md, "Where a tag reader's time goes".
     tag_heartbeat_piggyback: bool = False

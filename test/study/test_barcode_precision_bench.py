@@ -43,7 +43,7 @@ def test_rows_count_confident_barcodes_phase_ends_and_reasons(tmp_path):
     ends = b.rows(recs, ("RW",), True)["generated"]
     assert (ends["barcodes"], ends["confident"], ends["confident more holes"]) == (1, 1, 1)
     text = b.table(every, "t")
-    assert "| generated | 3 | 2/3 = 0.67" in text and "1 / 1 |" not in text.splitlines()[0]
+    assert "| generated | 3 | 2/3 = 0.67" in text and "| 1/2 = 0.50 [" in text and "| 0 / 0 / 1 |" in text
     path = tmp_path / "study.json"
     path.write_text(json.dumps(recs))
     out = subprocess.run([sys.executable, str(SCRIPT), str(path)], capture_output=True, text=True, timeout=60)
