@@ -75,13 +75,15 @@ def test_maxmin_rows_on_an_event_graph_and_stopping_early():
     assert index.tolist() == [0, 2] and np.all(mind == 0.0) and rows.shape == (2, 3)
 
 
-def test_lazy_witness_minmax_equals_numpy():
+@pytest.mark.parametrize("n_l", [2, 5, 8, 30])
+def test_lazy_witness_minmax_equals_numpy(n_l):
+    """Every landmark count: pairs taken four at a time and the pairs left over."""
     rng = np.random.default_rng(3)
-    f = rng.exponential(size=(30, 200))
-    f[4, :50] = np.inf  # witnesses that do not see landmark 4
-    f[7] = np.inf  # a landmark no witness sees
+    f = rng.exponential(size=(n_l, 200))
+    f[1, :50] = np.inf  # witnesses that do not see landmark 1
+    f[-1] = np.inf  # a landmark no witness sees
     e = lazy_witness_minmax(f)
     ref = np.maximum(f[:, None, :], f[None, :, :]).min(axis=2)
-    off = ~np.eye(30, dtype=bool)
+    off = ~np.eye(n_l, dtype=bool)
     assert np.array_equal(e[off], ref[off])
-    assert np.all(np.isinf(e[7][off[7]]))
+    assert np.all(np.isinf(e[-1][off[-1]])) and np.all(np.isinf(np.diag(e)))
