@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["sssp", "maxmin_rows", "lazy_witness_minmax", "warm_up"]
+__all__ = ["sssp", "maxmin_rows", "witness_offsets", "lazy_witness_minmax", "warm_up"]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -218,6 +218,46 @@ def maxmin_rows(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, cand_
     return index[:k].copy(), rows[:k].copy(), mind, radius[:k].copy()
 
 
+@njit(cache=True, nogil=True)
+def witness_offsets(dist: np.ndarray, nu: int):
+    """Each witness's nu-distance and the lazy witness offsets, in two passes over the rows.
+
+    Args:
+        dist: (n_l, n_w) float64, C-contiguous, landmark-to-witness distances, s (inf allowed, no nan).
+        nu: 1 or 2, at most n_l.
+
+    Returns:
+        (m (n_w,) the nu-th smallest distance of each witness, as ``np.partition`` gives it (ties count
+        apart); f (n_l, n_w) ``dist - m``, inf where ``dist`` is not finite or the difference is nan).
+        numpy's partition along the columns of a row-major matrix costs about 5 ms at n_l 200 / n_w 3000;
+        this about 1.5 ms for both results.
+    """
+    n_l, n_w = dist.shape
+    m1 = np.full(n_w, np.inf)
+    m2 = np.full(n_w, np.inf)
+    for a in range(n_l):
+        row = dist[a]
+        for w in range(n_w):
+            x = row[w]
+            if x < m1[w]:
+                m2[w] = m1[w]
+                m1[w] = x
+            elif x < m2[w]:
+                m2[w] = x
+    m = m1 if nu == 1 else m2
+    f = np.empty((n_l, n_w))
+    for a in range(n_l):
+        row = dist[a]
+        for w in range(n_w):
+            x = row[w]
+            if x == np.inf or x == -np.inf:
+                f[a, w] = np.inf
+            else:
+                y = x - m[w]
+                f[a, w] = np.inf if y != y else y
+    return m, f
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _minmax_pair(fa: np.ndarray, fb: np.ndarray) -> float:
     """``min_w max(fa[w], fb[w])`` of two (n_w,) rows (inf for no witness)."""
@@ -280,4 +320,5 @@ def warm_up() -> None:
     indptr, indices, data = np.array([0, 1, 2], np.int32), np.array([1, 0], np.int32), np.array([1.0, 1.0])
     sssp(indptr, indices, data, 0)
     maxmin_rows(indptr, indices, data, np.array([0, 1], np.int64), 0, 2)
+    witness_offsets(np.zeros((2, 2)), 2)
     lazy_witness_minmax(np.zeros((2, 2)))

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import lazy_witness_minmax
+from .kernels import lazy_witness_minmax, witness_offsets
 
 __all__ = ["nu_distance", "lazy_witness_edges", "lazy_witness_edges_bruteforce"]
 
@@ -62,15 +62,18 @@ def lazy_witness_edges(dist: np.ndarray, nu: int = 1) -> np.ndarray:
         np.fill_diagonal(edges, 0.0)
     if n_l < 2 or n_w == 0:
         return edges
-    m = nu_distance(dist, nu)
     # F[a, w] = D[a, w] - m_w; max(D_a, D_b) - m = max(F_a, F_b).  Where
     # D = inf the witness does not see the landmark: F = inf (never nan: for
     # nu <= 2 a witness seeing two landmarks has a finite m_w, and one seeing
     # fewer contributes nothing finite).
-    with np.errstate(invalid="ignore"):
-        f = dist - m[None, :]
-    f[~np.isfinite(dist)] = np.inf
-    f[np.isnan(f)] = np.inf
+    if nu in (1, 2) and nu <= n_l and not np.isnan(dist).any():
+        _, f = witness_offsets(np.ascontiguousarray(dist), nu)  # the same numbers, compiled
+    else:
+        m = nu_distance(dist, nu)
+        with np.errstate(invalid="ignore"):
+            f = dist - m[None, :]
+        f[~np.isfinite(dist)] = np.inf
+        f[np.isnan(f)] = np.inf
     edges = lazy_witness_minmax(np.ascontiguousarray(f))
     np.maximum(edges, 0.0, out=edges)
     np.fill_diagonal(edges, 0.0)

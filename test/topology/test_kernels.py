@@ -5,7 +5,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from swarm_topo_ros.topology.event_graph import build_event_graph
-from swarm_topo_ros.topology.kernels import _workspace, lazy_witness_minmax, maxmin_rows, sssp
+from swarm_topo_ros.topology.kernels import _workspace, lazy_witness_minmax, maxmin_rows, sssp, witness_offsets
 from swarm_topo_ros.topology.synthetic import random_walk_stream
 
 
@@ -87,3 +87,20 @@ def test_lazy_witness_minmax_equals_numpy(n_l):
     off = ~np.eye(n_l, dtype=bool)
     assert np.array_equal(e[off], ref[off])
     assert np.all(np.isinf(e[-1][off[-1]])) and np.all(np.isinf(np.diag(e)))
+
+
+@pytest.mark.parametrize("nu", [1, 2])
+def test_witness_offsets_equal_numpy_partition(nu):
+    """Ties (distances on a 0.5 s grid), witnesses that see no landmark or one, and -inf offsets."""
+    rng = np.random.default_rng(nu)
+    d = np.round(rng.random((9, 400)) * 4) / 2
+    d[rng.random(d.shape) < 0.3] = np.inf
+    d[:, :5] = np.inf  # seen by no landmark
+    d[0, 5], d[1:, 5] = 1.0, np.inf  # seen by one
+    m, f = witness_offsets(d, nu)
+    ref_m = np.partition(d, nu - 1, axis=0)[nu - 1]
+    with np.errstate(invalid="ignore"):
+        ref_f = d - ref_m[None, :]
+    ref_f[~np.isfinite(d) | np.isnan(ref_f)] = np.inf
+    assert np.array_equal(m, ref_m) and np.array_equal(f, ref_f)
+    assert nu == 1 or f[0, 5] == -np.inf  # a finite distance less an infinite nu-distance
