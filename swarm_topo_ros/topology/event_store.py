@@ -93,20 +93,43 @@ class EventStore:
             self._compact()
 
     def _compact(self) -> None:
+        """Merge the pending tags into the sorted, deduplicated arrays.
+
+        Only the pending tags are sorted; when they all come after the stored ones in (t, a, b) order (tags
+        arrive in time order, so nearly always) they are appended, else everything is sorted again."""
         if not self._pt:
             return
         n_new = len(self._pt)
-        t = np.concatenate([self._t, np.asarray(self._pt, dtype=np.int64)])
-        a = np.concatenate([self._a, np.asarray(self._pa, dtype=np.int64)])
-        b = np.concatenate([self._b, np.asarray(self._pb, dtype=np.int64)])
+        t = np.asarray(self._pt, dtype=np.int64)
+        a = np.asarray(self._pa, dtype=np.int64)
+        b = np.asarray(self._pb, dtype=np.int64)
         self._pt, self._pa, self._pb = [], [], []
+        n_before = self._t.size
+        if n_before and (t.min() < self._t[-1] or (t.min() == self._t[-1] and self._key_before_last(t, a, b))):
+            t, a, b = np.concatenate([self._t, t]), np.concatenate([self._a, a]), np.concatenate([self._b, b])
+            self._t, self._a, self._b = self._unique_sorted(t, a, b)
+        else:
+            t, a, b = self._unique_sorted(t, a, b)
+            if n_before and (t[0], a[0], b[0]) == (self._t[-1], self._a[-1], self._b[-1]):
+                t, a, b = t[1:], a[1:], b[1:]  # the one pending tag that can equal a stored one
+            self._t, self._a, self._b = (np.concatenate([self._t, t]), np.concatenate([self._a, a]),
+                                         np.concatenate([self._b, b]))
+        self.n_duplicates += n_before + n_new - self._t.size
+
+    def _key_before_last(self, t: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether a pending tag at the last stored time sorts before the last stored tag in (a, b)."""
+        at = t == self._t[-1]
+        la, lb = self._a[-1], self._b[-1]
+        return bool(np.any(at & ((a < la) | ((a == la) & (b < lb)))))
+
+    @staticmethod
+    def _unique_sorted(t: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, a, b) sorted by time, then ids, each triple once."""
         order = np.lexsort((b, a, t))
         t, a, b = t[order], a[order], b[order]
         keep = np.ones(t.size, dtype=bool)
         keep[1:] = (t[1:] != t[:-1]) | (a[1:] != a[:-1]) | (b[1:] != b[:-1])
-        n_before = self._t.size
-        self._t, self._a, self._b = t[keep], a[keep], b[keep]
-        self.n_duplicates += n_before + n_new - self._t.size
+        return t[keep], a[keep], b[keep]
 
     # -------------------------------------------------------------- queries
     def agent_labels(self, t_end: float) -> np.ndarray:

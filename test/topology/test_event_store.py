@@ -44,3 +44,35 @@ def test_discard_bounds_memory_and_refuses_older_tags():
     assert st.discard_before(1.0) == 0  # the horizon never moves back
     with pytest.raises(ValueError):
         st.add([S], [2], [2])
+
+
+@pytest.mark.parametrize("in_order", [True, False])
+def test_compacting_in_batches_equals_sorting_everything_once(in_order):
+    """Batches merged one at a time (appended when they come later, re-sorted when not; a tag at the last
+    stored time that sorts before or equals the last stored one) give the sorted set of distinct triples."""
+    rng = np.random.default_rng(int(in_order))
+    store, seen = EventStore(), set()
+    for k in range(40):
+        n = int(rng.integers(0, 30))
+        t = (k * 3 if in_order else 0) + rng.integers(0, 4, n)
+        i = rng.integers(0, 4, n)
+        j = (i + rng.integers(1, 4, n)) % 4
+        store.add(t, i, j)
+        seen |= {(int(x), min(int(p), int(q)), max(int(p), int(q))) for x, p, q in zip(t, i, j)}
+        if k % 3 == 0:
+            assert len(store) == len(seen)  # compacts now
+    ev = store.events()
+    want = sorted(seen)
+    assert list(zip(np.rint(ev.t * S).astype(np.int64).tolist(), ev.a.tolist(), ev.b.tolist())) == want
+    assert store.n_duplicates == store.n_added - len(want)
+
+
+def test_a_later_batch_that_starts_with_the_last_stored_event_counts_it_once():
+    store = EventStore()
+    store.add([5 * S], [1], [2])
+    assert len(store) == 1
+    store.add([5 * S, 5 * S, 6 * S], [2, 0, 0], [1, 3, 3])  # (5, 1, 2) again; (5, 0, 3) sorts before it
+    ev = store.events()
+    assert list(zip(ev.t.tolist(), ev.a.tolist(), ev.b.tolist())) == [(5.0, 0, 3), (5.0, 1, 2), (6.0, 0, 3)]
+    store.add([6 * S, 7 * S], [3, 1], [0, 2])  # (6, 0, 3) again, then a later one: appended
+    assert len(store) == 4 and store.n_duplicates == 2
