@@ -53,7 +53,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "docs/adaptive.md); switching scenario only (any arena with --arena), not with --schedule")
     p.add_argument("--adaptive", action="append", default=[], metavar="KEY=VALUE",
                    help="an AdaptiveParams field for --controller adaptive, repeatable: e.g. min_phase=20 "
-                        "max_phase=60 max_duration=300 (s), stable_updates=3, sequence=NM,WF,RW,WF; "
+                        "max_phase=60 max_phase_rw=60 max_duration=300 (s), stable_updates=3, sequence=NM,WF,RW,WF; "
                         "--duration S is max_duration=S")
     p.add_argument("--realtime-factor", type=v.nonnegative_finite_float, default=0.0, metavar="X",
                    help="pace the emulator at X sim s per wall s; 0 = as fast as possible (default 0)")

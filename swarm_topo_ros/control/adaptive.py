@@ -22,7 +22,7 @@ the phase has told what it can:
   ``rate_tolerance`` over those barcodes (1.0, the default, turns this off:
   measured, it kept the first phase at 80-100 s without a better map),
 
-and never later than ``max_phase`` s.  The run ends once a wall-following
+and never later than ``max_phase`` s (random walks: ``max_phase_rw``).  The run ends once a wall-following
 phase that follows a random-walk phase confirms the map (its boundary count
 agrees with the interior estimate: see :mod:`.map_description`), or at
 ``max_duration``.
@@ -85,8 +85,12 @@ class AdaptiveParams:
     #: confident phases alone (``TopologicalMap.confident``): a consistent map
     #: built on a phase that ended undetermined at ``max_phase`` explores on.
     require_confident_map: bool = True
-    #: Longest phase, s (Table II's longest phase is 150 s).
+    #: Longest nest-mate or wall-following phase, s (Table II's longest phase is 150 s).
     max_phase: float = 150.0
+    #: Longest random-walk phase, s.  240 s (the first ~70 s of a D3 random walk cannot be confident)
+    #: gave 2-3 more confident maps of 70 tuning runs and none of 70 fresh held-out ones (28 -> 29/50
+    #: generated, 15 -> 15/20 D3: docs/accuracy.md, "Session 14"), so it stays at max_phase's 150 s.
+    max_phase_rw: float = 150.0
     #: Longest run, s.
     max_duration: float = 800.0
 
@@ -132,13 +136,18 @@ class AdaptivePolicy:
         extra = {"WF": p.min_phase_wf, "RW": p.min_phase_rw}.get(self.motion(), 0.0)
         return max(p.min_phase, extra)
 
+    def max_phase(self) -> float:
+        """Longest length of the current phase, s."""
+        p = self.params
+        return p.max_phase_rw if self.motion() == "RW" else p.max_phase
+
     def observe(self, obs: Observation) -> bool:
         """Take one barcode of the current phase; True if the phase should end now."""
         if self.finished:
             return False
         self._obs.append(obs)
         age = obs.t - self.phase_start
-        if obs.t >= self.params.max_duration or age >= self.params.max_phase:
+        if obs.t >= self.params.max_duration or age >= self.max_phase():
             return True
         if age < self.min_phase():
             return False

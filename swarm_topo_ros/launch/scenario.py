@@ -226,9 +226,9 @@ def adaptive_params(overrides: dict) -> AdaptiveParams:
     bad = [m for m in p.sequence if m not in MOTION_TAU_EXIT]
     if not p.sequence or bad:
         raise LaunchError(f"adaptive parameter sequence: {list(p.sequence)} (motions: {', '.join(MOTION_TAU_EXIT)})")
-    if not (0 <= p.min_phase <= p.max_phase and 0 < p.max_duration <= LIMITS.max_sim_duration
-            and p.stable_updates >= 1):
-        raise LaunchError(f"adaptive parameters: need 0 <= min_phase <= max_phase, 0 < max_duration <= "
+    if not (0 <= p.min_phase <= p.max_phase and p.min_phase <= p.max_phase_rw
+            and 0 < p.max_duration <= LIMITS.max_sim_duration and p.stable_updates >= 1):
+        raise LaunchError(f"adaptive parameters: need 0 <= min_phase <= max_phase and max_phase_rw, 0 < max_duration <= "
                           f"{LIMITS.max_sim_duration:g} s (defaults.LIMITS), stable_updates >= 1; got {p}")
     return p
 

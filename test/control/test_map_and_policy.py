@@ -244,6 +244,24 @@ def test_random_walk_phase_waits_min_phase_rw_and_nm_only_min_phase():
     assert ends == [False, False, True, True, True]
 
 
+def test_random_walk_phase_may_last_max_phase_rw_and_the_others_max_phase():
+    p = AdaptivePolicy(AdaptiveParams(max_phase=100, max_phase_rw=200))
+    # undetermined barcodes never end a phase early: only the phase's longest length does
+    assert p.max_phase() == 100.0 and _feed_undetermined(p, 0.0, 30) == 100.0  # NM
+    p.end_phase(100.0, (1, 0))
+    assert _feed_undetermined(p, 100.0, 30) == 200.0  # WF
+    p.end_phase(200.0, (1, 1))
+    assert p.motion() == "RW" and p.max_phase() == 200.0
+    assert _feed_undetermined(p, 200.0, 30) == 400.0
+
+
+def _feed_undetermined(policy, t0, n, dt=10.0):
+    for k in range(1, n + 1):
+        if policy.observe(Observation(t0 + k * dt, (1, 0), 400, 40.0, confident=False)):
+            return t0 + k * dt
+    return None
+
+
 def test_wall_following_after_random_walk_waits_until_it_confirms_the_interior():
     p = AdaptivePolicy(AdaptiveParams(min_phase_wf=60, max_phase=150))
     for t, b in ((40.0, (1, 0)), (150.0, (1, 1)), (300.0, (1, 1))):  # NM, WF, RW (a hole the NM phase had not seen)

@@ -56,6 +56,7 @@ def test_adaptive_options_are_checked(tmp_path):
         (dict(controller="adaptive", adaptive={"max_phse": 3.0}), "unknown adaptive parameter 'max_phse'"),
         (dict(controller="adaptive", adaptive={"stable_updates": 2.5}), "expected int"),
         (dict(controller="adaptive", adaptive={"sequence": ("NM", "FLY")}), "sequence"),
+        (dict(controller="adaptive", adaptive={"min_phase": 40.0, "max_phase_rw": 30.0}), "max_phase_rw"),
         (dict(controller="adaptive", barcode_period=0.25), "multiple of the time step"),
         (dict(adaptive={"min_phase": 1.0}), "--controller adaptive"),
         (dict(controller="pid"), "unknown controller"),
