@@ -259,12 +259,18 @@ def witness_offsets(dist: np.ndarray, nu: int):
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _min_of_max(m: float, x: float, y: float) -> float:
+    """``min(m, max(x, y))`` (no nan)."""
+    z = x if x > y else y
+    return z if z < m else m
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _minmax_pair(fa: np.ndarray, fb: np.ndarray) -> float:
     """``min_w max(fa[w], fb[w])`` of two (n_w,) rows (inf for no witness)."""
     best = np.inf
     for w in range(fa.size):
-        x = fa[w] if fa[w] > fb[w] else fb[w]
-        best = x if x < best else best
+        best = _min_of_max(best, fa[w], fb[w])
     return best
 
 
@@ -291,18 +297,10 @@ def lazy_witness_minmax(f: np.ndarray) -> np.ndarray:
             m0 = m1 = m2 = m3 = np.inf
             for w in range(n_w):
                 x = fa[w]
-                y = f0[w]
-                y = x if x > y else y
-                m0 = y if y < m0 else m0
-                y = f1[w]
-                y = x if x > y else y
-                m1 = y if y < m1 else m1
-                y = f2[w]
-                y = x if x > y else y
-                m2 = y if y < m2 else m2
-                y = f3[w]
-                y = x if x > y else y
-                m3 = y if y < m3 else m3
+                m0 = _min_of_max(m0, x, f0[w])
+                m1 = _min_of_max(m1, x, f1[w])
+                m2 = _min_of_max(m2, x, f2[w])
+                m3 = _min_of_max(m3, x, f3[w])
             edges[a, b] = edges[b, a] = m0
             edges[a, b + 1] = edges[b + 1, a] = m1
             edges[a, b + 2] = edges[b + 2, a] = m2
