@@ -85,10 +85,10 @@ class AdaptiveParams:
     #: confident phases alone (``TopologicalMap.confident``): a consistent map
     #: built on a phase that ended undetermined at ``max_phase`` explores on.
     require_confident_map: bool = True
-    #: Longest nest-mate or wall-following phase, s (Table II's longest phase is 150 s).
+    #: Longest natural-motion (NM) or wall-following phase, s (Table II's longest phase is 150 s).
     max_phase: float = 150.0
     #: Longest random-walk phase, s.  240 s (the first ~70 s of a D3 random walk cannot be confident)
-    #: gave 2-3 more confident maps of 70 tuning runs and none of 70 fresh held-out ones (28 -> 29/50
+    #: gave 5 more confident maps of 70 tuning runs and 1 more of 70 fresh held-out ones (28 -> 29/50
     #: generated, 15 -> 15/20 D3: docs/accuracy.md, "Session 14"), so it stays at max_phase's 150 s.
     max_phase_rw: float = 150.0
     #: Longest run, s.

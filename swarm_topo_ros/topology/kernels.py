@@ -1,6 +1,7 @@
-"""Compiled loops of the estimate (numba): maxmin with its Dijkstra rows, and the lazy witness edges.
+"""Compiled loops of the estimate (numba): maxmin with its Dijkstra rows, the witness offsets, and the lazy
+witness edges.
 
-These are the two O(n_l x graph) and O(n_l^2 x n_w) loops of the pipeline.
+These are the O(n_l x graph), O(n_l x n_w) and O(n_l^2 x n_w) loops of the pipeline.
 Written in numpy/scipy they cost 0.12 s and 0.07 s per window at n_E 3000 /
 n_l 200 (200 scipy Dijkstra calls with their per-call validation; a
 (n_l, n_w) temporary per landmark row); compiled, each is one pass over the
