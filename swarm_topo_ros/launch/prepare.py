@@ -242,7 +242,7 @@ def prepare(opt: LaunchOptions) -> RunPlan:
     Timing files of an earlier run in ``OUT/logs`` are removed.
     """
     sc = resolve_scenario(opt)
-    run_tag_shards(opt, sc)  # more shards than biobots: refused before anything is created
+    shards = run_tag_shards(opt, sc)  # more shards than biobots: refused before anything is created
     if opt.record is not None:
         if not RECORDER_MODULE.exists():
             raise LaunchError(f"--record needs the recorder node ({RECORDER_MODULE}), which is not installed")
@@ -261,5 +261,5 @@ def prepare(opt: LaunchOptions) -> RunPlan:
         sched.dump_yaml(sc.phases, out / "schedule.yaml")
     run_timeout = opt.run_timeout if opt.run_timeout is not None else 120.0 + 2.0 * sc.duration
     return RunPlan(sc, out, domain_id, child_specs(opt, sc, out),
-                   child_env(domain_id, out, run_tag_shards(opt, sc)), run_timeout,
+                   child_env(domain_id, out, shards), run_timeout,
                    ROS.max_lead_periods * opt.barcode_period)

@@ -105,7 +105,8 @@ class EventStore:
         b = np.asarray(self._pb, dtype=np.int64)
         self._pt, self._pa, self._pb = [], [], []
         n_before = self._t.size
-        if n_before and (t.min() < self._t[-1] or (t.min() == self._t[-1] and self._key_before_last(t, a, b))):
+        t_first = t.min()
+        if n_before and (t_first < self._t[-1] or (t_first == self._t[-1] and self._key_before_last(t, a, b))):
             t, a, b = np.concatenate([self._t, t]), np.concatenate([self._a, a]), np.concatenate([self._b, b])
             self._t, self._a, self._b = self._unique_sorted(t, a, b)
         else:

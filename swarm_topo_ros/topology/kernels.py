@@ -230,8 +230,8 @@ def witness_offsets(dist: np.ndarray, nu: int):
     Returns:
         (m (n_w,) the nu-th smallest distance of each witness, as ``np.partition`` gives it (ties count
         apart); f (n_l, n_w) ``dist - m``, inf where ``dist`` is not finite or the difference is nan).
-        numpy's partition along the columns of a row-major matrix costs about 5 ms at n_l 200 / n_w 3000;
-        this about 1.5 ms for both results.
+        At n_l 200 / n_w 3000 numpy's partition down the columns of a row-major matrix and the masks took
+        10.6 ms, this 1.5 ms (one micro-benchmark, on a loaded machine).
     """
     n_l, n_w = dist.shape
     m1 = np.full(n_w, np.inf)
@@ -280,7 +280,7 @@ def lazy_witness_minmax(f: np.ndarray) -> np.ndarray:
     """(n_l, n_l) ``E[a, b] = min_w max(f[a, w], f[b, w])`` for a != b, inf on the diagonal.
 
     Landmark ``a`` is compared with four others in one pass over the witnesses: four independent
-    min chains keep the core busy where one chain waits on each comparison (measured 2.5-3.7x at
+    min chains keep the core busy where one chain waits on each comparison (measured 2.2-3.7x at
     n_l 200 / n_w 3000; numba does not vectorise the min-max reduction).  Each entry is the same
     min of the same maxima, taken in the same witness order: the same floats.
 

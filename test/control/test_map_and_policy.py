@@ -156,11 +156,11 @@ def test_truth_maps_from_geometry():
     assert {k: v for k, v in map_truth(builtin_arena("d3")).items() if k in D3} == D3
 
 
-def _feed(policy, t0, n, betti, rate, dt=10.0, window=40.0):
+def _feed(policy, t0, n, betti, rate, dt=10.0, window=40.0, confident=True):
     """Feed n barcodes from t0; returns the time of the first 'end phase' answer or None."""
     for k in range(1, n + 1):
         t = t0 + k * dt
-        if policy.observe(Observation(t, betti, int(rate * window), window)):
+        if policy.observe(Observation(t, betti, int(rate * window), window, confident=confident)):
             return t
     return None
 
@@ -247,19 +247,12 @@ def test_random_walk_phase_waits_min_phase_rw_and_nm_only_min_phase():
 def test_random_walk_phase_may_last_max_phase_rw_and_the_others_max_phase():
     p = AdaptivePolicy(AdaptiveParams(max_phase=100, max_phase_rw=200))
     # undetermined barcodes never end a phase early: only the phase's longest length does
-    assert p.max_phase() == 100.0 and _feed_undetermined(p, 0.0, 30) == 100.0  # NM
+    assert p.max_phase() == 100.0 and _feed(p, 0.0, 30, (1, 0), 10.0, confident=False) == 100.0  # NM
     p.end_phase(100.0, (1, 0))
-    assert _feed_undetermined(p, 100.0, 30) == 200.0  # WF
+    assert _feed(p, 100.0, 30, (1, 0), 10.0, confident=False) == 200.0  # WF
     p.end_phase(200.0, (1, 1))
     assert p.motion() == "RW" and p.max_phase() == 200.0
-    assert _feed_undetermined(p, 200.0, 30) == 400.0
-
-
-def _feed_undetermined(policy, t0, n, dt=10.0):
-    for k in range(1, n + 1):
-        if policy.observe(Observation(t0 + k * dt, (1, 0), 400, 40.0, confident=False)):
-            return t0 + k * dt
-    return None
+    assert _feed(p, 200.0, 30, (1, 0), 10.0, confident=False) == 400.0
 
 
 def test_wall_following_after_random_walk_waits_until_it_confirms_the_interior():
