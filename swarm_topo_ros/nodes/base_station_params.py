@@ -2,7 +2,8 @@
 
 Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``):
     n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
-    min_persistence_fraction (double): the estimate's ``TopologyParams``.
+    min_persistence_fraction (double), subsamples (int, >= 1), subsample_quorum (int; 0 = a majority of
+    subsamples): the estimate's ``TopologyParams``.
     seed (int): seed of the witness subsample and the first landmark.
     barcode_period (double, s of sim time): period of the periodic barcodes.
     tag_qos_depth (int): depth of the tag subscription when ``tag_keep_all`` is false.
@@ -35,6 +36,7 @@ from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
 from swarm_topo_ros.nodes.params import read_only, tag_key
 from swarm_topo_ros.protocol.tag_auth import TagAuth
 from swarm_topo_ros.protocol.tag_shards import validate_shards
+from swarm_topo_ros.topology.significance import quorum
 
 __all__ = ["BaseStationParams", "declare_base_station_params"]
 
@@ -71,7 +73,12 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
         nu=int(p("nu", TOPOLOGY.nu, "lazy witness parameter (0, 1, 2)")),
         window=None if math.isinf(window) else window,
         min_persistence_fraction=float(p("min_persistence_fraction", TOPOLOGY.min_persistence_fraction,
-                                         "persistent bar: length >= this x filtration end")))
+                                         "persistent bar: length >= this x filtration end")),
+        subsamples=int(p("subsamples", TOPOLOGY.subsamples, "witness subsamples per window; their majority "
+                                                            "(subsample_quorum) gives its Betti numbers")),
+        subsample_quorum=int(p("subsample_quorum", TOPOLOGY.subsample_quorum or 0,
+                               "votes a window's Betti numbers need (0 = a majority of subsamples)")) or None)
+    quorum(topology.subsamples, topology.subsample_quorum)  # ValueError naming the setting
     seed = int(p("seed", 0, "seed of the witness subsample and the first landmark"))
     period = float(p("barcode_period", ROS.barcode_period, "sim-time period of the barcodes, s"))
     depth = int(p("tag_qos_depth", ROS.tag_qos_depth, "history depth of the tag subscription"))

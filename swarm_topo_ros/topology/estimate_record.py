@@ -53,6 +53,8 @@ class TopologyEstimate:
             confirmed (or not) the result, and its Betti numbers; None when
             there was no room for it or confirmation is off.
         significance: the full :class:`.significance.Significance`.
+        subsample_betti: the Betti numbers of each witness subsample the window's vote computed, in seed
+            order (empty: one subsample, ``TopologyParams.subsamples`` = 1).
         previous: the estimate of the previous window itself (not serialised).
     """
 
@@ -79,6 +81,7 @@ class TopologyEstimate:
     previous_window: tuple[float, float] | None = None
     previous_betti: tuple[int, int] | None = None
     significance: Significance | None = None
+    subsample_betti: list[tuple[int, int]] = field(default_factory=list)
     previous: TopologyEstimate | None = None
 
     @property
@@ -112,6 +115,7 @@ class TopologyEstimate:
             "reasons": list(self.reasons),
             "previous_window": None if self.previous_window is None else list(self.previous_window),
             "previous_betti": None if self.previous_betti is None else list(self.previous_betti),
+            "subsample_betti": [list(b) for b in self.subsample_betti],
         }
         if include_witness_distances and self.witness_distances is not None:
             d["witness_distances"] = self.witness_distances
@@ -153,4 +157,5 @@ class TopologyEstimate:
             (float(from_json_safe(d["previous_window"][0])), float(from_json_safe(d["previous_window"][1]))),
             previous_betti=None if d.get("previous_betti") is None else
             (int(d["previous_betti"][0]), int(d["previous_betti"][1])),
+            subsample_betti=[(int(b[0]), int(b[1])) for b in d.get("subsample_betti", [])],
         )

@@ -34,7 +34,7 @@ from .estimate_record import TopologyEstimate
 from .event_graph import build_event_graph
 from .landmarks import maxmin_landmarks
 from .persistence import component_persistence, flag_persistence
-from .significance import ComponentBars, check_components, confirm, judge
+from .significance import ComponentBars, Significance, check_components, confirm, judge, vote, vote_decided
 from .witness import lazy_witness_edges
 
 __all__ = ["EstimatePlan", "estimate", "plan_estimate", "estimate_window", "combine_estimate",
@@ -237,14 +237,40 @@ def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: floa
 
 def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, previous: bool = False
                     ) -> TopologyEstimate:
-    """One window of ``plan`` (the confirming one with ``previous``), judged but not confirmed."""
+    """One window of ``plan`` (the confirming one with ``previous``), judged but not confirmed.
+
+    With ``params.subsamples`` = k > 1 the window is estimated on subsample seeds ``s, s + 2, ...``
+    (s = ``plan.seed``, + 1 for the confirming window: the two windows never share a seed) until
+    :func:`.significance.vote_decided`, and the vote is the window's judgment: the estimate returned is
+    the subsample that carries it, with the vote's verdict, the summed timings of every subsample computed
+    and their Betti numbers in ``subsample_betti``.
+    """
     window = plan.previous if previous else plan.window
     if window is None:
         raise ValueError("the plan has no confirming window")
     # the agents' encounters over both windows tell which of them share a component of free space
     span = ((plan.previous or plan.window)[0], plan.window[1])
-    return _estimate_window(events, params, window[0], window[1], plan.seed + int(previous), plan.boundary, span,
-                            plan.agent_labels)
+    k, need = int(params.subsamples), params.subsample_quorum
+    ests: list[TopologyEstimate] = []
+    sigs: list[Significance] = []
+    while not sigs or not vote_decided(sigs, k, need):
+        seed = plan.seed + int(previous) + 2 * len(ests)
+        ests.append(_estimate_window(events, params, window[0], window[1], seed, plan.boundary, span,
+                                     plan.agent_labels))
+        sigs.append(_sig(ests[-1]))
+    if k == 1:
+        return ests[0]
+    i, sig = vote(sigs, k, need)
+    est = ests[i]
+    timings = {name: sum(e.timings.get(name, 0.0) for e in ests) for name in est.timings}
+    est.verdict, est.confidence, est.reasons, est.significance = sig.verdict, sig.confidence, list(sig.reasons), sig
+    est.timings, est.subsample_betti = timings, [e.betti for e in ests]
+    return est
+
+
+def _sig(est: TopologyEstimate) -> Significance:
+    assert est.significance is not None  # _estimate_window always judges
+    return est.significance
 
 
 def combine_estimate(plan: EstimatePlan, est: TopologyEstimate, prev: TopologyEstimate | None) -> TopologyEstimate:

@@ -41,6 +41,18 @@ events (``min_events``, ``min_events_per_landmark``) cap it at
 boundary is a closed curve; :func:`check_components` a fourth for the
 interior: no more components than groups of agents that have not met
 (:mod:`.agent_groups`).
+
+**Subsamples.**  With ``subsamples`` = k > 1 each window is estimated on k
+seeded witness subsamples (and first landmarks), each judged as above, and
+:func:`vote` takes the Betti numbers that a majority (k // 2 + 1) of them
+give (``subsample_quorum``, default a majority: k // 2 + 1).  A subsample whose only doubt is the ambiguity band votes; one with any
+other reason (too few events, sub-swarms not mixed, an open boundary) does
+not.  This is bagging (Breiman, Machine Learning 1996) applied to the
+estimate's one random choice: the band asks one subsample to be clear of the
+decision by a fixed ratio; the vote asks the decision to be the same on most
+subsamples, which is what separates the subsampling noise near the cut from
+a feature (measured in docs/accuracy.md "Session 15").  The confidence of a
+voted window is the fraction of its k subsamples that agree.
 """
 from __future__ import annotations
 
@@ -52,7 +64,7 @@ import numpy as np
 from ..defaults import TOPOLOGY, TopologyParams
 
 __all__ = ["ComponentBars", "Significance", "judge", "confirm", "gap_cut", "check_boundary", "check_components",
-           "CONFIDENT", "UNDETERMINED", "REASONS"]
+           "vote", "vote_decided", "quorum", "CONFIDENT", "UNDETERMINED", "REASONS"]
 
 CONFIDENT = "confident"
 UNDETERMINED = "undetermined"
@@ -66,8 +78,9 @@ REASON_NO_SECOND = "too little time for a second window"
 REASON_OPEN_BOUNDARY = "a wall not yet traced round (fewer loops than components under WF)"
 REASON_SOCIAL = "more components than groups of agents that have not met (sub-swarms not yet mixed)"
 REASON_UNACCOUNTED = "tags not accounted for by the swarm"
+REASON_SPLIT_VOTE = "no majority of the window's subsamples agree"
 REASONS = (REASON_FEW_EVENTS, REASON_AMBIGUOUS, REASON_NO_COMPLEX, REASON_UNCONFIRMED, REASON_NO_SECOND,
-           REASON_OPEN_BOUNDARY, REASON_SOCIAL, REASON_UNACCOUNTED)
+           REASON_OPEN_BOUNDARY, REASON_SOCIAL, REASON_UNACCOUNTED, REASON_SPLIT_VOTE)
 
 
 @dataclass(frozen=True)
@@ -245,3 +258,55 @@ def check_components(sig: Significance, groups: int) -> Significance:
         return sig
     return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49), sig.reasons + [REASON_SOCIAL],
                         sig.margin)
+
+
+def _votes(sigs: list[Significance]) -> dict[tuple[int, int], list[int]]:
+    """Betti numbers -> indices of the subsamples that vote for them (only the ambiguity band may doubt a vote)."""
+    out: dict[tuple[int, int], list[int]] = {}
+    for i, s in enumerate(sigs):
+        if all(r == REASON_AMBIGUOUS for r in s.reasons):
+            out.setdefault(tuple(s.betti), []).append(i)  # type: ignore[arg-type]
+    return out
+
+
+def quorum(k: int, need: int | None = None) -> int:
+    """Votes a window needs of ``k`` subsamples: ``need``, or a majority (k // 2 + 1) when None;
+    ``ValueError`` unless 1 <= need <= k."""
+    if k < 1:
+        raise ValueError(f"subsamples must be >= 1, got {k}")
+    q = k // 2 + 1 if need is None else int(need)
+    if not 1 <= q <= k:
+        raise ValueError(f"subsample_quorum must be between 1 and subsamples ({k}), got {need}")
+    return q
+
+
+def vote_decided(sigs: list[Significance], k: int, need: int | None = None) -> bool:
+    """Whether the first ``len(sigs)`` of ``k`` subsamples already decide :func:`vote` (the rest cannot change it)."""
+    need, left = quorum(k, need), k - len(sigs)
+    best = max((len(v) for v in _votes(sigs).values()), default=0)
+    return len(sigs) >= k or best >= need or best + left < need
+
+
+def vote(sigs: list[Significance], k: int, need: int | None = None) -> tuple[int, Significance]:
+    """The window's judgment from its subsamples' (at least the first ones that decide it, of ``k``).
+
+    Returns (index of the subsample whose estimate carries the result, the window's
+    :class:`Significance`): confident with the Betti numbers of at least :func:`quorum` voting
+    subsamples (the earliest such subsample carries it), confidence = the agreeing fraction of ``k``;
+    otherwise undetermined with the most-voted Betti numbers (the first subsample's if none votes), the
+    non-voting subsamples' reasons and :data:`REASON_SPLIT_VOTE`.  One subsample is returned as it is.
+    """
+    if not sigs:
+        raise ValueError("vote needs at least one subsample")
+    need = quorum(k, need)
+    if k == 1:
+        return 0, sigs[0]
+    votes = _votes(sigs)
+    top = max(votes.values(), key=lambda v: (len(v), -v[0]), default=[])
+    if len(top) >= need:
+        w = sigs[top[0]]
+        return top[0], Significance(w.betti, CONFIDENT, len(top) / k, [], w.margin)
+    i = top[0] if top else 0
+    reasons = [r for s in sigs for r in s.reasons if r != REASON_AMBIGUOUS]
+    reasons = list(dict.fromkeys(reasons + [REASON_SPLIT_VOTE]))
+    return i, Significance(sigs[i].betti, UNDETERMINED, min(len(top) / k, 0.49), reasons, sigs[i].margin)

@@ -16,6 +16,7 @@ from swarm_topo_ros.topology.pipeline import (
     estimate_window,
     plan_estimate,
 )
+from swarm_topo_ros.topology.significance import REASON_AMBIGUOUS
 from swarm_topo_ros.topology.synthetic import circle_stream, random_walk_stream
 
 # 96 agents on a circle of radius 200 mm at 10 mm/s, half counter-clockwise (paper Fig. 4),
@@ -172,3 +173,36 @@ def test_plan_windows_then_combine_is_the_estimate():
         estimate_window(ev, params, no_room, previous=True)
     off = plan_estimate(ev, dataclasses.replace(params, confirm_previous_window=False), t_end=110.0)
     assert off.previous is None and not off.confirm
+
+
+def test_subsamples_vote_on_the_same_window():
+    """subsamples = 3: the window's Betti numbers are those the majority of its subsample seeds give
+    (seeds s, s + 2, s + 4 of the single-subsample estimate), computed only until the vote is decided."""
+    ev = random_walk_stream(n_agents=100, box=500.0, duration=120.0)
+    one = dataclasses.replace(TOPOLOGY, window=40.0)
+    three = dataclasses.replace(one, subsamples=3)
+    plan = plan_estimate(ev, three, t_end=110.0, seed=4, t_min=20.0, motion="RW")
+    for previous in (False, True):
+        singles = [estimate_window(ev, one, dataclasses.replace(plan, seed=plan.seed + 2 * j), previous)
+                   for j in range(3)]
+        got = estimate_window(ev, three, plan, previous)
+        computed = 2 if singles[0].betti == singles[1].betti else 3
+        assert got.subsample_betti == [e.betti for e in singles[:computed]]
+        # only subsamples whose one doubt is the ambiguity band vote
+        votes = [e.betti for e in singles[:computed] if set(e.reasons) <= {REASON_AMBIGUOUS}]
+        if votes:
+            majority = max(votes, key=votes.count)
+            carrier = next(e for e in singles if e.betti == majority)  # the first such subsample carries the bars
+            assert got.betti == majority and (got.verdict == "confident") == (votes.count(majority) >= 2)
+            np.testing.assert_array_equal(got.edges, carrier.edges)
+        else:
+            assert got.verdict == "undetermined" and got.betti == singles[0].betti
+    est = estimate(ev, three, t_end=110.0, seed=4, t_min=20.0, motion="RW")
+    assert json.loads(json.dumps(est.to_dict()))["subsample_betti"] == [list(b) for b in est.subsample_betti]
+    assert TopologyEstimate.from_dict(est.to_dict()).subsample_betti == est.subsample_betti
+    # a clear hole: the first two subsamples agree, so the third is never computed
+    ring = estimate(circle_stream(**CIRCLE, seed=0), dataclasses.replace(PARAMS, subsamples=3), seed=0)
+    assert ring.betti == (1, 1) and ring.subsample_betti == [(1, 1), (1, 1)]
+    assert ring.previous is not None and ring.previous.subsample_betti == [(1, 1), (1, 1)]
+    # the default (one subsample) is the estimate of before: no vote, no subsample list
+    assert estimate(ev, one, t_end=110.0, seed=4, t_min=20.0, motion="RW").subsample_betti == []

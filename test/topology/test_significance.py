@@ -13,6 +13,8 @@ from swarm_topo_ros.topology.significance import (
     REASON_AMBIGUOUS,
     REASON_FEW_EVENTS,
     REASON_NO_SECOND,
+    REASON_SOCIAL,
+    REASON_SPLIT_VOTE,
     REASON_UNCONFIRMED,
     UNDETERMINED,
     ComponentBars,
@@ -20,6 +22,9 @@ from swarm_topo_ros.topology.significance import (
     confirm,
     gap_cut,
     judge,
+    quorum,
+    vote,
+    vote_decided,
 )
 
 P = dataclasses.replace(TOPOLOGY, min_persistence_fraction=0.14, feature_gap=1.5, ambiguity_band=1.1)
@@ -90,3 +95,48 @@ def test_confirm_needs_the_same_betti_in_the_previous_window():
 def test_significance_to_dict_is_json_native():
     d = judge([comp([0.3, 0.02])], 3000, 200, P).to_dict()
     assert d["verdict"] == CONFIDENT and isinstance(d["confidence"], float) and d["betti"] == [1, 1]
+
+
+def _sub(betti, *reasons):
+    """One subsample's judgment: confident without reasons, else undetermined with them."""
+    return Significance(betti, UNDETERMINED if reasons else CONFIDENT, 0.3 if reasons else 0.8, list(reasons))
+
+
+def test_vote_takes_the_majority_of_voting_subsamples():
+    amb = REASON_AMBIGUOUS
+    i, sig = vote([_sub((1, 2), amb), _sub((1, 1)), _sub((1, 2))], 3)
+    # two of three say (1, 2), one of them inside the band: the band alone does not stop a vote
+    assert (i, sig.betti, sig.verdict, sig.reasons) == (0, (1, 2), CONFIDENT, [])
+    assert sig.confidence == pytest.approx(2 / 3)
+    assert vote([_sub((1, 1))] * 3, 3)[1].confidence == pytest.approx(1.0)
+    # no majority: undetermined, the most-voted Betti numbers, and why
+    i, sig = vote([_sub((1, 1)), _sub((1, 2)), _sub((1, 3))], 3)
+    assert (sig.betti, sig.verdict, sig.reasons) == ((1, 1), UNDETERMINED, [REASON_SPLIT_VOTE])
+    assert sig.confidence < 0.5
+    # a subsample with any other doubt does not vote, and its reason is kept
+    i, sig = vote([_sub((2, 1), REASON_SOCIAL), _sub((1, 1)), _sub((2, 1), REASON_SOCIAL)], 3)
+    assert (i, sig.betti, sig.verdict) == (1, (1, 1), UNDETERMINED)
+    assert sig.reasons == [REASON_SOCIAL, REASON_SPLIT_VOTE]
+    # a quorum other than the majority
+    assert vote([_sub((1, 1)), _sub((1, 1)), _sub((1, 0))], 3, need=3)[1].verdict == UNDETERMINED
+    assert vote([_sub((1, 1)), _sub((1, 0), amb)], 2, need=1)[1].betti == (1, 1)
+
+
+def test_one_subsample_is_its_own_vote():
+    sig = _sub((1, 1), REASON_AMBIGUOUS)
+    assert vote([sig], 1) == (0, sig)
+
+
+def test_vote_decided_stops_when_the_rest_cannot_change_it():
+    one, two = _sub((1, 1)), _sub((1, 2))
+    assert not vote_decided([one], 3)
+    assert vote_decided([one, one], 3)  # a majority of 3 already
+    assert not vote_decided([one, two], 3)  # the third decides
+    assert vote_decided([_sub((1, 1), REASON_SOCIAL)] * 2, 3)  # no majority can form any more
+    assert not vote_decided([one, one], 3, need=3) and vote_decided([one, one, two], 3, need=3)
+
+
+@pytest.mark.parametrize("k,need", [(0, None), (3, 0), (3, 4)])
+def test_quorum_refuses_impossible_settings(k, need):
+    with pytest.raises(ValueError, match="subsample"):
+        quorum(k, need)

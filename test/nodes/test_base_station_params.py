@@ -1,0 +1,37 @@
+"""The base station's estimate settings as ROS parameters: read, and refused with the reason when impossible."""
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from ros_support import make_context
+
+from swarm_topo_ros.nodes.base_station_params import declare_base_station_params
+
+
+def _declare(tmp_path, **values):
+    ctx = make_context(tmp_path / "ros_log")
+    node = Node("base_station_params_test", context=ctx,
+                parameter_overrides=[Parameter(k, value=v) for k, v in values.items()])
+    try:
+        return declare_base_station_params(node)
+    finally:
+        node.destroy_node()
+        ctx.try_shutdown()
+
+
+def test_subsamples_and_quorum_reach_the_estimate(tmp_path):
+    assert _declare(tmp_path).topology.subsamples == 1
+    t = _declare(tmp_path, subsamples=5, subsample_quorum=4).topology
+    assert (t.subsamples, t.subsample_quorum) == (5, 4)
+    assert _declare(tmp_path, subsamples=3).topology.subsample_quorum is None  # 0: a majority
+
+
+def test_an_impossible_quorum_is_refused_with_the_reason(tmp_path):
+    with pytest.raises(ValueError, match="subsample_quorum must be between 1 and subsamples"):
+        _declare(tmp_path, subsamples=3, subsample_quorum=4)
+    with pytest.raises(ValueError, match="subsamples must be >= 1"):
+        _declare(tmp_path, subsamples=0)
