@@ -3,6 +3,9 @@
     .venv/bin/python bench/map_study.py --first-arena 1000 --arenas 100 --seeds 0 --d3-seeds 200-239 \
         --workers 2 --out /tmp/map_heldout.json
 
+``--subsamples K [--subsample-quorum Q]`` estimates each window on K witness subsamples voted
+(``TopologyParams.subsamples``; docs/accuracy.md "Session 15").
+
 Generated arenas from seed 1000 up (``ArenaGeneratorParams.heldout_first_seed``)
 are held out; tune below it.  D3 runs use Table II's 250 agents.  Prints the
 table of :func:`swarm_topo_ros.study.map_study.map_table` (markdown) and
@@ -11,6 +14,7 @@ writes every run's record to ``--out``.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -19,6 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from swarm_topo_ros.defaults import TOPOLOGY
 from swarm_topo_ros.study.map_study import (
     MAX_DURATION,
     MIN_HOLE,
@@ -28,6 +33,7 @@ from swarm_topo_ros.study.map_study import (
     map_trials,
     run_map_trial,
 )
+from swarm_topo_ros.topology.significance import quorum
 
 
 def _seeds(text: str) -> list[int]:
@@ -46,10 +52,18 @@ def main(argv=None) -> int:
     p.add_argument("--min-hole", type=float, default=MIN_HOLE)
     p.add_argument("--max-duration", type=float, default=MAX_DURATION)
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--subsamples", type=int, default=TOPOLOGY.subsamples, help="witness subsamples per window")
+    p.add_argument("--subsample-quorum", type=int, default=TOPOLOGY.subsample_quorum,
+                   help="votes a window's Betti numbers need (default: a majority)")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
+    try:
+        quorum(a.subsamples, a.subsample_quorum)
+    except ValueError as exc:
+        p.error(str(exc))
     trials = map_trials(a.first_arena, a.arenas, a.seeds, a.min_hole, a.max_duration)
     trials += d3_trials(a.d3_seeds, a.max_duration, len(trials))
+    trials = [dataclasses.replace(t, subsamples=a.subsamples, subsample_quorum=a.subsample_quorum) for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:
         records = []

@@ -38,7 +38,8 @@ MIN_HOLE = defaults.EXPLORED.unambiguous_factor * defaults.EXPLORED.resolved_hol
 @dataclass(frozen=True)
 class MapTrial:
     """One adaptive run: arena (generator seed, rooms, holes, smallest hole in mm; ``arena_seed`` -1 = d3),
-    motion seed, density as a multiple of the paper's, longest run in s."""
+    motion seed, density as a multiple of the paper's, longest run in s, and the estimate's witness
+    subsamples per window and their quorum (``TopologyParams.subsamples`` / ``subsample_quorum``)."""
 
     task_id: int
     arena_seed: int
@@ -48,6 +49,8 @@ class MapTrial:
     min_hole: float = MIN_HOLE
     density_factor: float = 1.0
     max_duration: float = MAX_DURATION
+    subsamples: int = defaults.TOPOLOGY.subsamples
+    subsample_quorum: int | None = defaults.TOPOLOGY.subsample_quorum
 
 
 def map_trials(first_arena: int, n_arenas: int, seeds: list[int], min_hole: float = MIN_HOLE,
@@ -91,7 +94,9 @@ def run_map_trial(trial: MapTrial) -> dict:
     except ArenaError as exc:
         return {**rec, "error": str(exc)}
     adaptive = dataclasses.replace(AdaptiveParams(), max_duration=trial.max_duration)
-    res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, seed=trial.seed)
+    topology = dataclasses.replace(defaults.TOPOLOGY, subsamples=trial.subsamples,
+                                   subsample_quorum=trial.subsample_quorum)
+    res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed)
     m, truth = res.map, res.explored_map
     wrong = [k for k, ok in res.claims_right.items() if not ok]
     return {**rec, "arena": arena.source, "agents": agents, "unambiguous": arena_unambiguous(arena),

@@ -76,3 +76,27 @@ def test_the_cli_runs_the_map_study_and_refuses_mixing_it(tmp_path):
     bad = subprocess.run(cmd[:5] + ["generated-map,case1", "--out", str(tmp_path)], capture_output=True, text=True,
                          timeout=60)
     assert bad.returncode == 2 and "give it alone" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_a_trial_can_vote_over_witness_subsamples():
+    """subsamples = 3 reaches every estimate of the run: a barcode undetermined only for want of a majority
+    says so, and the record carries the setting."""
+    r = run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0, subsamples=3))
+    assert (r["subsamples"], r["subsample_quorum"]) == (3, None) and r["sim_time"] == 60.0
+    one = run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0))
+    assert one["subsamples"] == 1
+    voted, single = ({x for b in rec["barcodes"] for x in b[6]} for rec in (r, one))
+    # this seed's single subsamples are inside the band at 40-50 s; voting replaces the band by the vote
+    assert "features not separated from noise" in single and "features not separated from noise" not in voted
+    assert "no majority of the window's subsamples agree" in voted
+    assert [b[0] for b in r["barcodes"]] == [b[0] for b in one["barcodes"]]
+
+
+def test_the_bench_refuses_an_impossible_quorum(tmp_path):
+    from bench_support import BENCH
+
+    cmd = [sys.executable, str(BENCH / "map_study.py"), "--subsamples", "3", "--subsample-quorum", "5",
+           "--out", str(tmp_path / "x.json")]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "subsample_quorum must be between 1 and subsamples (3)" in r.stderr
+    assert "Traceback" not in r.stderr
