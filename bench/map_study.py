@@ -4,7 +4,8 @@
         --workers 2 --out /tmp/map_heldout.json
 
 ``--subsamples K [--subsample-quorum Q]`` estimates each window on K witness subsamples voted
-(``TopologyParams.subsamples``; docs/accuracy.md "Session 15").
+(``TopologyParams.subsamples``), ``--confirm-boundary-growth`` lets a growing wall trace confirm
+(``TopologyParams.confirm_boundary_growth``); docs/accuracy.md "Session 15".
 
 Generated arenas from seed 1000 up (``ArenaGeneratorParams.heldout_first_seed``)
 are held out; tune below it.  D3 runs use Table II's 250 agents.  Prints the
@@ -55,6 +56,9 @@ def main(argv=None) -> int:
     p.add_argument("--subsamples", type=int, default=TOPOLOGY.subsamples, help="witness subsamples per window")
     p.add_argument("--subsample-quorum", type=int, default=TOPOLOGY.subsample_quorum,
                    help="votes a window's Betti numbers need (default: a majority)")
+    p.add_argument("--confirm-boundary-growth", action=argparse.BooleanOptionalAction,
+                   default=TOPOLOGY.confirm_boundary_growth,
+                   help="under WF, a confident earlier window with part of the boundary confirms")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
     try:
@@ -63,7 +67,8 @@ def main(argv=None) -> int:
         p.error(str(exc))
     trials = map_trials(a.first_arena, a.arenas, a.seeds, a.min_hole, a.max_duration)
     trials += d3_trials(a.d3_seeds, a.max_duration, len(trials))
-    trials = [dataclasses.replace(t, subsamples=a.subsamples, subsample_quorum=a.subsample_quorum) for t in trials]
+    trials = [dataclasses.replace(t, subsamples=a.subsamples, subsample_quorum=a.subsample_quorum,
+                                  confirm_boundary_growth=a.confirm_boundary_growth) for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:
         records = []

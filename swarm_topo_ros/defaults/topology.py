@@ -71,6 +71,11 @@ class TopologyParams:
     #: (fresh events on the same environment: noise loops of the space-time
     #: cloud do not repeat, holes do); otherwise it is undetermined.
     confirm_previous_window: bool = True
+    #: Under the ``boundary_motions`` (WF), a confident previous window whose Betti numbers are no larger
+    #: than the current one's also confirms it (topology/significance.py ``confirm``): the wall trace of a
+    #: wall-following swarm only grows.  False (the default): the same Betti numbers, as for the interior.
+    #: Measured on Table II in docs/accuracy.md "Session 15".
+    confirm_boundary_growth: bool = False
     #: Witness subsamples per window: each window is estimated on this many seeded subsamples (its
     #: witnesses and first landmark) and takes the Betti numbers that ``subsample_quorum`` of them give;
     #: only the ambiguity band may doubt a voting subsample (topology/significance.py ``vote``).  1 = one

@@ -3,7 +3,7 @@
 Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``):
     n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
     min_persistence_fraction (double), subsamples (int, >= 1), subsample_quorum (int; 0 = a majority of
-    subsamples): the estimate's ``TopologyParams``.
+    subsamples), confirm_boundary_growth (bool): the estimate's ``TopologyParams``.
     seed (int): seed of the witness subsample and the first landmark.
     barcode_period (double, s of sim time): period of the periodic barcodes.
     tag_qos_depth (int): depth of the tag subscription when ``tag_keep_all`` is false.
@@ -77,7 +77,9 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
         subsamples=int(p("subsamples", TOPOLOGY.subsamples, "witness subsamples per window; their majority "
                                                             "(subsample_quorum) gives its Betti numbers")),
         subsample_quorum=int(p("subsample_quorum", TOPOLOGY.subsample_quorum or 0,
-                               "votes a window's Betti numbers need (0 = a majority of subsamples)")) or None)
+                               "votes a window's Betti numbers need (0 = a majority of subsamples)")) or None,
+        confirm_boundary_growth=bool(p("confirm_boundary_growth", TOPOLOGY.confirm_boundary_growth,
+                                       "under WF, a confident earlier window with part of the boundary confirms")))
     quorum(topology.subsamples, topology.subsample_quorum)  # ValueError naming the setting
     seed = int(p("seed", 0, "seed of the witness subsample and the first landmark"))
     period = float(p("barcode_period", ROS.barcode_period, "sim-time period of the barcodes, s"))

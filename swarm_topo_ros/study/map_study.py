@@ -39,7 +39,8 @@ MIN_HOLE = defaults.EXPLORED.unambiguous_factor * defaults.EXPLORED.resolved_hol
 class MapTrial:
     """One adaptive run: arena (generator seed, rooms, holes, smallest hole in mm; ``arena_seed`` -1 = d3),
     motion seed, density as a multiple of the paper's, longest run in s, and the estimate's witness
-    subsamples per window and their quorum (``TopologyParams.subsamples`` / ``subsample_quorum``)."""
+    subsamples per window and their quorum (``TopologyParams.subsamples`` / ``subsample_quorum``) and
+    whether a growing wall trace confirms (``TopologyParams.confirm_boundary_growth``)."""
 
     task_id: int
     arena_seed: int
@@ -51,6 +52,7 @@ class MapTrial:
     max_duration: float = MAX_DURATION
     subsamples: int = defaults.TOPOLOGY.subsamples
     subsample_quorum: int | None = defaults.TOPOLOGY.subsample_quorum
+    confirm_boundary_growth: bool = defaults.TOPOLOGY.confirm_boundary_growth
 
 
 def map_trials(first_arena: int, n_arenas: int, seeds: list[int], min_hole: float = MIN_HOLE,
@@ -95,7 +97,8 @@ def run_map_trial(trial: MapTrial) -> dict:
         return {**rec, "error": str(exc)}
     adaptive = dataclasses.replace(AdaptiveParams(), max_duration=trial.max_duration)
     topology = dataclasses.replace(defaults.TOPOLOGY, subsamples=trial.subsamples,
-                                   subsample_quorum=trial.subsample_quorum)
+                                   subsample_quorum=trial.subsample_quorum,
+                                   confirm_boundary_growth=trial.confirm_boundary_growth)
     res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed)
     m, truth = res.map, res.explored_map
     wrong = [k for k, ok in res.claims_right.items() if not ok]

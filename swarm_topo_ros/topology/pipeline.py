@@ -202,7 +202,9 @@ class EstimatePlan:
     ``boundary``: the wall-following rule applies; ``choose_s``: wall s spent
     choosing (added to the ``graph`` timing); ``agent_labels``: the groups of
     every encounter so far, per agent id (:func:`.agent_groups.run_labels`;
-    None: only the windows' own encounters are known).
+    None: only the windows' own encounters are known); ``growth``: under wall following, a confident
+    confirming window with part of the primary's boundary confirms it
+    (``TopologyParams.confirm_boundary_growth``, :func:`.significance.confirm`).
     """
 
     window: tuple[float, float]
@@ -212,6 +214,7 @@ class EstimatePlan:
     confirm: bool
     choose_s: float = 0.0
     agent_labels: np.ndarray | None = None
+    growth: bool = False
 
 
 def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: float | None = None, seed: int = 0,
@@ -232,7 +235,8 @@ def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: floa
     w = t1 - t0
     room = params.confirm_previous_window and w > 0 and t0 - w >= earliest - TIME_TOL
     return EstimatePlan((t0, t1), (t0 - w, t0) if room else None, int(seed), boundary,
-                        bool(params.confirm_previous_window), choose_s, agent_labels)
+                        bool(params.confirm_previous_window), choose_s, agent_labels,
+                        bool(params.confirm_boundary_growth))
 
 
 def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, previous: bool = False
@@ -284,7 +288,7 @@ def combine_estimate(plan: EstimatePlan, est: TopologyEstimate, prev: TopologyEs
         est.previous_betti = prev.betti
         est.previous = prev
     assert est.significance is not None  # _estimate_window always judges
-    sig = confirm(est.significance, None if prev is None else prev.significance)
+    sig = confirm(est.significance, None if prev is None else prev.significance, plan.boundary and plan.growth)
     est.verdict, est.confidence, est.reasons, est.significance = sig.verdict, sig.confidence, list(sig.reasons), sig
     return est
 

@@ -44,15 +44,17 @@ interior: no more components than groups of agents that have not met
 
 **Subsamples.**  With ``subsamples`` = k > 1 each window is estimated on k
 seeded witness subsamples (and first landmarks), each judged as above, and
-:func:`vote` takes the Betti numbers that a majority (k // 2 + 1) of them
-give (``subsample_quorum``, default a majority: k // 2 + 1).  A subsample whose only doubt is the ambiguity band votes; one with any
-other reason (too few events, sub-swarms not mixed, an open boundary) does
-not.  This is bagging (Breiman, Machine Learning 1996) applied to the
-estimate's one random choice: the band asks one subsample to be clear of the
-decision by a fixed ratio; the vote asks the decision to be the same on most
-subsamples, which is what separates the subsampling noise near the cut from
-a feature (measured in docs/accuracy.md "Session 15").  The confidence of a
-voted window is the fraction of its k subsamples that agree.
+:func:`vote` takes the Betti numbers that ``subsample_quorum`` of them give
+(default a majority, k // 2 + 1).  A subsample whose only doubt is the
+ambiguity band votes; one with any other reason (too few events, sub-swarms
+not mixed, an open boundary) does not.  This is bagging (Breiman, Machine
+Learning 1996) of the estimate's one random choice: where the band asks one
+subsample to be clear of the cut by a fixed ratio, the vote asks most
+subsamples to make the same cut.  Measured (docs/accuracy.md "Session 15"):
+a majority is about as permissive as no band at all (more confident
+estimates, lower precision); a super-majority (5 of 7) keeps the precision.
+The confidence of a voted window is the fraction of its k subsamples that
+agree.  Default k = 1: the rule above alone.
 """
 from __future__ import annotations
 
@@ -208,18 +210,24 @@ def judge(components: list[ComponentBars], n_events: int, n_landmarks: int,
     return check_boundary(sig) if boundary else sig
 
 
-def confirm(primary: Significance, previous: Significance | None) -> Significance:
+def confirm(primary: Significance, previous: Significance | None, growth: bool = False) -> Significance:
     """The primary estimate, undetermined unless the disjoint previous window gives the same Betti numbers.
 
     ``previous`` None means there was no room for a second window.  The
     confidence is the smaller of the two (the previous window must be clear too).
+    ``growth`` (wall following with ``TopologyParams.confirm_boundary_growth``): a confident previous
+    window with no more components and no more loops than the primary also confirms it.  Walls do not go
+    away, and a wall-following swarm's trace only grows: the earlier window's closed circles are among the
+    later one's, and what it lacks is a wall its agent chains had not yet closed round.
     """
     if previous is None:
         reasons = primary.reasons + [REASON_NO_SECOND]
         return Significance(primary.betti, UNDETERMINED, min(primary.confidence, 0.49), reasons, primary.margin)
     reasons = list(primary.reasons)
     conf = min(primary.confidence, previous.confidence)
-    if tuple(previous.betti) != tuple(primary.betti):
+    grown = (growth and previous.verdict == CONFIDENT and previous.betti[0] <= primary.betti[0]
+             and previous.betti[1] <= primary.betti[1])
+    if tuple(previous.betti) != tuple(primary.betti) and not grown:
         reasons.append(REASON_UNCONFIRMED)
     elif previous.verdict != CONFIDENT:
         reasons.extend(r for r in previous.reasons if r not in reasons)

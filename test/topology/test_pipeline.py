@@ -173,6 +173,10 @@ def test_plan_windows_then_combine_is_the_estimate():
         estimate_window(ev, params, no_room, previous=True)
     off = plan_estimate(ev, dataclasses.replace(params, confirm_previous_window=False), t_end=110.0)
     assert off.previous is None and not off.confirm
+    # a growing wall trace confirms only where the boundary rule applies (WF), and only when asked
+    grow = dataclasses.replace(params, confirm_boundary_growth=True)
+    assert not plan.growth and plan_estimate(ev, grow, t_end=110.0, motion="WF").growth
+    assert not plan_estimate(ev, grow, t_end=110.0, motion="RW").boundary
 
 
 def test_subsamples_vote_on_the_same_window():

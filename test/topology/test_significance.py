@@ -13,6 +13,7 @@ from swarm_topo_ros.topology.significance import (
     REASON_AMBIGUOUS,
     REASON_FEW_EVENTS,
     REASON_NO_SECOND,
+    REASON_OPEN_BOUNDARY,
     REASON_SOCIAL,
     REASON_SPLIT_VOTE,
     REASON_UNCONFIRMED,
@@ -140,3 +141,17 @@ def test_vote_decided_stops_when_the_rest_cannot_change_it():
 def test_quorum_refuses_impossible_settings(k, need):
     with pytest.raises(ValueError, match="subsample"):
         quorum(k, need)
+
+
+def test_a_growing_wall_trace_confirms_under_wall_following():
+    one_ring, two_rings = Significance((1, 1), CONFIDENT, 0.8), Significance((2, 2), CONFIDENT, 0.9)
+    # the inner ring closed only in the later window: the same Betti numbers are asked without growth
+    assert REASON_UNCONFIRMED in confirm(two_rings, one_ring).reasons
+    grown = confirm(two_rings, one_ring, growth=True)
+    assert (grown.verdict, grown.betti, grown.confidence) == (CONFIDENT, (2, 2), pytest.approx(0.8))
+    # a ring that went away, or an earlier window that was not itself clear, does not confirm
+    assert REASON_UNCONFIRMED in confirm(one_ring, two_rings, growth=True).reasons
+    open_arc = Significance((1, 0), UNDETERMINED, 0.3, [REASON_OPEN_BOUNDARY])
+    assert confirm(one_ring, open_arc, growth=True).verdict == UNDETERMINED
+    more_parts = Significance((2, 1), CONFIDENT, 0.8)
+    assert REASON_UNCONFIRMED in confirm(Significance((1, 2), CONFIDENT, 0.8), more_parts, growth=True).reasons
