@@ -279,7 +279,8 @@ def _votes(sigs: list[Significance]) -> dict[tuple[int, int], list[int]]:
 
 def quorum(k: int, need: int | None = None) -> int:
     """Votes a window needs of ``k`` subsamples: ``need``, or a majority (k // 2 + 1) when None;
-    ``ValueError`` unless 1 <= need <= k."""
+    ``ValueError`` unless 1 <= need <= k.  Below a majority two answers could both reach it: the
+    subsamples are computed in seed order and stop at the first answer that does."""
     if k < 1:
         raise ValueError(f"subsamples must be >= 1, got {k}")
     q = k // 2 + 1 if need is None else int(need)
