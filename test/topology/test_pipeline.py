@@ -196,7 +196,8 @@ def test_subsamples_vote_on_the_same_window():
         votes = [e.betti for e in singles[:computed] if set(e.reasons) <= {REASON_AMBIGUOUS}]
         if votes:
             majority = max(votes, key=votes.count)
-            carrier = next(e for e in singles if e.betti == majority)  # the first such subsample carries the bars
+            # the first voting subsample with those Betti numbers carries the bars
+            carrier = next(e for e in singles[:computed] if e.betti == majority and set(e.reasons) <= {REASON_AMBIGUOUS})
             assert got.betti == majority and (got.verdict == "confident") == (votes.count(majority) >= 2)
             np.testing.assert_array_equal(got.edges, carrier.edges)
         else:
