@@ -81,7 +81,7 @@ class TopologyParams:
     #: only the ambiguity band may doubt a voting subsample (topology/significance.py ``vote``).  1 = one
     #: subsample judged by the band (the default).  Measured on generated arenas 600-699 (tuning) and
     #: 8000-8099 (held out), docs/accuracy.md "Session 15": on the held-out arenas a majority of 3-7 gives
-    #: 74-76 confident estimates of 100 where one gives 64, but 0.96 precision where one gives 0.98; 5 of 7
+    #: 74-75 confident estimates of 100 where one gives 64, but 0.96 precision where one gives 0.98; 5 of 7
     #: gives 69 at 0.99, for 5-7 window estimates each.  Not the default: neither meets issue 20's 0.80 / 0.98.
     subsamples: int = 1
     #: Votes a window's Betti numbers need, of ``subsamples``; None = a majority (subsamples // 2 + 1).

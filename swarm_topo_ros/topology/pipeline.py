@@ -31,7 +31,7 @@ from ..events import Events
 from ..timebase import TIME_TOL
 from .agent_groups import agent_groups, history_groups
 from .estimate_record import TopologyEstimate
-from .event_graph import build_event_graph
+from .event_graph import EventGraph, build_event_graph
 from .landmarks import maxmin_landmarks
 from .persistence import component_persistence, flag_persistence
 from .significance import ComponentBars, Significance, check_components, confirm, judge, vote, vote_decided
@@ -125,21 +125,39 @@ def component_filter(graph, min_fraction: float) -> tuple[np.ndarray, int]:
     return np.flatnonzero(big[lab]).astype(np.int64), int(big.sum())
 
 
+@dataclass(frozen=True)
+class _WindowGraph:
+    """What every subsample of one window shares: its events, their graph and the kept events (pool)."""
+
+    events: Events
+    graph: EventGraph
+    pool: np.ndarray
+    n_comp_kept: int
+
+
+def _window_graph(events: Events, params: TopologyParams, t0: float, t1: float) -> _WindowGraph:
+    win = events.in_window(t0, t1)
+    graph = build_event_graph(win)
+    pool, n_comp_kept = component_filter(graph, params.min_component_fraction)
+    return _WindowGraph(win, graph, pool, n_comp_kept)
+
+
 def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: float, seed: int,
                      boundary: bool = False, span: tuple[float, float] | None = None,
-                     agent_labels: np.ndarray | None = None) -> TopologyEstimate:
+                     agent_labels: np.ndarray | None = None, shared: _WindowGraph | None = None
+                     ) -> TopologyEstimate:
     """The pipeline on the events of [t0, t1] (s), judged by :func:`.significance.judge` (not confirmed);
     an interior estimate also by :func:`.significance.check_components` with the agent groups of the
     events in ``span`` (s; default [t0, t1]), or of the whole run's encounters (``agent_labels``, per
-    agent id, from :func:`.agent_groups.run_labels`) when given."""
+    agent id, from :func:`.agent_groups.run_labels`) when given.  ``shared``: the window's graph, built
+    once for all of its subsamples (its time is counted where it was built)."""
     timings = {s: 0.0 for s in STAGES}
     tic = time.perf_counter()
-    win = events.in_window(t0, t1)
+    wg = shared if shared is not None else _window_graph(events, params, t0, t1)
+    win, graph, pool, n_comp_kept = wg.events, wg.graph, wg.pool, wg.n_comp_kept
     n_win = len(win)
-    graph = build_event_graph(win)
     timings["graph"] = time.perf_counter() - tic
 
-    pool, n_comp_kept = component_filter(graph, params.min_component_fraction)
     rng = np.random.default_rng(seed)
     if params.n_events is not None and pool.size > params.n_events:
         witnesses = np.sort(rng.choice(pool, size=params.n_events, replace=False))
@@ -247,7 +265,7 @@ def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, 
     (s = ``plan.seed``, + 1 for the confirming window: the two windows never share a seed) until
     :func:`.significance.vote_decided`, and the vote is the window's judgment: the estimate returned is
     the subsample that carries it, with the vote's verdict, the summed timings of every subsample computed
-    and their Betti numbers in ``subsample_betti``.
+    (the window's graph is built once for all of them) and their Betti numbers in ``subsample_betti``.
     """
     window = plan.previous if previous else plan.window
     if window is None:
@@ -257,16 +275,22 @@ def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, 
     k, need = int(params.subsamples), params.subsample_quorum
     ests: list[TopologyEstimate] = []
     sigs: list[Significance] = []
+    shared, graph_s = None, 0.0
+    if k > 1:  # the subsamples share the window's graph
+        tic = time.perf_counter()
+        shared = _window_graph(events, params, window[0], window[1])
+        graph_s = time.perf_counter() - tic
     while not sigs or not vote_decided(sigs, k, need):
         seed = plan.seed + int(previous) + 2 * len(ests)
         ests.append(_estimate_window(events, params, window[0], window[1], seed, plan.boundary, span,
-                                     plan.agent_labels))
+                                     plan.agent_labels, shared))
         sigs.append(_sig(ests[-1]))
     if k == 1:
         return ests[0]
     i, sig = vote(sigs, k, need)
     est = ests[i]
     timings = {name: sum(e.timings.get(name, 0.0) for e in ests) for name in est.timings}
+    timings["graph"] += graph_s
     est.verdict, est.confidence, est.reasons, est.significance = sig.verdict, sig.confidence, list(sig.reasons), sig
     est.timings, est.subsample_betti = timings, [e.betti for e in ests]
     return est
