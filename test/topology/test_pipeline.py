@@ -16,7 +16,7 @@ from swarm_topo_ros.topology.pipeline import (
     estimate_window,
     plan_estimate,
 )
-from swarm_topo_ros.topology.significance import REASON_AMBIGUOUS
+from swarm_topo_ros.topology.significance import CONFIDENT, REASON_AMBIGUOUS, UNDETERMINED, Significance
 from swarm_topo_ros.topology.synthetic import circle_stream, random_walk_stream
 
 # 96 agents on a circle of radius 200 mm at 10 mm/s, half counter-clockwise (paper Fig. 4),
@@ -175,8 +175,12 @@ def test_plan_windows_then_combine_is_the_estimate():
     assert off.previous is None and not off.confirm
     # a growing wall trace confirms only where the boundary rule applies (WF), and only when asked
     grow = dataclasses.replace(params, confirm_boundary_growth=True)
-    assert not plan.growth and plan_estimate(ev, grow, t_end=110.0, motion="WF").growth
-    assert not plan_estimate(ev, grow, t_end=110.0, motion="RW").boundary
+    two, one = Significance((2, 2), CONFIDENT, 0.9), Significance((1, 1), CONFIDENT, 0.8)
+    for motion, p, want in (("WF", grow, CONFIDENT), ("RW", grow, UNDETERMINED), ("WF", params, UNDETERMINED)):
+        pl = plan_estimate(ev, p, t_end=110.0, seed=4, t_min=20.0, motion=motion)
+        got = combine_estimate(pl, dataclasses.replace(newer, significance=two),
+                               dataclasses.replace(older, significance=one))
+        assert got.verdict == want and got.betti == newer.betti, (motion, p.confirm_boundary_growth)
 
 
 def test_subsamples_vote_on_the_same_window():
