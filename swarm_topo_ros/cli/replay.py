@@ -193,8 +193,26 @@ def _replay(messages: list, topics: list[str], tag_topics: list[str], params, ar
         rclpy.try_shutdown(context=ctx)
 
 
+def older_barcode_definition(bag) -> str | None:
+    """Why the bag's recorded barcodes cannot be read with today's ``Barcode`` (None: they can, or there are
+    none): a bag recorded before a field was added carries another type hash, and its bytes do not parse."""
+    from swarm_topo_ros.bag.types import BARCODE_TYPE, type_hash
+
+    topic = bag.topics.get(ROS.barcode_topic)
+    if topic is None or topic.type != BARCODE_TYPE or not topic.type_hash:
+        return None
+    now = type_hash(BARCODE_TYPE)
+    if topic.type_hash == now:
+        return None
+    return (f"the bag's barcodes were recorded with another {BARCODE_TYPE} definition ({topic.type_hash}, "
+            f"today {now}): replayed, not compared with them")
+
+
 def _recorded_barcodes(bag) -> list[dict]:
-    """The barcodes recorded in the bag during the run, as dicts ([] if it has none)."""
+    """The barcodes recorded in the bag during the run, as dicts ([] if it has none or they are of an older
+    definition: :func:`older_barcode_definition`, printed)."""
+    import sys
+
     from rclpy.serialization import deserialize_message
 
     from swarm_topo_msgs.msg import Barcode
@@ -202,6 +220,10 @@ def _recorded_barcodes(bag) -> list[dict]:
     from swarm_topo_ros.nodes.convert import barcode_to_dict
 
     if ROS.barcode_topic not in bag.topics or bag.topics[ROS.barcode_topic].type != BARCODE_TYPE:
+        return []
+    older = older_barcode_definition(bag)
+    if older is not None:
+        print(f"note: {older}", file=sys.stderr)
         return []
     return [barcode_to_dict(deserialize_message(d, Barcode)) for _t, _ts, d in bag.messages([ROS.barcode_topic])]
 
