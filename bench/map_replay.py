@@ -40,8 +40,10 @@ def load_rule(tree: Path):
 
 
 def phases_of(record: dict) -> list[PhaseRecord]:
-    return [PhaseRecord(motion=m, betti=tuple(b), t_end=t, verdict=v, threshold=th)
-            for m, b, t, v, th in record["phases"]]
+    # records before session 16 have no confirming window's Betti numbers (6th field)
+    return [PhaseRecord(motion=p[0], betti=tuple(p[1]), t_end=p[2], verdict=p[3], threshold=p[4],
+                        previous_betti=None if len(p) < 6 or p[5] is None else tuple(p[5]))
+            for p in record["phases"]]
 
 
 def _stops(md, h: list[PhaseRecord], max_t: float) -> bool:

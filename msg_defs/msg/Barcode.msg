@@ -15,6 +15,9 @@ uint32[] betti                  # persistent Betti numbers, index = dimension
 string verdict                  # "confident" or "undetermined" (then see reasons)
 float64 confidence              # in [0, 1]; >= 0.5 exactly when verdict is "confident"
 string[] reasons                # why undetermined, e.g. "features not separated from noise"
+uint32[] previous_betti         # Betti numbers of the disjoint confirming window before (empty: none); a
+                                # confident WF estimate whose confirming window had fewer is a growing
+                                # trace: at least these boundary circles (topology/significance.py grown_trace)
 string phase                    # controller phase name when computed ("" if none)
 string motion                   # NM / WF / RW / "" (none)
 bool phase_end                  # true if published at the end of a controller phase

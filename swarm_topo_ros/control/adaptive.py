@@ -36,7 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from swarm_topo_ros.control.map_description import describe_map
-from swarm_topo_ros.control.phase_record import PhaseRecord, verdict_of
+from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair, verdict_of
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT
 
 
@@ -104,6 +104,7 @@ class Observation:
     n_events: int
     window: float  # s, length of the window the barcode used
     confident: bool = True  # the barcode's verdict is "confident"
+    previous_betti: tuple[int, int] | None = None  # its confirming window's Betti numbers (None: not known)
 
 
 @dataclass
@@ -161,25 +162,29 @@ class AdaptivePolicy:
             b0, b1 = obs.betti
             if self.params.closed_boundary and b1 < b0:
                 return False  # a component of the boundary without a loop: not traced round yet
-            if self.params.wait_to_confirm and self._contradicts_interior(obs.betti):
+            if self.params.wait_to_confirm and self._contradicts_interior(obs):
                 return False  # the walls do not (yet) show the boundaries the interior phases predict
         rates = [o.n_events / o.window for o in last if o.window > 0]
         if len(rates) < k or min(rates) <= 0:
             return False
         return (max(rates) - min(rates)) / max(rates) <= self.params.rate_tolerance
 
-    def _contradicts_interior(self, betti: tuple[int, int]) -> bool:
-        """Whether ending this WF phase with ``betti`` would leave the map inconsistent (False before any RW)."""
+    def _contradicts_interior(self, obs: Observation) -> bool:
+        """Whether ending this WF phase on ``obs`` would leave the map not corroborated (False before any RW);
+        a growing trace never corroborates it (:mod:`.map_description`)."""
         if not any(p.motion == "RW" for p in self.history):
             return False
-        return not describe_map(self.history + [PhaseRecord(motion="WF", betti=(int(betti[0]), int(betti[1])))]).consistent
+        end = PhaseRecord(motion="WF", betti=(int(obs.betti[0]), int(obs.betti[1])),
+                          verdict=verdict_of(True) if obs.confident else None, previous_betti=obs.previous_betti)
+        return not describe_map(self.history + [end]).consistent
 
     def end_phase(self, t: float, betti: tuple[int, int], confident: bool | None = None,
-                  threshold: float | None = None) -> bool:
-        """Close the current phase at ``t`` (s) with its final Betti numbers, verdict and persistence
-        threshold (s); True if the run is over."""
+                  threshold: float | None = None, previous_betti: tuple[int, int] | None = None) -> bool:
+        """Close the current phase at ``t`` (s) with its final Betti numbers, verdict, persistence
+        threshold (s) and its confirming window's Betti numbers; True if the run is over."""
         self.history.append(PhaseRecord(motion=self.motion(), betti=(int(betti[0]), int(betti[1])), t_end=t,
-                                        verdict=verdict_of(confident), threshold=threshold))
+                                        verdict=verdict_of(confident), threshold=threshold,
+                                        previous_betti=betti_pair(previous_betti)))
         self._obs = []
         m = describe_map(self.history)
         had_rw = any(p.motion == "RW" for p in self.history)

@@ -38,7 +38,11 @@ The map states only what the encounter data can support (docs/mapping.md):
   contradiction (``consistent`` None).  More, in any confident closed WF
   estimate at any time, contradicts the interior (``consistent`` False):
   walls do not move.  An undetermined closed WF estimate with more circles
-  makes the holes claim undetermined.
+  makes the holes claim undetermined.  A *growing* trace (``PhaseRecord.grown``:
+  confident only because its confirming window closed fewer circles,
+  ``TopologyParams.confirm_boundary_growth``) is a lower bound, "at least
+  these circles": it may contradict the interior, never corroborates it, and
+  is no witness of holes.
 - **resolution**: the holes claim says from which diameter on (mm) its
   estimate resolves holes, from that estimate's persistence threshold
   (:func:`~swarm_topo_ros.topology.hole_resolution.hole_resolution`: the
@@ -181,7 +185,8 @@ def _hole_witnesses(phases: list[PhaseRecord], walls: list[int], b0: int, h: int
     """Confident wall-following estimates that traced the ``b0 + h`` circles of a free space with ``h >= 1``
     holes: the walls of its holes (walkers reached them), not only the outer ones.  At any time: walls do
     not move (D3 seed 0: WF (2, 2) at 440 s, then RW (1, 1) at 520 s)."""
-    return [j for j in walls if h >= 1 and phases[j].trusted and phases[j].betti == (b0 + h, b0 + h)]
+    return [j for j in walls if h >= 1 and phases[j].trusted and not phases[j].grown
+            and phases[j].betti == (b0 + h, b0 + h)]
 
 
 def _replicated_holes(phases: list[PhaseRecord], interior: list[int], walls: list[int], comp: MapClaim,
@@ -227,13 +232,15 @@ def _closed(p: PhaseRecord) -> bool:
 
 def _boundary_claim(phases: list[PhaseRecord], walls: list[int], expected: int, basis: int
                     ) -> tuple[MapClaim, bool | None]:
-    closed = [i for i in walls if phases[i].trusted and _closed(phases[i])]
-    wall = closed[-1] if closed else walls[-1]
+    traced = [i for i in walls if phases[i].trusted and _closed(phases[i])]
+    # a growing trace (its confirming window closed fewer circles) is a lower bound on the circles: it may
+    # contradict the interior (at least more than it implies) but neither vouches for it nor witnesses holes
+    wall = traced[-1] if traced else walls[-1]
     b0, b1 = phases[wall].betti
-    if not closed:
+    if not traced:
         return MapClaim("boundaries", b0, False, (wall,), (), "the walls are not traced round"), None
     # walls do not move: a confident estimate at any time that traced more circles contradicts the interior
-    more = tuple(i for i in closed if phases[i].betti[0] > expected)
+    more = tuple(i for i in traced if phases[i].betti[0] > expected)
     if more:
         worst = max(more, key=lambda i: phases[i].betti[0])
         return (MapClaim("boundaries", phases[worst].betti[0], True, (worst,), (),
@@ -241,6 +248,9 @@ def _boundary_claim(phases: list[PhaseRecord], walls: list[int], expected: int, 
     # only wall following after the interior estimate can vouch for it: before it, the swarm may not yet
     # have reached what the interior estimate missed (session 8's held-out D3 runs: a WF at 270 s with
     # 1 circle vouched for a RW at 420 s that missed D3's hole)
+    if phases[wall].grown:
+        return MapClaim("boundaries", b0, True, (wall,), (),
+                        f"at least (the trace was still growing), of the {expected} the interior implies"), None
     if wall > basis and b0 == expected and b1 == b0:
         return MapClaim("boundaries", b0, True, (wall,), (), "as the interior implies"), True
     note = (f"of the {expected} the interior implies; the rest not reached" if wall > basis

@@ -11,16 +11,25 @@ hold).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 
-from swarm_topo_ros.topology.significance import CONFIDENT, UNDETERMINED
+from swarm_topo_ros.topology.significance import CONFIDENT, UNDETERMINED, grown_trace
 
-__all__ = ["PhaseRecord", "verdict_of"]
+__all__ = ["PhaseRecord", "betti_pair", "verdict_of"]
 
 
 def verdict_of(confident: bool | None) -> str | None:
     """The verdict string of a yes/no/unknown confidence: "confident", "undetermined" or None."""
     return None if confident is None else CONFIDENT if confident else UNDETERMINED
+
+
+def betti_pair(b: Sequence[int] | None) -> tuple[int, int] | None:
+    """(beta_0, beta_1) of a sequence (a message's ``uint32[]``, a JSON list); None for None or an empty one,
+    beta_1 = 0 when only beta_0 is given."""
+    if b is None or len(b) == 0:
+        return None
+    return (int(b[0]), int(b[1]) if len(b) > 1 else 0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -47,6 +56,13 @@ class PhaseRecord:
     t_start: float = 0.0
     n_events: int = 0
     threshold: float | None = None
+    previous_betti: tuple[int, int] | None = None
+
+    @property
+    def grown(self) -> bool:
+        """Whether the estimate is confident only as a growing wall trace (at least these circles:
+        :func:`~swarm_topo_ros.topology.significance.grown_trace`)."""
+        return grown_trace(self.betti, self.previous_betti, self.verdict)
 
     @property
     def trusted(self) -> bool:
@@ -59,8 +75,10 @@ class PhaseRecord:
         return None if self.verdict is None else self.verdict == CONFIDENT
 
     def to_dict(self) -> dict:
-        """JSON-native: name, motion, t_start, t_end, betti (a list), n_events, verdict, threshold."""
+        """JSON-native: name, motion, t_start, t_end, betti (a list), n_events, verdict, threshold,
+        previous_betti (a list or None)."""
         d = dataclasses.asdict(self)
         return {k: d[k] for k in ("name", "motion", "t_start", "t_end")} | {
             "betti": list(self.betti), "n_events": self.n_events, "verdict": self.verdict,
-            "threshold": self.threshold}
+            "threshold": self.threshold,
+            "previous_betti": None if self.previous_betti is None else list(self.previous_betti)}

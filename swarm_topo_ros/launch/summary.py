@@ -84,7 +84,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     the run monitor (None if it never came up); times in s (wall where said).
     """
     from swarm_topo_ros.control.map_description import describe_map, judge_map, map_matches
-    from swarm_topo_ros.control.phase_record import PhaseRecord
+    from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
     from swarm_topo_ros.launch.prepare import run_tag_shards
     from swarm_topo_ros.sim.arena import load_arena
     from swarm_topo_ros.sim.explored import explored_truth
@@ -107,6 +107,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
             "verdict": None if bc is None else bc.get("verdict") or None,
             "confidence": None if bc is None else bc.get("confidence"),
             "reasons": None if bc is None else list(bc.get("reasons", [])),
+            "previous_betti": None if bc is None or not bc.get("previous_betti") else list(bc["previous_betti"]),
             "explored_truth": None if ex is None else list(ex.betti),
             "explored": None if ex is None else ex.to_dict(),
             "correct": None if ex is None or betti is None else ex.matches(betti),
@@ -126,7 +127,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     # the topological map from the phases' Betti numbers only (paper Sec. V.B), judged against the geometry
     estimated = [PhaseRecord(name=p["name"], motion=p["motion"], betti=tuple(p["betti"]), t_start=p["t_start"],
                              t_end=p["t_end"], verdict=p["verdict"], n_events=p["n_events"] or 0,
-                             threshold=p["persistence_threshold"])
+                             threshold=p["persistence_threshold"], previous_betti=betti_pair(p["previous_betti"]))
                  for p in phases if p["betti"] is not None]
     topo_map = describe_map(estimated)
     rooms = arena.map_regions()[0]

@@ -52,7 +52,7 @@ from rclpy.context import Context
 from rclpy.parameter import Parameter
 
 from swarm_topo_msgs.msg import Barcode
-from swarm_topo_ros.control.phase_record import PhaseRecord
+from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS
 from swarm_topo_ros.nodes.adaptive_params import PREFIX, declare_adaptive_params
 from swarm_topo_ros.nodes.controller_common import ControllerNodeBase, controller_main, wire_controller
@@ -154,9 +154,11 @@ class AdaptiveControllerNode(ControllerNodeBase):
                                f"phase {sw.phase.name!r}: is another controller on this domain?")
         self.awaiting = None
         self._barcodes = {t: m for t, m in self._barcodes.items() if t > T + self.time_tolerance}
-        betti = (int(msg.betti[0]), int(msg.betti[1])) if len(msg.betti) >= 2 else (int(msg.betti[0]), 0)
+        betti = betti_pair(msg.betti)
+        if betti is None:
+            raise RuntimeError(f"the barcode for sim t = {T:g} s has no Betti numbers")
         d = self.loop.decide(T, betti, int(msg.n_events_window), float(msg.window_end) - float(msg.window_start),
-                             msg.verdict or CONFIDENT, float(msg.persistence_threshold))
+                             msg.verdict or CONFIDENT, float(msg.persistence_threshold), list(msg.previous_betti))
         if d.kind == EXTEND:
             sw.phase = d.phase
             self.output.publish(sw, self.t_sim)

@@ -99,6 +99,7 @@ def estimate_to_barcode(est, *, stamp_s: float | None = None, phase: str = "", m
     msg.verdict = str(est.verdict)
     msg.confidence = float(est.confidence)
     msg.reasons = [str(r) for r in est.reasons]
+    msg.previous_betti = [] if est.previous_betti is None else [int(b) for b in est.previous_betti]
     msg.phase = phase
     msg.motion = motion
     msg.phase_end = bool(phase_end)
@@ -138,6 +139,7 @@ def barcode_to_dict(msg: Barcode) -> dict:
         "verdict": msg.verdict,
         "confidence": json_number(msg.confidence),
         "reasons": list(msg.reasons),
+        "previous_betti": [int(b) for b in msg.previous_betti],
         "phase": msg.phase,
         "motion": msg.motion,
         "phase_end": bool(msg.phase_end),

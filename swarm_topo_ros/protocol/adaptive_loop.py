@@ -17,10 +17,11 @@ closed loop (``protocol/closed_loop.py``) both drive it.  Times are sim time, s.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
-from swarm_topo_ros.control.phase_record import PhaseRecord
+from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, Phase
 from swarm_topo_ros.topology.significance import CONFIDENT
 
@@ -85,21 +86,23 @@ class AdaptiveLoop:
         return None if self.finished else self.phase.t_end
 
     def decide(self, t: float, betti: tuple[int, int], n_events: int, window: float, verdict: str,
-               threshold: float | None = None) -> Decision:
+               threshold: float | None = None, previous_betti: Sequence[int] | None = None) -> Decision:
         """Take the periodic barcode at decision time ``t`` (s): its Betti numbers, the events in its
-        window, the window's length (s), its verdict and its persistence threshold (s, None: not known)."""
+        window, the window's length (s), its verdict, its persistence threshold (s, None: not known) and
+        its confirming window's Betti numbers (None or empty: none, or not known)."""
         if self.finished:
             raise RuntimeError(f"the adaptive run is over; no decision at t = {t:g} s")
         betti = (int(betti[0]), int(betti[1]))
+        prev = betti_pair(previous_betti)
         confident = verdict == CONFIDENT
-        if not self.policy.observe(Observation(t, betti, int(n_events), float(window), confident)):
+        if not self.policy.observe(Observation(t, betti, int(n_events), float(window), confident, prev)):
             self.phase = dataclasses.replace(self.phase, t_end=self.next_time(t))
             return Decision(EXTEND, self.phase, self.index)
         ended = dataclasses.replace(self.phase, t_end=t)
         record = PhaseRecord(name=ended.name, motion=ended.motion, t_start=ended.t_start, t_end=t, betti=betti,
-                             n_events=int(n_events), verdict=verdict, threshold=threshold)
+                             n_events=int(n_events), verdict=verdict, threshold=threshold, previous_betti=prev)
         self.records.append(record)
-        if self.policy.end_phase(t, betti, confident, threshold):
+        if self.policy.end_phase(t, betti, confident, threshold, prev):
             self.finished = True
             self.phase = ended
             return Decision(FINISH, ended, self.index, record)

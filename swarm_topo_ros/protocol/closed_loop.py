@@ -20,7 +20,7 @@ import numpy as np
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams
 from swarm_topo_ros.control.map_description import describe_map, judge_map, map_matches
-from swarm_topo_ros.control.phase_record import PhaseRecord
+from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
 from swarm_topo_ros.defaults import (
     ENCOUNTER,
     EXPLORED,
@@ -127,7 +127,8 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             est, n_ev, win = _barcode(events, barcodes.periodic_job(t), topology, seed)
             res.barcodes.append([round(t, 6), loop.phase.motion, [int(b) for b in est.betti], est.verdict,
                                  float(est.threshold), round(float(est.window[0]), 6), list(est.reasons)])
-            decision = loop.decide(t, tuple(est.betti), n_ev, win, est.verdict, float(est.threshold))
+            decision = loop.decide(t, tuple(est.betti), n_ev, win, est.verdict, float(est.threshold),
+                                   est.previous_betti)
             if decision.kind == EXTEND:
                 _publish(barcodes, decision.index, decision.phase, t)
                 continue
@@ -149,7 +150,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             est, n_ev, _ = _barcode(events, job, topology, seed)
             record = PhaseRecord(name=phase.name, motion=phase.motion, t_start=phase.t_start, t_end=t,
                                  betti=tuple(est.betti), n_events=n_ev, verdict=est.verdict,
-                                 threshold=float(est.threshold))
+                                 threshold=float(est.threshold), previous_betti=betti_pair(est.previous_betti))
         res.phases.append(record)
         history.append(record)
         now = describe_map(history)

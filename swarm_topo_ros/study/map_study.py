@@ -104,7 +104,8 @@ def run_map_trial(trial: MapTrial) -> dict:
     wrong = [k for k, ok in res.claims_right.items() if not ok]
     return {**rec, "arena": arena.source, "agents": agents, "unambiguous": arena_unambiguous(arena),
             "hole_diameters": [round(d, 1) for d in hole_diameters(arena)],
-            "phases": [[p.motion, list(p.betti), p.t_end, p.verdict, p.threshold] for p in res.phases],
+            "phases": [[p.motion, list(p.betti), p.t_end, p.verdict, p.threshold,
+                        None if p.previous_betti is None else list(p.previous_betti)] for p in res.phases],
             "map": m, "truth": truth, "confident": bool(m.get("confident")),
             "correct": res.map_correct_explored, "correct_stated": res.map_correct_stated, "wrong_claims": wrong,
             "barcodes": res.barcodes, "t_confident": res.t_map_confident, "sim_time": res.sim_time, "wall_time": res.wall_time}

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..jsonio import from_json_safe, json_safe
 from .persistence import Barcode, describe
-from .significance import CONFIDENT, Significance
+from .significance import CONFIDENT, Significance, grown_trace
 
 __all__ = ["TopologyEstimate"]
 
@@ -83,6 +83,12 @@ class TopologyEstimate:
     significance: Significance | None = None
     subsample_betti: list[tuple[int, int]] = field(default_factory=list)
     previous: TopologyEstimate | None = None
+
+    @property
+    def grown_trace(self) -> bool:
+        """Confident only as a growing wall trace: a lower bound on the boundary circles
+        (:func:`.significance.grown_trace`)."""
+        return grown_trace(self.betti, self.previous_betti, self.verdict)
 
     @property
     def description(self) -> str:

@@ -65,8 +65,8 @@ import numpy as np
 
 from ..defaults import TOPOLOGY, TopologyParams
 
-__all__ = ["ComponentBars", "Significance", "judge", "confirm", "gap_cut", "check_boundary", "check_components",
-           "vote", "vote_decided", "quorum", "CONFIDENT", "UNDETERMINED", "REASONS"]
+__all__ = ["ComponentBars", "Significance", "judge", "confirm", "grown_trace", "gap_cut", "check_boundary",
+           "check_components", "vote", "vote_decided", "quorum", "CONFIDENT", "UNDETERMINED", "REASONS"]
 
 CONFIDENT = "confident"
 UNDETERMINED = "undetermined"
@@ -235,6 +235,21 @@ def confirm(primary: Significance, previous: Significance | None, growth: bool =
         conf = min(conf, 0.49)
     return Significance(primary.betti, UNDETERMINED if reasons else CONFIDENT, conf, reasons,
                         min(primary.margin, previous.margin))
+
+
+def grown_trace(betti: tuple[int, int] | list[int], previous_betti: tuple[int, int] | list[int] | None,
+                verdict: str | None) -> bool:
+    """Whether a confident estimate was confirmed only as a growing wall trace (:func:`confirm` with
+    ``growth``): its confirming window had fewer components or loops than it has.
+
+    Such an estimate says the boundary has *at least* these circles: the trace was still closing rings
+    when the window ended, so it is a lower bound on the walls, not a count of them (generator arena
+    5082, docs/accuracy.md "Session 15": a grown (2, 2) taken as the whole boundary of a room with a
+    third ring not yet closed).  Every other confident estimate had a confirming window with its own
+    Betti numbers.
+    """
+    return (verdict == CONFIDENT and previous_betti is not None
+            and tuple(int(b) for b in previous_betti) != tuple(int(b) for b in betti))
 
 
 def check_boundary(sig: Significance) -> Significance:

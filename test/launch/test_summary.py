@@ -99,6 +99,21 @@ def test_a_wrong_estimate_is_reported_against_the_truth():
     assert s["map"]["correct"] is False
 
 
+def test_a_growing_wall_trace_reaches_the_map_as_a_lower_bound():
+    """Table II: NM (1, 0), WF (1, 1), RW (1, 1), then a WF (2, 2) whose confirming window closed one circle."""
+    recs = {"I": barcode_record((1, 0), (50.0, 100.0)), "II": barcode_record((1, 1), (200.0, 250.0)),
+            "III": barcode_record((1, 1), (250.0, 300.0)), "IV": barcode_record((2, 2), (350.0, 400.0))}
+    for name, r in recs.items():
+        r["previous_betti"] = [1, 1] if name == "IV" else list(r["betti"])
+    s = summary_of(FakeMonitor(recs, sim_time=400.0), scenario="switching")
+    assert [p["previous_betti"] for p in s["phases"]] == [[1, 0], [1, 1], [1, 1], [1, 1]]
+    assert "at least (the trace was still growing)" in s["map"]["text"] and s["map"]["consistent"] is None
+    # a barcode without the field (a bag recorded before it) reads as "not known": a count, as before
+    del recs["IV"]["previous_betti"]
+    s = summary_of(FakeMonitor(recs, sim_time=400.0), scenario="switching")
+    assert s["phases"][3]["previous_betti"] is None and s["map"]["consistent"] is True
+
+
 def test_a_phase_without_barcode_has_no_results_and_stays_out_of_the_map():
     mon = FakeMonitor({"I": barcode_record(window=(0.0, 50.0))}, sim_time=60.0)
     s = summary_of(mon, scenario="switching", status="timeout", problems=["wall timeout"])

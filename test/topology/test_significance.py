@@ -22,6 +22,7 @@ from swarm_topo_ros.topology.significance import (
     Significance,
     confirm,
     gap_cut,
+    grown_trace,
     judge,
     quorum,
     vote,
@@ -91,6 +92,18 @@ def test_confirm_needs_the_same_betti_in_the_previous_window():
     assert none.verdict == UNDETERMINED and REASON_NO_SECOND in none.reasons
     unsure = confirm(a, Significance((1, 2), UNDETERMINED, 0.3, [REASON_AMBIGUOUS]))
     assert unsure.verdict == UNDETERMINED and REASON_AMBIGUOUS in unsure.reasons
+
+
+def test_a_grown_trace_is_a_confident_estimate_whose_confirming_window_had_fewer_circles():
+    a = Significance((2, 2), CONFIDENT, 0.9)
+    grew = confirm(a, Significance((1, 1), CONFIDENT, 0.8), growth=True)
+    assert grew.verdict == CONFIDENT and grown_trace(grew.betti, (1, 1), grew.verdict)
+    # the same Betti numbers twice is a count, not a lower bound; undetermined or unknown is neither
+    assert not grown_trace((2, 2), (2, 2), CONFIDENT) and not grown_trace((2, 2), [2, 2], CONFIDENT)
+    assert not grown_trace((2, 2), (1, 1), UNDETERMINED) and not grown_trace((2, 2), None, CONFIDENT)
+    # without the growth setting a confirming window with fewer circles never confirms: no grown trace
+    plain = confirm(a, Significance((1, 1), CONFIDENT, 0.8))
+    assert not grown_trace(plain.betti, (1, 1), plain.verdict)
 
 
 def test_significance_to_dict_is_json_native():
