@@ -4,8 +4,9 @@
         --workers 2 --out /tmp/map_heldout.json
 
 ``--subsamples K [--subsample-quorum Q]`` estimates each window on K witness subsamples voted
-(``TopologyParams.subsamples``), ``--confirm-boundary-growth`` lets a growing wall trace confirm
-(``TopologyParams.confirm_boundary_growth``); docs/accuracy.md "Session 15".
+(``TopologyParams.subsamples``), ``--no-confirm-boundary-growth`` stops a growing wall trace from
+confirming (``TopologyParams.confirm_boundary_growth``, on by default since session 16); docs/accuracy.md
+"Session 15" and "Session 16".
 
 Generated arenas from seed 1000 up (``ArenaGeneratorParams.heldout_first_seed``)
 are held out; tune below it.  D3 runs use Table II's 250 agents.  Prints the

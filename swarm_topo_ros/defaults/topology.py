@@ -73,9 +73,12 @@ class TopologyParams:
     confirm_previous_window: bool = True
     #: Under the ``boundary_motions`` (WF), a confident previous window whose Betti numbers are no larger
     #: than the current one's also confirms it (topology/significance.py ``confirm``): the wall trace of a
-    #: wall-following swarm only grows.  False (the default): the same Betti numbers, as for the interior.
-    #: Measured on Table II in docs/accuracy.md "Session 15".
-    confirm_boundary_growth: bool = False
+    #: wall-following swarm only grows.  Such an estimate is a *growing trace*, a lower bound on the
+    #: boundary circles (``grown_trace``; the map reads it as "at least", docs/mapping.md).  False: the same
+    #: Betti numbers, as for the interior.  Default since session 16: Table II phase IV confident and right
+    #: 0 -> 16/40 (held out 7100-7139) and 0 -> 7/20 (set 2), every new confident estimate right; the final
+    #: maps of 70 fresh held-out adaptive runs identical (docs/accuracy.md "Session 16").
+    confirm_boundary_growth: bool = True
     #: Witness subsamples per window: each window is estimated on this many seeded subsamples (its
     #: witnesses and first landmark) and takes the Betti numbers that ``subsample_quorum`` of them give;
     #: only the ambiguity band may doubt a voting subsample (topology/significance.py ``vote``).  1 = one

@@ -29,7 +29,8 @@ def test_subsamples_and_quorum_reach_the_estimate(tmp_path):
     t = _declare(tmp_path, subsamples=5, subsample_quorum=4).topology
     assert (t.subsamples, t.subsample_quorum) == (5, 4)
     assert _declare(tmp_path, subsamples=3).topology.subsample_quorum is None  # 0: a majority
-    assert _declare(tmp_path, confirm_boundary_growth=True).topology.confirm_boundary_growth
+    assert _declare(tmp_path).topology.confirm_boundary_growth  # the default since session 16
+    assert not _declare(tmp_path, confirm_boundary_growth=False).topology.confirm_boundary_growth
 
 
 def test_an_impossible_quorum_is_refused_with_the_reason(tmp_path):

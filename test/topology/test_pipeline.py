@@ -175,8 +175,9 @@ def test_plan_windows_then_combine_is_the_estimate():
     assert off.previous is None and not off.confirm
     # a growing wall trace confirms only where the boundary rule applies (WF), and only when asked
     grow = dataclasses.replace(params, confirm_boundary_growth=True)
+    same = dataclasses.replace(params, confirm_boundary_growth=False)
     two, one = Significance((2, 2), CONFIDENT, 0.9), Significance((1, 1), CONFIDENT, 0.8)
-    for motion, p, want in (("WF", grow, CONFIDENT), ("RW", grow, UNDETERMINED), ("WF", params, UNDETERMINED)):
+    for motion, p, want in (("WF", grow, CONFIDENT), ("RW", grow, UNDETERMINED), ("WF", same, UNDETERMINED)):
         pl = plan_estimate(ev, p, t_end=110.0, seed=4, t_min=20.0, motion=motion)
         got = combine_estimate(pl, dataclasses.replace(newer, significance=two),
                                dataclasses.replace(older, significance=one))
