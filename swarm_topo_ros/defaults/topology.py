@@ -76,8 +76,9 @@ class TopologyParams:
     #: wall-following swarm only grows.  Such an estimate is a *growing trace*, a lower bound on the
     #: boundary circles (``grown_trace``; the map reads it as "at least", docs/mapping.md).  False: the same
     #: Betti numbers, as for the interior.  Default since session 16: Table II phase IV confident and right
-    #: 0 -> 16/40 (held out 7100-7139) and 0 -> 7/20 (set 2), every new confident estimate right; the final
-    #: maps of 70 fresh held-out adaptive runs identical (docs/accuracy.md "Session 16").
+    #: 0 -> 16/40 (held out 7100-7139), 0 -> 7/20 (set 2) and 3 -> 15/40 (fresh 7040-7079), every new
+    #: confident estimate right; the final maps of 70 fresh held-out adaptive runs identical
+    #: (docs/accuracy.md "Session 16").
     confirm_boundary_growth: bool = True
     #: Witness subsamples per window: each window is estimated on this many seeded subsamples (its
     #: witnesses and first landmark) and takes the Betti numbers that ``subsample_quorum`` of them give;
