@@ -25,7 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from swarm_topo_ros.control import map_description as new
-from swarm_topo_ros.control.phase_record import PhaseRecord
+from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
 
 HYPOTHETICAL = [(a, b) for a in range(9) for b in range(9)]
 
@@ -42,7 +42,7 @@ def load_rule(tree: Path):
 def phases_of(record: dict) -> list[PhaseRecord]:
     # records before session 16 have no confirming window's Betti numbers (6th field)
     return [PhaseRecord(motion=p[0], betti=tuple(p[1]), t_end=p[2], verdict=p[3], threshold=p[4],
-                        previous_betti=None if len(p) < 6 or p[5] is None else tuple(p[5]))
+                        previous_betti=betti_pair(p[5] if len(p) > 5 else None))
             for p in record["phases"]]
 
 

@@ -94,18 +94,6 @@ def test_confirm_needs_the_same_betti_in_the_previous_window():
     assert unsure.verdict == UNDETERMINED and REASON_AMBIGUOUS in unsure.reasons
 
 
-def test_a_grown_trace_is_a_confident_estimate_whose_confirming_window_had_fewer_circles():
-    a = Significance((2, 2), CONFIDENT, 0.9)
-    grew = confirm(a, Significance((1, 1), CONFIDENT, 0.8), growth=True)
-    assert grew.verdict == CONFIDENT and grown_trace(grew.betti, (1, 1), grew.verdict)
-    # the same Betti numbers twice is a count, not a lower bound; undetermined or unknown is neither
-    assert not grown_trace((2, 2), (2, 2), CONFIDENT) and not grown_trace((2, 2), [2, 2], CONFIDENT)
-    assert not grown_trace((2, 2), (1, 1), UNDETERMINED) and not grown_trace((2, 2), None, CONFIDENT)
-    # without the growth setting a confirming window with fewer circles never confirms: no grown trace
-    plain = confirm(a, Significance((1, 1), CONFIDENT, 0.8))
-    assert not grown_trace(plain.betti, (1, 1), plain.verdict)
-
-
 def test_significance_to_dict_is_json_native():
     d = judge([comp([0.3, 0.02])], 3000, 200, P).to_dict()
     assert d["verdict"] == CONFIDENT and isinstance(d["confidence"], float) and d["betti"] == [1, 1]
@@ -162,6 +150,13 @@ def test_a_growing_wall_trace_confirms_under_wall_following():
     assert REASON_UNCONFIRMED in confirm(two_rings, one_ring).reasons
     grown = confirm(two_rings, one_ring, growth=True)
     assert (grown.verdict, grown.betti, grown.confidence) == (CONFIDENT, (2, 2), pytest.approx(0.8))
+    # such an estimate is a growing trace, a lower bound; the same Betti numbers twice is a count, and an
+    # undetermined or unconfirmed estimate is neither
+    assert grown_trace(grown.betti, (1, 1), grown.verdict)
+    assert not grown_trace((2, 2), (2, 2), CONFIDENT) and not grown_trace((2, 2), [2, 2], CONFIDENT)
+    assert not grown_trace((2, 2), (1, 1), UNDETERMINED) and not grown_trace((2, 2), None, CONFIDENT)
+    plain = confirm(two_rings, one_ring)
+    assert not grown_trace(plain.betti, (1, 1), plain.verdict)
     # a ring that went away, or an earlier window that was not itself clear, does not confirm
     assert REASON_UNCONFIRMED in confirm(one_ring, two_rings, growth=True).reasons
     open_arc = Significance((1, 0), UNDETERMINED, 0.3, [REASON_OPEN_BOUNDARY])
