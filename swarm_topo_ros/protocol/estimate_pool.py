@@ -42,6 +42,8 @@ from swarm_topo_ros.topology.pipeline import EstimatePlan, combine_estimate, est
 
 __all__ = ["EstimatePool", "EstimateWorkerDied", "slim_estimate"]
 
+_REAP_TIMEOUT_S = 2.0  # wall s to wait for each terminated worker in close()
+
 
 class EstimateWorkerDied(RuntimeError):
     """A worker process ended while (or before) computing an estimate; the message names its pid and exit code."""
@@ -121,7 +123,7 @@ class EstimatePool:
         except BrokenProcessPool as exc:
             self.close()
             # the executor's own thread reaps the workers too: wait until it has recorded their exit codes
-            deadline = time.monotonic() + 2.0
+            deadline = time.monotonic() + _REAP_TIMEOUT_S
             while any(p.exitcode is None for p in procs) and time.monotonic() < deadline:
                 for p in procs:
                     p.join(timeout=0.05)
@@ -135,5 +137,15 @@ class EstimatePool:
     def close(self) -> None:
         """Stop the workers (an estimate in progress is abandoned); idempotent."""
         pool, self._pool = self._pool, None
-        if pool is not None:
-            pool.shutdown(wait=False, cancel_futures=True)
+        if pool is None:
+            return
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        # end the workers now and reap them, then the executor's thread: an owner that exits right after
+        # (a start-up error) must not leave that thread running into interpreter shutdown (CPython #83386)
+        for p in procs:
+            if p.exitcode is None:
+                p.terminate()
+        for p in procs:
+            p.join(timeout=_REAP_TIMEOUT_S)
+        pool.shutdown(wait=True)

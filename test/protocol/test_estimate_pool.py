@@ -111,3 +111,23 @@ def test_the_worker_dies_with_a_killed_owner():
     for pid in alive:
         os.kill(pid, signal.SIGKILL)
     assert not alive, "an estimate worker outlived its killed owner"
+
+
+_CLOSE_AT_ONCE = """
+from swarm_topo_ros.protocol.estimate_pool import EstimatePool
+pool = EstimatePool(2)
+import os
+pids = pool.pids
+pool.close()
+print(len(pids), *[pid for pid in pids if os.path.exists(f"/proc/{pid}")], flush=True)  # workers still there
+"""
+
+
+def test_a_pool_closed_at_once_reaps_its_workers_and_exits_cleanly():
+    """An owner that fails right after start-up (a bad seed bag) closes a pool whose workers are still
+    importing, then exits: the workers are reaped in close(), and interpreter exit prints no traceback."""
+    for _ in range(3):
+        r = subprocess.run([sys.executable, "-c", _CLOSE_AT_ONCE], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr
+        started, *left = map(int, r.stdout.split())
+        assert started == 2 and left == [], f"workers {left} outlived close()"
