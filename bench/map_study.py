@@ -5,8 +5,9 @@
 
 ``--subsamples K [--subsample-quorum Q]`` estimates each window on K witness subsamples voted
 (``TopologyParams.subsamples``), ``--no-confirm-boundary-growth`` stops a growing wall trace from
-confirming (``TopologyParams.confirm_boundary_growth``, on by default since session 16); docs/accuracy.md
-"Session 15" and "Session 16".
+confirming (``TopologyParams.confirm_boundary_growth``, on by default since session 16),
+``--confirm-merged-components`` lets an interior window with the same loops and more components confirm
+(``TopologyParams.confirm_merged_components``); docs/accuracy.md "Session 15" to "Session 17".
 
 Generated arenas from seed 1000 up (``ArenaGeneratorParams.heldout_first_seed``)
 are held out; tune below it.  D3 runs use Table II's 250 agents.  Prints the
@@ -60,6 +61,9 @@ def main(argv=None) -> int:
     p.add_argument("--confirm-boundary-growth", action=argparse.BooleanOptionalAction,
                    default=TOPOLOGY.confirm_boundary_growth,
                    help="under WF, a confident earlier window with part of the boundary confirms")
+    p.add_argument("--confirm-merged-components", action=argparse.BooleanOptionalAction,
+                   default=TOPOLOGY.confirm_merged_components,
+                   help="interior: an earlier window with the same loops and more components confirms")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
     try:
@@ -69,7 +73,8 @@ def main(argv=None) -> int:
     trials = map_trials(a.first_arena, a.arenas, a.seeds, a.min_hole, a.max_duration)
     trials += d3_trials(a.d3_seeds, a.max_duration, len(trials))
     trials = [dataclasses.replace(t, subsamples=a.subsamples, subsample_quorum=a.subsample_quorum,
-                                  confirm_boundary_growth=a.confirm_boundary_growth) for t in trials]
+                                  confirm_boundary_growth=a.confirm_boundary_growth,
+                                  confirm_merged_components=a.confirm_merged_components) for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:
         records = []

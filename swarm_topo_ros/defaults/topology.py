@@ -80,6 +80,15 @@ class TopologyParams:
     #: confident estimate right; the final maps of 70 fresh held-out adaptive runs identical
     #: (docs/accuracy.md "Session 16").
     confirm_boundary_growth: bool = True
+    #: Interior (NM / RW): a previous window with the same loops and *more* components also confirms
+    #: (topology/significance.py ``confirm``).  Agents in separate physical components never meet, so the
+    #: encounter complex cannot join them: components the previous window had and this one lacks were
+    #: sub-swarms that mixed since (or had not met), not walls, and the previous window's doubt about
+    #: them (``REASON_SOCIAL``) is no doubt about this window.  Its loops must still recur, and any other
+    #: doubt of the previous window still counts.  False: the same Betti numbers in both windows.  Not the
+    #: default: on the tuning maps of docs/accuracy.md "Session 17" it made more interior barcodes confident
+    #: but no more maps (generated 23 -> 24 of 50, D3 16 -> 15 of 20) and D3's phase ends less precise.
+    confirm_merged_components: bool = False
     #: Witness subsamples per window: each window is estimated on this many seeded subsamples (its
     #: witnesses and first landmark) and takes the Betti numbers that ``subsample_quorum`` of them give;
     #: only the ambiguity band may doubt a voting subsample (topology/significance.py ``vote``).  1 = one

@@ -40,7 +40,8 @@ class MapTrial:
     """One adaptive run: arena (generator seed, rooms, holes, smallest hole in mm; ``arena_seed`` -1 = d3),
     motion seed, density as a multiple of the paper's, longest run in s, and the estimate's witness
     subsamples per window and their quorum (``TopologyParams.subsamples`` / ``subsample_quorum``) and
-    whether a growing wall trace confirms (``TopologyParams.confirm_boundary_growth``)."""
+    whether a growing wall trace confirms (``TopologyParams.confirm_boundary_growth``) and whether a window
+    with more components confirms in the interior (``confirm_merged_components``)."""
 
     task_id: int
     arena_seed: int
@@ -53,6 +54,7 @@ class MapTrial:
     subsamples: int = defaults.TOPOLOGY.subsamples
     subsample_quorum: int | None = defaults.TOPOLOGY.subsample_quorum
     confirm_boundary_growth: bool = defaults.TOPOLOGY.confirm_boundary_growth
+    confirm_merged_components: bool = defaults.TOPOLOGY.confirm_merged_components
 
 
 def map_trials(first_arena: int, n_arenas: int, seeds: list[int], min_hole: float = MIN_HOLE,
@@ -98,7 +100,8 @@ def run_map_trial(trial: MapTrial) -> dict:
     adaptive = dataclasses.replace(AdaptiveParams(), max_duration=trial.max_duration)
     topology = dataclasses.replace(defaults.TOPOLOGY, subsamples=trial.subsamples,
                                    subsample_quorum=trial.subsample_quorum,
-                                   confirm_boundary_growth=trial.confirm_boundary_growth)
+                                   confirm_boundary_growth=trial.confirm_boundary_growth,
+                                   confirm_merged_components=trial.confirm_merged_components)
     res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed)
     m, truth = res.map, res.explored_map
     wrong = [k for k, ok in res.claims_right.items() if not ok]

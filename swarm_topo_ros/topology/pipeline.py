@@ -222,7 +222,9 @@ class EstimatePlan:
     every encounter so far, per agent id (:func:`.agent_groups.run_labels`;
     None: only the windows' own encounters are known); ``growth``: under wall following, a confident
     confirming window with part of the primary's boundary confirms it
-    (``TopologyParams.confirm_boundary_growth``, :func:`.significance.confirm`).
+    (``TopologyParams.confirm_boundary_growth``, :func:`.significance.confirm`); ``merge``: in the
+    interior, a confirming window with the same loops and more components confirms it
+    (``TopologyParams.confirm_merged_components``).
     """
 
     window: tuple[float, float]
@@ -233,6 +235,7 @@ class EstimatePlan:
     choose_s: float = 0.0
     agent_labels: np.ndarray | None = None
     growth: bool = False
+    merge: bool = False
 
 
 def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: float | None = None, seed: int = 0,
@@ -254,7 +257,7 @@ def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: floa
     room = params.confirm_previous_window and w > 0 and t0 - w >= earliest - TIME_TOL
     return EstimatePlan((t0, t1), (t0 - w, t0) if room else None, int(seed), boundary,
                         bool(params.confirm_previous_window), choose_s, agent_labels,
-                        bool(params.confirm_boundary_growth))
+                        bool(params.confirm_boundary_growth), bool(params.confirm_merged_components))
 
 
 def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, previous: bool = False
@@ -312,7 +315,8 @@ def combine_estimate(plan: EstimatePlan, est: TopologyEstimate, prev: TopologyEs
         est.previous_betti = prev.betti
         est.previous = prev
     assert est.significance is not None  # _estimate_window always judges
-    sig = confirm(est.significance, None if prev is None else prev.significance, plan.boundary and plan.growth)
+    sig = confirm(est.significance, None if prev is None else prev.significance, plan.boundary and plan.growth,
+                  not plan.boundary and plan.merge)
     est.verdict, est.confidence, est.reasons, est.significance = sig.verdict, sig.confidence, list(sig.reasons), sig
     return est
 

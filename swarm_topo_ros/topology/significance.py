@@ -210,7 +210,8 @@ def judge(components: list[ComponentBars], n_events: int, n_landmarks: int,
     return check_boundary(sig) if boundary else sig
 
 
-def confirm(primary: Significance, previous: Significance | None, growth: bool = False) -> Significance:
+def confirm(primary: Significance, previous: Significance | None, growth: bool = False,
+            merged: bool = False) -> Significance:
     """The primary estimate, undetermined unless the disjoint previous window gives the same Betti numbers.
 
     ``previous`` None means there was no room for a second window.  The
@@ -219,6 +220,11 @@ def confirm(primary: Significance, previous: Significance | None, growth: bool =
     window with no more components and no more loops than the primary also confirms it.  Walls do not go
     away, and a wall-following swarm's trace only grows: the earlier window's closed circles are among the
     later one's, and what it lacks is a wall its agent chains had not yet closed round.
+    ``merged`` (the interior with ``TopologyParams.confirm_merged_components``): a previous window with
+    the same loops and more components also confirms it, and its sub-swarm doubt
+    (:data:`REASON_SOCIAL`) does not carry over.  The encounter complex cannot join two physical
+    components (their agents never meet), so the components the primary lacks were sub-swarms that
+    mixed since; the primary's loops recur, which is what confirmation tests (noise loops do not).
     """
     if previous is None:
         reasons = primary.reasons + [REASON_NO_SECOND]
@@ -227,10 +233,11 @@ def confirm(primary: Significance, previous: Significance | None, growth: bool =
     conf = min(primary.confidence, previous.confidence)
     grown = (growth and previous.verdict == CONFIDENT and previous.betti[0] <= primary.betti[0]
              and previous.betti[1] <= primary.betti[1])
-    if tuple(previous.betti) != tuple(primary.betti) and not grown:
+    mixed = merged and previous.betti[1] == primary.betti[1] and previous.betti[0] > primary.betti[0]
+    if tuple(previous.betti) != tuple(primary.betti) and not (grown or mixed):
         reasons.append(REASON_UNCONFIRMED)
     elif previous.verdict != CONFIDENT:
-        reasons.extend(r for r in previous.reasons if r not in reasons)
+        reasons.extend(r for r in previous.reasons if r not in reasons and not (mixed and r == REASON_SOCIAL))
     if reasons:
         conf = min(conf, 0.49)
     return Significance(primary.betti, UNDETERMINED if reasons else CONFIDENT, conf, reasons,

@@ -182,6 +182,16 @@ def test_plan_windows_then_combine_is_the_estimate():
         got = combine_estimate(pl, dataclasses.replace(newer, significance=two),
                                dataclasses.replace(older, significance=one))
         assert got.verdict == want and got.betti == newer.betti, (motion, p.confirm_boundary_growth)
+    # components merged since the confirming window confirm only in the interior, and only when asked
+    merge = dataclasses.replace(params, confirm_merged_components=True)
+    plain = dataclasses.replace(params, confirm_merged_components=False)
+    mixed, split = Significance((1, 1), CONFIDENT, 0.9), Significance((2, 1), CONFIDENT, 0.8)
+    for motion, p, want in (("RW", merge, CONFIDENT), ("NM", merge, CONFIDENT), ("WF", merge, UNDETERMINED),
+                            ("RW", plain, UNDETERMINED)):
+        pl = plan_estimate(ev, p, t_end=110.0, seed=4, t_min=20.0, motion=motion)
+        got = combine_estimate(pl, dataclasses.replace(newer, significance=mixed),
+                               dataclasses.replace(older, significance=split))
+        assert got.verdict == want and got.betti == (1, 1), (motion, p.confirm_merged_components)
 
 
 def test_subsamples_vote_on_the_same_window():

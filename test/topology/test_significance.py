@@ -163,3 +163,20 @@ def test_a_growing_wall_trace_confirms_under_wall_following():
     assert confirm(one_ring, open_arc, growth=True).verdict == UNDETERMINED
     more_parts = Significance((2, 1), CONFIDENT, 0.8)
     assert REASON_UNCONFIRMED in confirm(Significance((1, 2), CONFIDENT, 0.8), more_parts, growth=True).reasons
+
+
+def test_interior_components_that_merged_since_the_previous_window_confirm():
+    one_hole = Significance((1, 1), CONFIDENT, 0.8)
+    split = Significance((2, 1), UNDETERMINED, 0.45, [REASON_SOCIAL])  # sub-swarms not yet mixed
+    assert REASON_UNCONFIRMED in confirm(one_hole, split).reasons  # the same Betti numbers asked by default
+    mixed = confirm(one_hole, split, merged=True)
+    assert (mixed.verdict, mixed.betti, mixed.reasons) == (CONFIDENT, (1, 1), [])
+    assert mixed.confidence == pytest.approx(0.45)  # the smaller of the two, as always
+    # the loops must recur; more components now than before (a split that appeared) does not confirm;
+    # any other doubt of the previous window still counts
+    assert REASON_UNCONFIRMED in confirm(one_hole, Significance((2, 0), CONFIDENT, 0.8), merged=True).reasons
+    assert REASON_UNCONFIRMED in confirm(Significance((2, 1), CONFIDENT, 0.8), one_hole, merged=True).reasons
+    noisy = Significance((2, 1), UNDETERMINED, 0.3, [REASON_AMBIGUOUS, REASON_SOCIAL])
+    assert confirm(one_hole, noisy, merged=True).reasons == [REASON_AMBIGUOUS]
+    # the same Betti numbers with a sub-swarm doubt still carry it: that split is the primary's too
+    assert confirm(split, split, merged=True).reasons == [REASON_SOCIAL]
