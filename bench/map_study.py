@@ -7,7 +7,9 @@
 (``TopologyParams.subsamples``), ``--no-confirm-boundary-growth`` stops a growing wall trace from
 confirming (``TopologyParams.confirm_boundary_growth``, on by default since session 16),
 ``--confirm-merged-components`` lets an interior window with the same loops and more components confirm
-(``TopologyParams.confirm_merged_components``); docs/accuracy.md "Session 15" to "Session 17".
+(``TopologyParams.confirm_merged_components``), ``--components-from-agent-groups`` takes one component
+when the agents form one group (``TopologyParams.components_from_agent_groups``); docs/accuracy.md
+"Session 15" to "Session 17".
 
 Generated arenas from seed 1000 up (``ArenaGeneratorParams.heldout_first_seed``)
 are held out; tune below it.  D3 runs use Table II's 250 agents.  Prints the
@@ -64,6 +66,9 @@ def main(argv=None) -> int:
     p.add_argument("--confirm-merged-components", action=argparse.BooleanOptionalAction,
                    default=TOPOLOGY.confirm_merged_components,
                    help="interior: an earlier window with the same loops and more components confirms")
+    p.add_argument("--components-from-agent-groups", action=argparse.BooleanOptionalAction,
+                   default=TOPOLOGY.components_from_agent_groups,
+                   help="interior: one group of agents and a connected complex give one component; H1 alone judged")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
     try:
@@ -74,7 +79,8 @@ def main(argv=None) -> int:
     trials += d3_trials(a.d3_seeds, a.max_duration, len(trials))
     trials = [dataclasses.replace(t, subsamples=a.subsamples, subsample_quorum=a.subsample_quorum,
                                   confirm_boundary_growth=a.confirm_boundary_growth,
-                                  confirm_merged_components=a.confirm_merged_components) for t in trials]
+                                  confirm_merged_components=a.confirm_merged_components,
+                                  components_from_agent_groups=a.components_from_agent_groups) for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:
         records = []

@@ -123,6 +123,16 @@ class TopologyParams:
     #: (topology/agent_groups.py, significance.check_components: agents that met share a component of
     #: free space).  A physical argument, no fitted number; False = the rule of before (measurements).
     physical_components: bool = True
+    #: Interior: when the agents seen in the window form one group (they all met, directly or through
+    #: others, ``physical_components``) and the landmark complex is connected, the explored free space
+    #: is one component, known from the encounters themselves: the finite H0 bars are not judged (a long
+    #: one is a bottleneck of the metric, e.g. a narrow door crossed by few agents in the window, not a
+    #: second component) and the estimate is (1, b1) with b1 and the verdict from its H1 bars alone
+    #: (topology/significance.py ``known_components``).  False: H0 is judged and beta_0 > 1 with one
+    #: group is undetermined (``REASON_SOCIAL``).  Not the default: on the tuning maps of docs/accuracy.md
+    #: "Session 17" two confident maps became wrong (generated 23/23 -> 22/24 right): a split also
+    #: signals a swarm not yet spread, and without it random walks agree early on missed holes.
+    components_from_agent_groups: bool = False
     #: The persistence threshold (s) up to which the resolution datasheet's ``resolved_hole_diameter``
     #: holds: the 95th percentile of the thresholds of its tuning trials at the paper's density (seeds
     #: 0-39, 800 mm room, holes 200-400 mm, 160 trials: median 3.63 s, 95th percentile 4.16 s).  An

@@ -41,7 +41,8 @@ class MapTrial:
     motion seed, density as a multiple of the paper's, longest run in s, and the estimate's witness
     subsamples per window and their quorum (``TopologyParams.subsamples`` / ``subsample_quorum``) and
     whether a growing wall trace confirms (``TopologyParams.confirm_boundary_growth``) and whether a window
-    with more components confirms in the interior (``confirm_merged_components``)."""
+    with more components confirms in the interior (``confirm_merged_components``) and whether one group of
+    agents fixes the interior's components (``components_from_agent_groups``)."""
 
     task_id: int
     arena_seed: int
@@ -55,6 +56,7 @@ class MapTrial:
     subsample_quorum: int | None = defaults.TOPOLOGY.subsample_quorum
     confirm_boundary_growth: bool = defaults.TOPOLOGY.confirm_boundary_growth
     confirm_merged_components: bool = defaults.TOPOLOGY.confirm_merged_components
+    components_from_agent_groups: bool = defaults.TOPOLOGY.components_from_agent_groups
 
 
 def map_trials(first_arena: int, n_arenas: int, seeds: list[int], min_hole: float = MIN_HOLE,
@@ -101,7 +103,8 @@ def run_map_trial(trial: MapTrial) -> dict:
     topology = dataclasses.replace(defaults.TOPOLOGY, subsamples=trial.subsamples,
                                    subsample_quorum=trial.subsample_quorum,
                                    confirm_boundary_growth=trial.confirm_boundary_growth,
-                                   confirm_merged_components=trial.confirm_merged_components)
+                                   confirm_merged_components=trial.confirm_merged_components,
+                                   components_from_agent_groups=trial.components_from_agent_groups)
     res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed)
     m, truth = res.map, res.explored_map
     wrong = [k for k, ok in res.claims_right.items() if not ok]

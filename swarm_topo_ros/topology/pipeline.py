@@ -34,7 +34,16 @@ from .estimate_record import TopologyEstimate
 from .event_graph import EventGraph, build_event_graph
 from .landmarks import maxmin_landmarks
 from .persistence import component_persistence, flag_persistence
-from .significance import ComponentBars, Significance, check_components, confirm, judge, vote, vote_decided
+from .significance import (
+    ComponentBars,
+    Significance,
+    check_components,
+    confirm,
+    judge,
+    known_components,
+    vote,
+    vote_decided,
+)
 from .witness import lazy_witness_edges
 
 __all__ = ["EstimatePlan", "estimate", "plan_estimate", "estimate_window", "combine_estimate",
@@ -175,12 +184,16 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
     tic = time.perf_counter()
     barcode = flag_persistence(edges)
     comps = component_persistence(edges, barcode) if params.per_component else [barcode]
-    sig = judge([ComponentBars.from_barcode(bc) for bc in comps], int(pool.size), int(lm.index.size), params,
-                boundary=boundary)
-    if not boundary and params.physical_components and sig.betti[0] > 1:
+    bars = [ComponentBars.from_barcode(bc) for bc in comps]
+    sig = judge(bars, int(pool.size), int(lm.index.size), params, boundary=boundary)
+    known = params.components_from_agent_groups and len(bars) == 1
+    if not boundary and params.physical_components and (sig.betti[0] > 1 or known):
         groups = (agent_groups(events, span or (t0, t1), (t0, t1), params.min_component_fraction)
                   if agent_labels is None else history_groups(agent_labels, win, params.min_component_fraction))
-        sig = check_components(sig, groups)
+        if known and groups == 1:  # one component, known from the encounters: judge the H1 bars alone
+            sig = judge(known_components(bars), int(pool.size), int(lm.index.size), params)
+        else:
+            sig = check_components(sig, groups)
     # threshold reported: the floor of the component with the most bars (the largest)
     main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
     threshold = params.min_persistence_fraction * main.filtration_end

@@ -66,7 +66,8 @@ import numpy as np
 from ..defaults import TOPOLOGY, TopologyParams
 
 __all__ = ["ComponentBars", "Significance", "judge", "confirm", "grown_trace", "gap_cut", "check_boundary",
-           "check_components", "vote", "vote_decided", "quorum", "CONFIDENT", "UNDETERMINED", "REASONS"]
+           "check_components", "known_components", "vote", "vote_decided", "quorum", "CONFIDENT", "UNDETERMINED",
+           "REASONS"]
 
 CONFIDENT = "confident"
 UNDETERMINED = "undetermined"
@@ -272,6 +273,14 @@ def check_boundary(sig: Significance) -> Significance:
         return sig
     return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49),
                         sig.reasons + [REASON_OPEN_BOUNDARY], sig.margin)
+
+
+def known_components(components: list[ComponentBars]) -> list[ComponentBars]:
+    """The bars to judge when the free space's components are known (one group of agents, one component
+    of the landmark complex): the H1 bars alone, each component keeping its scale.  Agents that met share
+    a component of free space, so no finite H0 bar can be a second one; a long one is a bottleneck of the
+    encounter metric (``TopologyParams.components_from_agent_groups``)."""
+    return [ComponentBars(h1=c.h1, h0=np.zeros(0), scale=c.scale) for c in components]
 
 
 def check_components(sig: Significance, groups: int) -> Significance:

@@ -100,3 +100,40 @@ def test_the_run_history_makes_a_later_split_social():
                     agent_labels=run_labels(events, 60.0))
     assert alone.betti[0] == 2 and REASON_SOCIAL not in alone.reasons
     assert hist.betti == alone.betti and REASON_SOCIAL in hist.reasons and hist.verdict == "undetermined"
+
+
+def test_one_group_of_agents_fixes_the_component_count_of_a_connected_complex():
+    """``components_from_agent_groups``: the seed-306 room's split (a long finite H0 bar in one connected
+    landmark complex, every agent in one group) is one component, its H1 bars judged alone; two separate
+    rooms (two groups) and a complex in two pieces are judged as before."""
+    from shapely.geometry import MultiPolygon, Point, box
+
+    from swarm_topo_ros.defaults import INIT
+    from swarm_topo_ros.sim.arena import make_arena
+    from swarm_topo_ros.sim.run import simulate
+    from swarm_topo_ros.topology.agent_groups import run_labels
+    from swarm_topo_ros.topology.pipeline import estimate
+    from swarm_topo_ros.topology.significance import ComponentBars, judge, known_components
+
+    known = dataclasses.replace(TOPOLOGY, components_from_agent_groups=True)
+    room = make_arena(box(-500, -500, 500, 500).difference(Point(0, 0).buffer(220, quad_segs=64)), "sq440", "test")
+    ev_room = simulate(room, 510, 60.0, "RW", seed=306).events
+    before = estimate(ev_room, TOPOLOGY, t_end=60.0, seed=306, motion="RW")
+    after = estimate(ev_room, known, t_end=60.0, seed=306, motion="RW")
+    assert before.betti[0] >= 2 and REASON_SOCIAL in before.reasons and before.n_components_kept == 1
+    assert after.betti[0] == 1 and REASON_SOCIAL not in after.reasons
+    # the H1 bars alone decide: the same as judging the one component's bars without its finite H0 bars
+    bars = [ComponentBars.from_barcode(after.barcode)]
+    alone = judge(known_components(bars), after.n_events_kept, after.n_landmarks, known)
+    assert alone.betti == after.betti and known_components(bars)[0].h0.size == 0 < bars[0].h0.size
+    two = make_arena(MultiPolygon([box(-500, -250, -50, 250), box(50, -250, 500, 250)]), "two-rooms", "test")
+    ev2 = simulate(two, 240, 60.0, "RW", seed=1, init=dataclasses.replace(INIT, mode="uniform")).events
+    assert estimate(ev2, known, t_end=60.0, seed=1, motion="RW").betti[0] == 2
+    rng = np.random.default_rng(0)
+    rows = [(1.0, 0, 12)]
+    for t in np.arange(20.0, 60.0, 0.1):  # two cliques that met once, before the window: two pieces
+        a, b = rng.choice(12, 2, replace=False) + 12 * int(rng.integers(2))
+        rows.append((round(float(t), 1), int(a), int(b)))
+    events = ev(rows)
+    pieces = estimate(events, known, t_end=60.0, seed=0, t_min=20.0, motion="RW", agent_labels=run_labels(events, 60.0))
+    assert pieces.betti[0] == 2 and REASON_SOCIAL in pieces.reasons
