@@ -136,10 +136,10 @@ class EstimatePool:
 
     def close(self) -> None:
         """Stop the workers (an estimate in progress is abandoned); idempotent."""
+        procs = self._processes()
         pool, self._pool = self._pool, None
         if pool is None:
             return
-        procs = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
         # end the workers now and reap them, then the executor's thread: an owner that exits right after
         # (a start-up error) must not leave that thread running into interpreter shutdown (CPython #83386)

@@ -31,8 +31,8 @@ def test_subsamples_and_quorum_reach_the_estimate(tmp_path):
     assert _declare(tmp_path, subsamples=3).topology.subsample_quorum is None  # 0: a majority
     assert _declare(tmp_path).topology.confirm_boundary_growth  # the default since session 16
     assert not _declare(tmp_path, confirm_boundary_growth=False).topology.confirm_boundary_growth
-    merged = _declare(tmp_path, confirm_merged_components=True).topology.confirm_merged_components
-    assert merged != _declare(tmp_path, confirm_merged_components=False).topology.confirm_merged_components
+    assert _declare(tmp_path, confirm_merged_components=True).topology.confirm_merged_components
+    assert not _declare(tmp_path).topology.confirm_merged_components
     assert _declare(tmp_path, components_from_agent_groups=True).topology.components_from_agent_groups
     assert not _declare(tmp_path).topology.components_from_agent_groups
 
