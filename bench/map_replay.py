@@ -25,7 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from swarm_topo_ros.control import map_description as new
-from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
+from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair, splits_free_space
 
 HYPOTHETICAL = [(a, b) for a in range(9) for b in range(9)]
 
@@ -39,11 +39,27 @@ def load_rule(tree: Path):
     return mod
 
 
+def _tallies(record: dict) -> list[tuple[int, int]]:
+    """Each phase's periodic barcodes and those that split the free space (``PhaseRecord.n_periodic`` /
+    ``n_split``): the record's own (fields 7-8, from session 18) or counted from its periodic barcodes (a
+    barcode at a phase's end time belongs to that phase, as in ``protocol/adaptive_loop.py``)."""
+    ends = [p[2] for p in record["phases"]]
+    out = []
+    for k, p in enumerate(record["phases"]):
+        if len(p) > 7:
+            out.append((int(p[6]), int(p[7])))
+            continue
+        lo = ends[k - 1] if k else -1.0
+        mine = [b for b in record.get("barcodes", []) if lo + 1e-6 < b[0] <= p[2] + 1e-6]
+        out.append((len(mine), sum(splits_free_space(b[2]) for b in mine)))
+    return out
+
+
 def phases_of(record: dict) -> list[PhaseRecord]:
     # records before session 16 have no confirming window's Betti numbers (6th field)
     return [PhaseRecord(motion=p[0], betti=tuple(p[1]), t_end=p[2], verdict=p[3], threshold=p[4],
-                        previous_betti=betti_pair(p[5] if len(p) > 5 else None))
-            for p in record["phases"]]
+                        previous_betti=betti_pair(p[5] if len(p) > 5 else None), n_periodic=n, n_split=k)
+            for p, (n, k) in zip(record["phases"], _tallies(record))]
 
 
 def _stops(md, h: list[PhaseRecord], max_t: float) -> bool:

@@ -48,11 +48,17 @@ The map states only what the encounter data can support (docs/mapping.md):
   (:func:`~swarm_topo_ros.topology.hole_resolution.hole_resolution`: the
   significance rule is scale-free, so a larger arena's estimate counts only
   larger holes).  "0 holes of at least 350 mm" does not deny a 250 mm one.
-- **passages**: no claim.  A narrow passage between rooms would need positive
-  evidence of a bottleneck in the encounters; the one candidate measured (a
-  sparse cut of the agents' encounter graph) does not tell a passage from the
-  spatial locality of a single room (docs/mapping.md), and the order in which
-  phases saw holes is the order the swarm spread, not a property of the room.
+- **passages**: "at least one narrow passage", claimed only on positive
+  evidence: at least ``PASSAGE_SPLIT_SHARE`` of the run's periodic random-walk
+  barcodes split the free space (beta_0 > 1, ``PhaseRecord.n_split``).  In a
+  room of several parts joined by narrow openings, few encounter chains cross
+  an opening within a window, and the landmark complex splits there although
+  every agent is in one group (the split is then undetermined as a
+  component count, but it is a bottleneck).  One-sided: without it the map
+  says nothing of passages.  The order in which phases saw holes is the order
+  the swarm spread, not a property of the room, and the sparsest cut of the
+  agents' encounter graph did not tell a passage from a single room's
+  spatial locality (docs/mapping.md).
 
 The map is ``confident`` when every claim about the free space is and the
 walls do not contradict it.  Only estimated Betti numbers go in; the arena's
@@ -66,8 +72,8 @@ from dataclasses import dataclass, field
 from swarm_topo_ros.control.phase_record import PhaseRecord
 from swarm_topo_ros.topology.hole_resolution import hole_resolution
 
-__all__ = ["EXPLORING_MOTION", "INTERIOR_MOTIONS", "MapClaim", "TopologicalMap", "describe_map",
-           "REPLICATION", "judge_map", "map_matches", "stated_hole_range"]
+__all__ = ["EXPLORING_MOTION", "INTERIOR_MOTIONS", "MapClaim", "PASSAGE_SPLIT_SHARE", "TopologicalMap",
+           "describe_map", "REPLICATION", "judge_map", "map_matches", "stated_hole_range"]
 
 #: Motions whose estimates are of the free space (the rest, WF, of its boundary).
 INTERIOR_MOTIONS = ("NM", "RW")
@@ -81,11 +87,18 @@ REPLICATION = 2
 #: through narrow passages, paper Sec. V.B); natural motion from a clustered start may stay in the start room
 #: (Table II phase I: (1, 0) in D3, which has a hole).
 EXPLORING_MOTION = "RW"
+#: Share of a run's periodic random-walk barcodes that must split the free space (beta_0 > 1) for the map to
+#: claim a narrow passage (:func:`_passage_claim`).  Fitted on session 17's tuning runs (generator
+#: 5100-5149, D3 440-459: the smallest of 0.1 / 0.2 / 0.3 that no single room reached), checked on held-out
+#: records (generator 5150-5189, D3 460-479: 0 of 14 single rooms, 19 of 26 multi-room arenas) and on fresh
+#: runs (docs/mapping.md, "Narrow passages").
+PASSAGE_SPLIT_SHARE = 0.2
 
 
 @dataclass(frozen=True)
 class MapClaim:
-    """One statement of the map: ``kind`` (components / holes / boundaries), its value, verdict, evidence.
+    """One statement of the map: ``kind`` (components / holes / boundaries / passages), its value, verdict,
+    evidence (passages: value 1, "at least one narrow passage").
 
     ``phases`` are the indices (in run order) of the phases whose estimates
     support it; ``against`` those that contradict it.  ``resolution``: for
@@ -138,6 +151,11 @@ class TopologicalMap:
         return self.value("boundaries")
 
     @property
+    def passages(self) -> int | None:
+        """1: at least one narrow passage; None: not determined (the map makes no passage claim)."""
+        return self.value("passages")
+
+    @property
     def hole_resolution(self) -> float | None:
         """The smallest hole diameter (mm) the holes claim resolves (None: no claim, or not known)."""
         c = self.claim("holes")
@@ -145,7 +163,7 @@ class TopologicalMap:
 
     def to_dict(self) -> dict:
         return {"components": self.components, "holes": self.holes, "boundaries": self.boundaries,
-                "hole_resolution_mm": self.hole_resolution, "passages": None, "consistent": self.consistent,
+                "hole_resolution_mm": self.hole_resolution, "passages": self.passages, "consistent": self.consistent,
                 "confident": self.confident, "claims": [c.to_dict() for c in self.claims], "text": self.text}
 
 
@@ -258,6 +276,18 @@ def _boundary_claim(phases: list[PhaseRecord], walls: list[int], expected: int, 
     return MapClaim("boundaries", b0, True, (wall,), (), note), None
 
 
+def _passage_claim(phases: list[PhaseRecord], interior: list[int]) -> MapClaim | None:
+    """"At least one narrow passage" when at least ``PASSAGE_SPLIT_SHARE`` of the random walks' periodic
+    barcodes split the free space (the phases with a split as its evidence); None otherwise."""
+    walks = [i for i in interior if phases[i].motion == EXPLORING_MOTION]
+    n = sum(phases[i].n_periodic for i in walks)
+    k = sum(phases[i].n_split for i in walks)
+    if n == 0 or k / n < PASSAGE_SPLIT_SHARE:
+        return None
+    return MapClaim("passages", 1, True, tuple(i for i in walks if phases[i].n_split), (),
+                    f"{k} of {n} random-walk barcodes split the free space")
+
+
 def _more_circles(phases: list[PhaseRecord], walls: list[int], expected: int) -> tuple[int, ...]:
     """Undetermined wall-following estimates that closed more circles than the interior implies."""
     return tuple(i for i in walls if not phases[i].trusted and _closed(phases[i]) and phases[i].betti[0] > expected)
@@ -279,9 +309,13 @@ def describe_map(phases: list[PhaseRecord]) -> TopologicalMap:
                          if holes.confident else holes.note, holes.resolution)
     claims = [comp, holes]
     consistent = None
+    bound = None
     if walls:
         bound, consistent = _boundary_claim(phases, walls, expected, basis)
         claims.append(bound)
+    passage = _passage_claim(phases, interior)
+    if passage is not None:
+        claims.append(passage)
     confident = comp.confident and holes.confident and consistent is not False
     parts = _plural(comp.value, "component", "components")
     sized = "" if holes.resolution is None else f" of at least {holes.resolution:.0f} mm"
@@ -289,13 +323,13 @@ def describe_map(phases: list[PhaseRecord]) -> TopologicalMap:
             f"({_phase_names(phases, holes.phases)}"
             + ("" if holes.confident and comp.confident
                else "; undetermined: " + "; ".join(dict.fromkeys(n for n in (comp.note, holes.note) if n))) + ")")
-    if walls:
-        b = claims[2]
-        text += (f"; walls: {_plural(b.value, 'closed boundary', 'closed boundaries')} traced, {b.note}"
-                 if b.confident else "; walls: not yet traced round")
+    if bound is not None:
+        text += (f"; walls: {_plural(bound.value, 'closed boundary', 'closed boundaries')} traced, {bound.note}"
+                 if bound.confident else "; walls: not yet traced round")
         if consistent is False:
             text += " (contradicts the interior)"
-    text += "; narrow passages: not determined"
+    text += ("; narrow passages: not determined" if passage is None
+             else f"; narrow passages: at least one ({passage.note}: {_phase_names(phases, passage.phases)})")
     if not confident:
         text += "; not confident"
     return TopologicalMap(claims=claims, consistent=consistent, confident=confident, text=text)
@@ -319,9 +353,12 @@ def _stated_ranges(m: TopologicalMap, truth: dict) -> tuple[list[int], list[int]
 def judge_map(m: TopologicalMap, truth: dict, stated: bool = False) -> dict[str, bool]:
     """Each claim of ``m`` against a truth of :func:`~swarm_topo_ros.sim.map_truth.map_truth`: kind -> right.
 
-    ``truth`` has ``components`` (int) and ``holes`` / ``boundaries`` as
-    ``[fewest, most]`` a correct map may state.  A boundary claim that does
-    not say it traced them all (``consistent`` not True) is a lower bound.
+    ``truth`` has ``components`` (int), ``holes`` / ``boundaries`` as
+    ``[fewest, most]`` a correct map may state, and ``rooms`` (the rooms
+    covered, regions of ``Arena.map_regions`` joined by narrow passages).  A
+    boundary claim that does not say it traced them all (``consistent`` not
+    True) is a lower bound; a passage claim is right when at least two rooms
+    were covered.
     ``stated``: judge the holes at the map's own stated resolution (holes
     smaller than ``m.hole_resolution`` may be counted or not); default: at
     ``ExploredParams.resolved_hole_diameter`` for every map.
@@ -337,6 +374,8 @@ def judge_map(m: TopologicalMap, truth: dict, stated: bool = False) -> dict[str,
         elif c.kind == "boundaries":
             lo, hi = bounds
             out[c.kind] = lo <= c.value <= hi if m.consistent else c.value <= hi
+        elif c.kind == "passages":
+            out[c.kind] = truth["rooms"] >= 1 + c.value
     return out
 
 

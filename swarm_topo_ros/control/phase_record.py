@@ -16,12 +16,18 @@ from dataclasses import dataclass
 
 from swarm_topo_ros.topology.significance import CONFIDENT, UNDETERMINED, grown_trace
 
-__all__ = ["PhaseRecord", "betti_pair", "verdict_of"]
+__all__ = ["PhaseRecord", "betti_pair", "splits_free_space", "verdict_of"]
 
 
 def verdict_of(confident: bool | None) -> str | None:
     """The verdict string of a yes/no/unknown confidence: "confident", "undetermined" or None."""
     return None if confident is None else CONFIDENT if confident else UNDETERMINED
+
+
+def splits_free_space(betti: Sequence[int]) -> bool:
+    """Whether an estimate splits the free space into components (beta_0 > 1): counted over a phase's
+    periodic barcodes as evidence of a narrow passage (``PhaseRecord.n_split``, docs/mapping.md)."""
+    return len(betti) > 0 and int(betti[0]) > 1
 
 
 def betti_pair(b: Sequence[int] | None) -> tuple[int, int] | None:
@@ -46,6 +52,10 @@ class PhaseRecord:
             ("", 0.0, 0 where not known).
         threshold: that estimate's persistence threshold, s (None: not known); an interior estimate's
             resolution in mm follows from it (topology/hole_resolution.py).
+        previous_betti: its confirming window's Betti numbers (None: none, or not known).
+        n_periodic, n_split: the phase's periodic barcodes (the one that ended it included) and how many
+            of them split the free space (:func:`splits_free_space`); 0, 0 where none were computed (the
+            schedule controller's closed loop computes phase ends only).
     """
 
     motion: str
@@ -57,6 +67,8 @@ class PhaseRecord:
     n_events: int = 0
     threshold: float | None = None
     previous_betti: tuple[int, int] | None = None
+    n_periodic: int = 0
+    n_split: int = 0
 
     @property
     def grown(self) -> bool:
@@ -76,9 +88,10 @@ class PhaseRecord:
 
     def to_dict(self) -> dict:
         """JSON-native: name, motion, t_start, t_end, betti (a list), n_events, verdict, threshold,
-        previous_betti (a list or None)."""
+        previous_betti (a list or None), n_periodic, n_split."""
         d = dataclasses.asdict(self)
         return {k: d[k] for k in ("name", "motion", "t_start", "t_end")} | {
             "betti": list(self.betti), "n_events": self.n_events, "verdict": self.verdict,
             "threshold": self.threshold,
-            "previous_betti": None if self.previous_betti is None else list(self.previous_betti)}
+            "previous_betti": None if self.previous_betti is None else list(self.previous_betti),
+            "n_periodic": self.n_periodic, "n_split": self.n_split}

@@ -96,6 +96,7 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
     for k, ph in enumerate(phases_ran(sc, mon)):
         bc = mon.phase_record(ph.name) if mon is not None else None
         pm = mon.phases.get(k) if mon is not None else None
+        periodic = mon.periodic.get(ph.name, [0, 0]) if mon is not None else [0, 0]
         betti = None if bc is None else [int(b) for b in bc["betti"][:2]]
         # what the swarm covered in the barcode's window, from the emulator's ground-truth positions
         ex = None
@@ -122,12 +123,15 @@ def build_summary(opt, sc, mon, *, wall_time: float, step_wall: float | None, st
             "intervals": _intervals(bc),
             "n_switched": None if pm is None else int(pm.n_switched),
             "n_failed": None if pm is None else int(pm.n_failed),
+            # the phase's periodic barcodes and those that split the free space (the map's passage evidence)
+            "n_periodic": periodic[0], "n_split": periodic[1],
         })
     sim_time = (mon.sim_time if mon is not None else None) or 0.0
     # the topological map from the phases' Betti numbers only (paper Sec. V.B), judged against the geometry
     estimated = [PhaseRecord(name=p["name"], motion=p["motion"], betti=tuple(p["betti"]), t_start=p["t_start"],
                              t_end=p["t_end"], verdict=p["verdict"], n_events=p["n_events"] or 0,
-                             threshold=p["persistence_threshold"], previous_betti=betti_pair(p["previous_betti"]))
+                             threshold=p["persistence_threshold"], previous_betti=betti_pair(p["previous_betti"]),
+                             n_periodic=p["n_periodic"], n_split=p["n_split"])
                  for p in phases if p["betti"] is not None]
     topo_map = describe_map(estimated)
     rooms = arena.map_regions()[0]

@@ -33,6 +33,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, RecorderStatus, SwarmStatus
+from swarm_topo_ros.control.phase_record import splits_free_space
 from swarm_topo_ros.defaults import ROS
 from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import cdr_to_positions
@@ -55,6 +56,8 @@ class RunMonitorNode(Node):
         finished: the final ControllerPhase (finished = true) once received.
         phase_end: phase name -> its phase_end Barcode.
         last_barcode: the newest Barcode (any kind); n_barcodes: how many were received.
+        periodic: phase name -> [periodic barcodes, those that split the free space] (the map's
+            passage evidence, ``PhaseRecord.n_periodic`` / ``n_split``).
         tags_received: the base station's cumulative tag count of the newest barcode.
         tags_admitted, tags_excess, tags_rejected (reason -> tags): the base station's
             admission counts, the largest any barcode carried (they only grow).
@@ -74,6 +77,7 @@ class RunMonitorNode(Node):
         self.phase_end: dict[str, Barcode] = {}
         self.last_barcode: Barcode | None = None
         self.n_barcodes = 0
+        self.periodic: dict[str, list[int]] = {}
         self.tags_received = 0
         self.tags_admitted = 0
         self.tags_excess = 0
@@ -145,6 +149,10 @@ class RunMonitorNode(Node):
             self.tags_rejected[reason] = max(self.tags_rejected.get(reason, 0), n)
         if msg.phase_end:
             self.phase_end[msg.phase] = msg
+        elif msg.phase:
+            tally = self.periodic.setdefault(msg.phase, [0, 0])
+            tally[0] += 1
+            tally[1] += splits_free_space(msg.betti)
 
     def _on_phase(self, msg: ControllerPhase) -> None:
         if msg.finished:

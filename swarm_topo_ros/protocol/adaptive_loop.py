@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams, AdaptivePolicy, Observation
-from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
+from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair, splits_free_space
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, Phase
 from swarm_topo_ros.topology.significance import CONFIDENT
 
@@ -58,7 +58,8 @@ class AdaptiveLoop:
     Attributes:
         policy: the :class:`AdaptivePolicy` (its ``history``: the ended phases' Betti numbers).
         phase: the current phase; index: its index.
-        records: the ended phases, in order.
+        records: the ended phases, in order (each with its periodic barcodes counted: ``n_periodic``,
+            ``n_split``).
         finished: True once the run is over.
     """
 
@@ -75,6 +76,8 @@ class AdaptiveLoop:
         self.phase = Phase("1", self.policy.motion(), 0.0, self.next_time(0.0))
         self.records: list[PhaseRecord] = []
         self.finished = False
+        self._periodic = 0  # the current phase's barcodes so far
+        self._split = 0  # of them, those that split the free space
 
     def next_time(self, t: float) -> float:
         """The decision time after ``t`` (s)."""
@@ -95,13 +98,17 @@ class AdaptiveLoop:
         betti = (int(betti[0]), int(betti[1]))
         prev = betti_pair(previous_betti)
         confident = verdict == CONFIDENT
+        self._periodic += 1
+        self._split += splits_free_space(betti)
         if not self.policy.observe(Observation(t, betti, int(n_events), float(window), confident, prev)):
             self.phase = dataclasses.replace(self.phase, t_end=self.next_time(t))
             return Decision(EXTEND, self.phase, self.index)
         ended = dataclasses.replace(self.phase, t_end=t)
         record = PhaseRecord(name=ended.name, motion=ended.motion, t_start=ended.t_start, t_end=t, betti=betti,
-                             n_events=int(n_events), verdict=verdict, threshold=threshold, previous_betti=prev)
+                             n_events=int(n_events), verdict=verdict, threshold=threshold, previous_betti=prev,
+                             n_periodic=self._periodic, n_split=self._split)
         self.records.append(record)
+        self._periodic = self._split = 0
         if self.policy.end_phase(t, betti, confident, threshold, prev):
             self.finished = True
             self.phase = ended

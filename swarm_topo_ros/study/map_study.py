@@ -10,8 +10,9 @@ The final map is judged against the truth of the rooms the swarm covered
 
 :func:`map_table` gives P(confident map), P(correct | confident map),
 P(correct), each ``k / n`` with its Wilson 95 % interval, the median and
-90th percentile of the sim time to the first confident map, and the wrong
-claims by kind, for all trials and for the unambiguous arenas apart
+90th percentile of the sim time to the first confident map, the wrong
+claims by kind, how often a passage was claimed where the swarm covered
+two rooms or more and where it covered one, for all trials and for the unambiguous arenas apart
 (:func:`swarm_topo_ros.sim.explored.arena_unambiguous`).  Pure: no rclpy.
 """
 from __future__ import annotations
@@ -27,7 +28,7 @@ from .stats import wilson_interval
 
 __all__ = ["MapTrial", "d3_trials", "map_markdown", "map_table", "map_trials", "run_map_trial"]
 
-#: Claim kinds a map can get wrong, in report order ("passages": the map claims none, docs/mapping.md).
+#: Claim kinds a map can get wrong, in report order (docs/mapping.md).
 CLAIM_KINDS = ("components", "holes", "boundaries", "passages")
 #: Longest run, s (issue 20's study: at most 900 s of sim time).
 MAX_DURATION = 900.0
@@ -111,7 +112,8 @@ def run_map_trial(trial: MapTrial) -> dict:
     return {**rec, "arena": arena.source, "agents": agents, "unambiguous": arena_unambiguous(arena),
             "hole_diameters": [round(d, 1) for d in hole_diameters(arena)],
             "phases": [[p.motion, list(p.betti), p.t_end, p.verdict, p.threshold,
-                        None if p.previous_betti is None else list(p.previous_betti)] for p in res.phases],
+                        None if p.previous_betti is None else list(p.previous_betti), p.n_periodic, p.n_split]
+                       for p in res.phases],
             "map": m, "truth": truth, "confident": bool(m.get("confident")),
             "correct": res.map_correct_explored, "correct_stated": res.map_correct_stated, "wrong_claims": wrong,
             "barcodes": res.barcodes, "t_confident": res.t_map_confident, "sim_time": res.sim_time, "wall_time": res.wall_time}
@@ -128,6 +130,8 @@ def _row(name: str, rs: list[dict]) -> dict:
     wrong = {k: sum(k in r["wrong_claims"] for r in rs) for k in CLAIM_KINDS}
     res = [r.get("map", {}).get("hole_resolution_mm") for r in conf]
     res = [x for x in res if x is not None]
+    rooms = [r.get("truth", {}).get("rooms") for r in rs]
+    claimed = [r.get("map", {}).get("passages") is not None for r in rs]
     return {"set": name, "n": len(rs), "confident": _cell(len(conf), len(rs)),
             "correct_given_confident": _cell(sum(r["correct"] for r in conf), len(conf)),
             "stated_correct_given_confident": _cell(sum(bool(r.get("correct_stated")) for r in conf), len(conf)),
@@ -136,7 +140,12 @@ def _row(name: str, rs: list[dict]) -> dict:
             "correct_and_confident": _cell(sum(r["correct"] for r in conf), len(rs)),
             "t_confident_median": float(np.median(times)) if times else None,
             "t_confident_p90": float(np.percentile(times, 90)) if times else None,
-            "wrong_claims": wrong}
+            "wrong_claims": wrong,
+            # a passage claim where the swarm covered two rooms or more, and where it covered one
+            "passage_multi_room": _cell(sum(c for c, n in zip(claimed, rooms) if n and n > 1),
+                                        sum(1 for n in rooms if n and n > 1)),
+            "passage_single_room": _cell(sum(c for c, n in zip(claimed, rooms) if n == 1),
+                                         sum(1 for n in rooms if n == 1))}
 
 
 def map_table(records: list[dict]) -> list[dict]:
@@ -158,13 +167,15 @@ def map_markdown(rows: list[dict], title: str) -> str:
     lines = [f"**{title}**", "",
              "| set | runs | confident map | correct, given confident | correct | correct and confident "
              "| correct at the stated resolution, given confident | stated resolution, median (mm) "
-             "| t to confident map: median / p90 (s) | wrong claims (" + " / ".join(CLAIM_KINDS) + ") |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| t to confident map: median / p90 (s) | wrong claims (" + " / ".join(CLAIM_KINDS) + ") "
+             "| passage claimed: two rooms or more | passage claimed: one room |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         t = "-" if r["t_confident_median"] is None else f"{r['t_confident_median']:.0f} / {r['t_confident_p90']:.0f}"
         w = " / ".join(str(r["wrong_claims"][k]) for k in CLAIM_KINDS)
         res = "-" if r["resolution_median"] is None else f"{r['resolution_median']:.0f}"
         lines.append(f"| {r['set']} | {r['n']} | {_fmt(r['confident'])} | {_fmt(r['correct_given_confident'])} "
                      f"| {_fmt(r['correct'])} | {_fmt(r['correct_and_confident'])} "
-                     f"| {_fmt(r['stated_correct_given_confident'])} | {res} | {t} | {w} |")
+                     f"| {_fmt(r['stated_correct_given_confident'])} | {res} | {t} | {w} "
+                     f"| {_fmt(r['passage_multi_room'])} | {_fmt(r['passage_single_room'])} |")
     return "\n".join(lines) + "\n"

@@ -46,6 +46,33 @@ def test_no_passage_from_the_order_in_which_holes_were_seen():
     assert map_matches(m, room) and "passage" not in m.text.replace("narrow passages: not determined", "")
 
 
+def walk(t_end: float, n_periodic: int, n_split: int, motion: str = "RW") -> PhaseRecord:
+    """An interior phase ended by a confident (1, 1) with its periodic barcodes tallied."""
+    return PhaseRecord(motion=motion, betti=(1, 1), t_end=t_end, verdict="confident", n_periodic=n_periodic,
+                       n_split=n_split)
+
+
+def test_a_passage_is_claimed_only_when_enough_random_walk_barcodes_split_the_free_space():
+    # PASSAGE_SPLIT_SHARE of the random walks' periodic barcodes split: at least one passage, on their evidence
+    m = describe_map([walk(100.0, 10, 10, "NM"), walk(250.0, 10, 2)])
+    assert m.passages == 1 and m.to_dict()["passages"] == 1 and m.claim("passages").phases == (1,)
+    assert m.claim("passages").confident
+    assert "narrow passages: at least one (2 of 10 random-walk barcodes split the free space: RW to 250 s)" in m.text
+    two_rooms, one_room = dict(D3), dict(D3, rooms=1)
+    assert judge_map(m, two_rooms)["passages"] and map_matches(m, two_rooms)
+    assert judge_map(m, one_room)["passages"] is False and not map_matches(m, one_room)
+    # natural motion's splits do not count (it stays near the start), nor do too few of the walks'
+    for phases in ([walk(100.0, 10, 10, "NM"), walk(250.0, 10, 1)], [walk(100.0, 10, 10, "NM")],
+                   [walk(250.0, 0, 0)], [walk(250.0, 10, 1), walk(400.0, 11, 3)]):
+        m = describe_map(phases)
+        assert m.passages is None and m.claim("passages") is None and "narrow passages: not determined" in m.text
+    # the share is over every random walk of the run; only the walks that split are its evidence
+    m = describe_map([walk(250.0, 10, 1), walk(400.0, 10, 3), walk(550.0, 5, 0)])
+    assert m.passages is None
+    m = describe_map([walk(250.0, 10, 1), walk(400.0, 10, 3)])
+    assert m.passages == 1 and m.claim("passages").phases == (0, 1)
+
+
 def test_walls_that_show_more_circles_than_the_interior_contradict_it():
     bad = describe_map([ph("NM", (1, 0)), ph("WF", (2, 2))])
     assert bad.consistent is False and bad.confident is False and "contradicts" in bad.text

@@ -26,7 +26,7 @@ class FakeMonitor:
     """The part of ``RunMonitorNode`` that ``build_summary`` reads."""
 
     def __init__(self, records=None, *, sim_time=300.0, published=1000, received=1000, admitted=1000, excess=0,
-                 rejected=None, phases=None, phase_end=None, finished=None, truth=None):
+                 rejected=None, phases=None, phase_end=None, finished=None, truth=None, periodic=None):
         self.records = records or {}
         self.sim_time = sim_time
         self.tags_published, self.tags_received = published, received
@@ -36,6 +36,7 @@ class FakeMonitor:
         self.phase_end = phase_end if phase_end is not None else {k: None for k in self.records}
         self.finished = finished
         self.n_barcodes = 31
+        self.periodic = periodic or {}
         self._truth = truth
 
     def phase_record(self, name):
@@ -112,6 +113,17 @@ def test_a_growing_wall_trace_reaches_the_map_as_a_lower_bound():
     del recs["IV"]["previous_betti"]
     s = summary_of(FakeMonitor(recs, sim_time=400.0), scenario="switching")
     assert s["phases"][3]["previous_betti"] is None and s["map"]["consistent"] is True
+
+
+def test_the_periodic_barcodes_that_split_the_free_space_reach_the_map_as_passage_evidence():
+    recs = {"I": barcode_record((1, 0), (50.0, 100.0)), "II": barcode_record((1, 1), (200.0, 250.0)),
+            "III": barcode_record((1, 1), (250.0, 300.0)), "IV": barcode_record((2, 2), (350.0, 400.0))}
+    s = summary_of(FakeMonitor(recs, sim_time=400.0, periodic={"I": [10, 0], "III": [10, 3]}), scenario="switching")
+    assert [(p["n_periodic"], p["n_split"]) for p in s["phases"]] == [(10, 0), (0, 0), (10, 3), (0, 0)]
+    assert s["map"]["passages"] == 1 and s["map"]["claims_right"] is None  # no ground truth to judge by
+    assert s["map"]["correct"] is True and "narrow passages: at least one (3 of 10" in s["map"]["text"]
+    s = summary_of(FakeMonitor(recs, sim_time=400.0, periodic={"III": [10, 1]}), scenario="switching")
+    assert s["map"]["passages"] is None and "narrow passages: not determined" in s["map"]["text"]
 
 
 def test_a_phase_without_barcode_has_no_results_and_stays_out_of_the_map():

@@ -45,7 +45,11 @@ def test_table_two_through_the_graph_recorded_and_reanalysed(tmp_path):
     assert s["phases"][3]["betti"][0] == 2
     assert {k: s["map"]["truth"][k] for k in ("components", "holes", "boundaries", "rooms")} == {
         "components": 1, "holes": [1, 1], "boundaries": [2, 2], "rooms": 2}
-    assert s["map"]["passages"] is None and set(s["map"]["claims_right"]) <= {"components", "holes", "boundaries"}
+    # the periodic barcodes are the map's passage evidence: each counted once, with its phase; a passage claim,
+    # if the random walk's barcodes split often enough to make one, is right here (D3 has two rooms)
+    assert sum(p["n_periodic"] for p in s["phases"]) == s["n_barcodes"] - len(s["phases"])
+    assert all(0 <= p["n_split"] <= p["n_periodic"] for p in s["phases"])
+    assert s["map"]["passages"] in (None, 1) and s["map"]["claims_right"].get("passages", True)
     # the launcher read the closed bag back: every published tag, every barcode the monitor saw
     assert s["bag"]["/encounter_tags"] == s["tags_published"] and s["bag"]["tags_missing"] == 0
     assert s["bag"]["/barcodes"] >= len(s["phases"]) and s["problems"] == []

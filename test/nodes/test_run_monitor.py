@@ -41,3 +41,18 @@ def test_the_bag_is_caught_up_only_with_every_tag_and_every_barcode_the_monitor_
     finally:
         mon.destroy_node()
         rclpy.try_shutdown(context=ctx)
+
+
+def test_periodic_barcodes_are_tallied_per_phase_with_those_that_split_the_free_space(tmp_path):
+    ctx = make_context(tmp_path / "ros_log")
+    mon = RunMonitorNode(context=ctx)
+    try:
+        for end, phase, betti, phase_end in ((10.0, "1", [1, 0], False), (20.0, "1", [2, 0], False),
+                                             (20.0, "1", [2, 0], True), (30.0, "2", [3, 1], False),
+                                             (40.0, "2", [1, 1], False), (50.0, "", [2, 0], False)):
+            mon._on_barcode(Barcode(window_start=0.0, window_end=end, phase=phase, betti=betti, phase_end=phase_end))
+        # the phase-end barcode repeats a periodic one and is not counted; one without a phase is not either
+        assert mon.periodic == {"1": [2, 1], "2": [2, 1]} and mon.n_barcodes == 6
+    finally:
+        mon.destroy_node()
+        rclpy.try_shutdown(context=ctx)

@@ -21,6 +21,17 @@ def test_extend_until_stable_then_switch_to_the_next_motion():
     assert loop.records == [d.ended]
 
 
+def test_each_ended_phase_counts_its_periodic_barcodes_and_those_that_split_the_free_space():
+    loop = AdaptiveLoop(FAST, 10.0)
+    for t, b in ((10.0, (2, 0)), (20.0, (1, 0)), (30.0, (1, 0))):
+        d = loop.decide(t, b, 100, 10.0, "confident")
+    assert d.kind == SWITCH and (d.ended.n_periodic, d.ended.n_split) == (3, 1)
+    for t, b in ((40.0, (2, 2)), (50.0, (2, 2))):
+        d = loop.decide(t, b, 100, 10.0, "confident")
+    assert d.kind == SWITCH and (d.ended.n_periodic, d.ended.n_split) == (2, 2)
+    assert [r.to_dict()["n_split"] for r in loop.records] == [1, 2]
+
+
 def test_max_duration_finishes_and_no_decision_after():
     loop = AdaptiveLoop(FAST, 10.0)
     t, d = 0.0, None

@@ -37,14 +37,16 @@ def test_one_trial_is_a_real_adaptive_run_judged_claim_by_claim():
 
 
 def _rec(confident: bool, correct: bool, unambiguous: bool = True, t: float | None = 300.0, wrong=(),
-         stated: bool | None = None, resolution: float | None = 200.0) -> dict:
+         stated: bool | None = None, resolution: float | None = 200.0, rooms: int = 1,
+         passages: int | None = None) -> dict:
     return {"confident": confident, "correct": correct, "unambiguous": unambiguous,
             "t_confident": t if confident else None, "wrong_claims": list(wrong),
-            "correct_stated": correct if stated is None else stated, "map": {"hole_resolution_mm": resolution}}
+            "correct_stated": correct if stated is None else stated, "truth": {"rooms": rooms},
+            "map": {"hole_resolution_mm": resolution, "passages": passages}}
 
 
 def test_the_table_counts_with_wilson_intervals_and_sets_apart_ambiguous_arenas():
-    recs = [_rec(True, True, t=100.0), _rec(True, True, t=300.0),
+    recs = [_rec(True, True, t=100.0, rooms=2, passages=1), _rec(True, True, t=300.0, rooms=3),
             _rec(True, False, wrong=["holes"], stated=True, resolution=400.0),
             _rec(False, False, wrong=["holes", "boundaries"]), _rec(False, True, unambiguous=False),
             {"error": "no valid draw", "seed": 0}]
@@ -61,8 +63,10 @@ def test_the_table_counts_with_wilson_intervals_and_sets_apart_ambiguous_arenas(
     assert a["t_confident_median"] == 300.0 and a["wrong_claims"] == {"components": 0, "holes": 2, "boundaries": 1,
                                                                       "passages": 0}
     assert rows[1]["n"] == 4 and rows[2]["n"] == 1
+    assert (a["passage_multi_room"]["k"], a["passage_multi_room"]["n"]) == (1, 2)
+    assert (a["passage_single_room"]["k"], a["passage_single_room"]["n"]) == (0, 3)
     text = map_markdown(rows, "title")
-    assert "| all | 5 | 3/5 [" in text and "| 0 / 2 / 1 / 0 |" in text
+    assert "| all | 5 | 3/5 [" in text and "| 0 / 2 / 1 / 0 | 1/2 [" in text and "| 0/3 [0.00," in text
 
 
 def test_the_cli_runs_the_map_study_and_refuses_mixing_it(tmp_path):
