@@ -1,6 +1,6 @@
 """The Fast DDS XML profile of this package's processes (no rclpy: the launcher writes it too).
 
-Three settings, each measured (``bench/README.md``, "ROS graph"):
+Four settings, each measured (``bench/README.md``, "ROS graph"):
 
 - **Reader sample cap.** A Fast DDS reader never holds more than its
   ``max_samples`` unread samples (default 5000) whatever the QoS depth: in one
@@ -25,6 +25,13 @@ Three settings, each measured (``bench/README.md``, "ROS graph"):
   than 250 biobots) lose them; phases, barcodes, parameter replies and the
   single tag topic keep the default.  A lost tag is repaired after the
   writers' periodic heartbeat (3 s).
+- **A larger shared-memory transport** (``shm_transport``: ``ROS.shm_segment_bytes``,
+  ``ROS.shm_port_queue_capacity``; where the launcher writes the profile).
+  Fast DDS's default segment and port queue drop tags in the burst of a
+  clustered start at 1000 biobots, and their repair then stalled the run.
+  Giving a participant its own transports replaces Fast DDS's built-in ones,
+  so the profile lists UDPv4 beside the shared memory, bound to
+  ``udp_interfaces`` (the launcher's runs discover on localhost only).
 
 :func:`ensure_profile` points ``FASTRTPS_DEFAULT_PROFILES_FILE`` at the
 profile unless a profile file is already configured (the user's wins),
@@ -49,12 +56,18 @@ DEFAULT_TAG_TOPICS: tuple[str, ...] = tag_topics(shards_for(ROS.max_graph_biobot
 
 #: The environment variables Fast DDS reads the default profile file from (either one is the user's choice).
 PROFILE_ENV = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
+#: The interfaces the UDP transport beside the shared memory binds to where discovery is localhost's
+#: (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, as in every run the launcher starts).
+LOCALHOST_INTERFACES: tuple[str, ...] = ("127.0.0.1",)
 #: Set (to anything non-empty): this package writes no profile, Fast DDS keeps its defaults.
 NO_PROFILE_ENV = "SWARM_TOPO_NO_READER_PROFILE"
 
 _PARTICIPANT = """  <participant profile_name="swarm_topo_participant" is_default_profile="true">
     <rtps>
-      <propertiesPolicy>
+{transports}{properties}    </rtps>
+  </participant>
+"""
+_NO_LOCAL = """      <propertiesPolicy>
         <properties>
           <property>
             <name>fastdds.ignore_local_endpoints</name>
@@ -62,8 +75,25 @@ _PARTICIPANT = """  <participant profile_name="swarm_topo_participant" is_defaul
           </property>
         </properties>
       </propertiesPolicy>
-    </rtps>
-  </participant>
+"""
+_USER_TRANSPORTS = """      <userTransports>
+        <transport_id>swarm_topo_shm</transport_id>
+        <transport_id>swarm_topo_udp</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+"""
+_TRANSPORTS = """  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>swarm_topo_shm</transport_id>
+      <type>SHM</type>
+      <segment_size>{segment}</segment_size>
+      <port_queue_capacity>{queue}</port_queue_capacity>
+    </transport_descriptor>
+    <transport_descriptor>
+      <transport_id>swarm_topo_udp</transport_id>
+      <type>UDPv4</type>
+{whitelist}    </transport_descriptor>
+  </transport_descriptors>
 """
 
 _READER = """  <data_reader profile_name="swarm_topo_default_reader" is_default_profile="true">
@@ -86,24 +116,36 @@ _TAG_WRITER = """  <data_writer profile_name="{topic}">
 
 
 def profile_xml(max_samples: int = ROS.tag_qos_depth, ignore_local_endpoints: bool = False,
-                tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS) -> str:
-    """The profile text: a default reader holding ``max_samples`` unread samples, with
-    ``ignore_local_endpoints`` a default participant that does not match its own endpoints, and (unless
-    ``ROS.tag_heartbeat_piggyback``) a writer profile without piggyback heartbeats for each of
-    ``tag_writer_topics`` (fully qualified names, as rmw_fastrtps looks them up)."""
+                tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS, shm_transport: bool = False,
+                udp_interfaces: tuple[str, ...] = ()) -> str:
+    """The profile text: a default reader holding ``max_samples`` unread samples; with
+    ``ignore_local_endpoints`` and/or ``shm_transport`` a default participant that does not match its own
+    endpoints and/or uses the shared-memory transport of ``ROS.shm_segment_bytes`` and
+    ``ROS.shm_port_queue_capacity`` with UDPv4 beside it (bound to ``udp_interfaces``, any interface when
+    empty); and (unless ``ROS.tag_heartbeat_piggyback``) a writer profile without piggyback heartbeats for
+    each of ``tag_writer_topics`` (fully qualified names, as rmw_fastrtps looks them up)."""
     writers = "" if ROS.tag_heartbeat_piggyback else "".join(
         _TAG_WRITER.format(topic=t) for t in dict.fromkeys(tag_writer_topics))
-    body = (_PARTICIPANT if ignore_local_endpoints else "") + _READER.format(n=int(max_samples)) + writers
+    transports = participant = ""
+    if shm_transport:
+        whitelist = "".join(f"        <interfaceWhiteList><address>{a}</address></interfaceWhiteList>\n"
+                            for a in udp_interfaces)
+        transports = _TRANSPORTS.format(segment=int(ROS.shm_segment_bytes), queue=int(ROS.shm_port_queue_capacity),
+                                        whitelist=whitelist)
+    if shm_transport or ignore_local_endpoints:
+        participant = _PARTICIPANT.format(transports=_USER_TRANSPORTS if shm_transport else "",
+                                          properties=_NO_LOCAL if ignore_local_endpoints else "")
+    body = transports + participant + _READER.format(n=int(max_samples)) + writers
     return ('<?xml version="1.0" encoding="UTF-8" ?>\n'
             '<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">\n' + body + "</profiles>\n")
 
 
 def write_profile(path: Path | str, max_samples: int = ROS.tag_qos_depth,
-                  ignore_local_endpoints: bool = False, tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS
-                  ) -> Path:
+                  ignore_local_endpoints: bool = False, tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS,
+                  shm_transport: bool = False, udp_interfaces: tuple[str, ...] = ()) -> Path:
     """Write :func:`profile_xml` to ``path`` (atomically; left alone when it already holds that text)."""
     path = Path(path)
-    text = profile_xml(max_samples, ignore_local_endpoints, tag_writer_topics)
+    text = profile_xml(max_samples, ignore_local_endpoints, tag_writer_topics, shm_transport, udp_interfaces)
     try:
         if path.read_text() == text:
             return path
@@ -123,8 +165,10 @@ def profile_configured(env: MutableMapping[str, str] | None = None) -> bool:
 
 def ensure_profile(env: MutableMapping[str, str] | None = None, *, max_samples: int = ROS.tag_qos_depth,
                    ignore_local_endpoints: bool = False, path: Path | str | None = None,
-                   tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS) -> Path | None:
-    """Point ``env`` (default ``os.environ``; before ``rclpy.init``) at this package's profile.
+                   tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS, shm_transport: bool = False,
+                   udp_interfaces: tuple[str, ...] = ()) -> Path | None:
+    """Point ``env`` (default ``os.environ``; before ``rclpy.init``) at this package's profile
+    (:func:`profile_xml`'s settings).
 
     Nothing is done (None) when :func:`profile_configured` or ``NO_PROFILE_ENV`` is set.  ``path``
     defaults to one file per setting in the temp directory.  Returns the path.
@@ -133,10 +177,11 @@ def ensure_profile(env: MutableMapping[str, str] | None = None, *, max_samples: 
     if profile_configured(env) or env.get(NO_PROFILE_ENV):
         return None
     if path is None:
-        tag = "_no_local" if ignore_local_endpoints else ""
-        if tuple(tag_writer_topics) != DEFAULT_TAG_TOPICS:
-            tag += f"_{zlib.crc32(' '.join(tag_writer_topics).encode()):08x}"
+        tag = ("_no_local" if ignore_local_endpoints else "") + ("_shm" if shm_transport else "")
+        if tuple(tag_writer_topics) != DEFAULT_TAG_TOPICS or udp_interfaces:
+            tag += f"_{zlib.crc32(' '.join((*tag_writer_topics, '|', *udp_interfaces)).encode()):08x}"
         path = Path(tempfile.gettempdir()) / f"swarm_topo_fastdds_{int(max_samples)}{tag}.xml"
-    written = write_profile(path, max_samples, ignore_local_endpoints, tag_writer_topics)
+    written = write_profile(path, max_samples, ignore_local_endpoints, tag_writer_topics, shm_transport,
+                            udp_interfaces)
     env[PROFILE_ENV[0]] = str(written)
     return written

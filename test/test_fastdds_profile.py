@@ -52,6 +52,24 @@ def test_no_local_matching_is_a_default_participant_property():
     assert root.findtext(".//f:max_samples", namespaces=NS) == str(ROS.tag_qos_depth)
 
 
+def test_the_shared_memory_transport_replaces_the_builtin_ones_with_udp_beside_it():
+    root = ET.fromstring(profile_xml(ROS.tag_qos_depth, shm_transport=True, udp_interfaces=("127.0.0.1",)))
+    shm, udp = root.findall("f:transport_descriptors/f:transport_descriptor", NS)
+    assert (shm.findtext("f:type", namespaces=NS), udp.findtext("f:type", namespaces=NS)) == ("SHM", "UDPv4")
+    assert shm.findtext("f:segment_size", namespaces=NS) == str(ROS.shm_segment_bytes)
+    assert shm.findtext("f:port_queue_capacity", namespaces=NS) == str(ROS.shm_port_queue_capacity)
+    assert [a.text for a in udp.iterfind("f:interfaceWhiteList/f:address", NS)] == ["127.0.0.1"]
+    rtps = root.find("f:participant/f:rtps", NS)
+    assert [t.text for t in rtps.iterfind("f:userTransports/f:transport_id", NS)] == [
+        shm.findtext("f:transport_id", namespaces=NS), udp.findtext("f:transport_id", namespaces=NS)]
+    assert rtps.findtext("f:useBuiltinTransports", namespaces=NS) == "false"
+    assert _property(root) == {}  # local matching is a setting of its own
+    both = ET.fromstring(profile_xml(shm_transport=True, ignore_local_endpoints=True))
+    assert _property(both) == {"fastdds.ignore_local_endpoints": "true"}
+    assert both.find("f:transport_descriptors/f:transport_descriptor/f:interfaceWhiteList", NS) is None
+    assert ET.fromstring(profile_xml()).find("f:transport_descriptors", NS) is None
+
+
 def test_write_is_idempotent_and_replaces_other_text(tmp_path):
     path = tmp_path / "p.xml"
     path.write_text("old")
@@ -87,8 +105,13 @@ def test_the_launcher_names_every_shard_of_its_run(tmp_path, monkeypatch):
     root = ET.parse(env[PROFILE_ENV[0]]).getroot()
     names = {w.get("profile_name") for w in root.findall("f:data_writer", NS)}
     assert names == {f"/encounter_tags/shard_{k}" for k in range(6)}
+    # a sharded run also gets the larger shared memory, its UDP on localhost (the run's discovery range)
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    assert [a.text for a in root.iterfind(".//f:interfaceWhiteList/f:address", NS)] == ["127.0.0.1"]
+    assert root.findtext(".//f:segment_size", namespaces=NS) == str(ROS.shm_segment_bytes)
     single = ET.parse(child_env(0, tmp_path, tag_shards=1)[PROFILE_ENV[0]]).getroot()
     assert ROS.tag_topic not in {w.get("profile_name") for w in single.findall("f:data_writer", NS)}
+    assert single.find("f:transport_descriptors", NS) is None  # up to 250 biobots: Fast DDS's transports
 
 
 _TOPIC_PROFILE = textwrap.dedent("""

@@ -37,7 +37,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="number of biobots, >= 2 (default: the scenario's); at most --max-biobots")
     p.add_argument("--max-biobots", type=v.agent_count, default=ROS.max_graph_biobots, metavar="N",
                    help=f"refuse swarms larger than N before starting anything (default {ROS.max_graph_biobots}: "
-                        "what the node graph carried lossless on 2 cores, with tag shards; 1000 at 0.29x real "
+                        "what the node graph carried lossless on 2 cores, with tag shards; 1000 at 1.7-2.0x real "
                         "time, docs/ros_graph.md 'Swarm size')")
     p.add_argument("--duration", type=v.sim_duration, default=None, metavar="S",
                    help="sim time, s (default: the scenario's; switching: the Table II phases are scaled "

@@ -66,7 +66,8 @@ class RosParams:
     #: told otherwise (``--max-biobots``): the largest size that completed lossless on 2 cores, with one tag
     #: shard per ``max_writers_per_tag_reader`` biobots (session 11: 1000 biobots on 4 shards, 676,756 of
     #: 676,756 tags, at 0.29 x real time; 500 on 2 shards at 3.2 x; session 13, the shard writers without
-    #: piggyback heartbeats: 0.49 x and 4.2-5.9 x; before the shards 500 stalled or crawled and 1000
+    #: piggyback heartbeats: 0.49 x and 4.2-5.9 x; session 18, with ``shm_segment_bytes`` /
+    #: ``shm_port_queue_capacity``: 1.7-2.0 x and 10.1 x; before the shards 500 stalled or crawled and 1000
     #: stalled: docs/ros_graph.md, "Swarm size").  Larger swarms were not tried; they run offline
     #: (``swarm-topo simulate`` / ``estimate`` / ``study``: the same core).
     max_graph_biobots: int = 1000
@@ -83,6 +84,17 @@ class RosParams:
     #: (base station 436 / 616 CPU s); the single topic (up to 250) keeps them (no difference outside the
     #: noise).  docs/ros_graph.md, "Where a tag reader's time goes".
     tag_heartbeat_piggyback: bool = False
+    #: Shared-memory transport of the processes ``swarm-topo run`` launches for a sharded run (their Fast
+    #: DDS profile, ``fastdds_profile.py``): segment size, bytes, and port queue capacity, descriptors.  With
+    #: Fast DDS's defaults (512 KiB, 512) the burst of a clustered start at 1000 biobots (263,264 tags in
+    #: the first 15 s of sim time, ``max_lead``, sent within seconds) overflows the base station's port
+    #: queue; the dropped tags are repaired only at the writers' heartbeats while the reader's history
+    #: holds every later tag of those writers, and each heartbeat walks it: 2 of 2 runs stalled at sim
+    #: t = 15 s with tags of the first 0.1 s missing for minutes (session 18).  32 MiB / 16,384: lossless
+    #: at 1.7 and 1.0 x real time, the second after a 70 s repair at the start.  128 MiB / 524,288 (twice
+    #: that burst): lossless without a missing tag at 2.0 x (docs/ros_graph.md, "Shared memory").
+    shm_segment_bytes: int = 128 * 1024 * 1024
+    shm_port_queue_capacity: int = 524288
     #: Worker processes of the base station's estimates (``estimate_workers``, ``protocol/estimate_pool.py``).
     #: With 2, a barcode's window and its confirming window are computed at once; on 2 cores that did not
     #: lower the barcode latency (bench/README.md), so 1; more cores may use 2.

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.defaults import EXPLORED, ROS
-from swarm_topo_ros.fastdds_profile import DEFAULT_TAG_TOPICS, ensure_profile
+from swarm_topo_ros.fastdds_profile import DEFAULT_TAG_TOPICS, LOCALHOST_INTERFACES, ensure_profile
 from swarm_topo_ros.launch.options import LaunchOptions
 from swarm_topo_ros.launch.scenario import LaunchError, RunScenario, resolve_scenario
 from swarm_topo_ros.protocol.tag_auth import new_key_file
@@ -183,11 +183,14 @@ def child_env(domain_id: int, out: Path, tag_shards: int = 1) -> dict:
     and (unless a profile file or another RMW is configured) ``OUT/fastdds_profile.xml``: the package's reader
     limits with no local endpoint matching, which no launched process needs (each one's node reads only
     what other processes publish) and which makes creating the biobots about 3x faster, and the tag
-    writers' settings for the run's ``tag_shards`` shard topics (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT``
-    must exist."""
+    writers' settings for the run's ``tag_shards`` shard topics, and for a sharded run (more than
+    ``ROS.max_writers_per_tag_reader`` biobots) the larger shared-memory transport, with UDP on localhost
+    as the run's discovery (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT`` must exist."""
     env = dict(os.environ)
+    sharded = tag_shards > 1
     ensure_profile(env, ignore_local_endpoints=True, path=out / "fastdds_profile.xml",
-                   tag_writer_topics=DEFAULT_TAG_TOPICS + (tag_topics(tag_shards) if tag_shards > 1 else ()))
+                   tag_writer_topics=DEFAULT_TAG_TOPICS + (tag_topics(tag_shards) if sharded else ()),
+                   shm_transport=sharded, udp_interfaces=LOCALHOST_INTERFACES if sharded else ())
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_LOG_DIR"] = str((out / "ros_log").resolve())

@@ -141,7 +141,7 @@ def test_a_swarm_beyond_max_biobots_is_refused_with_the_reason_and_the_way_out(t
     out = tmp_path / "run"
     assert main(["run", "--agents", "1200", "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "--agents 1200" in err and "--max-biobots 1000" in err and "0.29 x real time" in err and "offline" in err
+    assert "--agents 1200" in err and "--max-biobots 1000" in err and "1.7-2.0 x real time" in err and "offline" in err
     assert "Traceback" not in err and not out.exists()
     # the limit is a default, not a wall: raised, the same swarm resolves
     assert resolve_scenario(LaunchOptions(out=out, agents=1200, max_biobots=1200)).agents == 1200
