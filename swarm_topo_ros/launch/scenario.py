@@ -68,8 +68,8 @@ def check_options(opt) -> None:
         raise LaunchError(
             f"--agents {opt.agents} is more than the node graph is known to carry here (--max-biobots {limit}): "
             "on 2 cores, 1000 biobots on 4 tag shards completed lossless at 1.7-2.0 x real time, and larger "
-            "swarms were not tried (docs/ros_graph.md, 'Swarm size'). Run the same swarm offline (swarm-topo simulate / estimate / "
-            "study), or pass --max-biobots to try anyway")
+            "swarms were not tried (docs/ros_graph.md, 'Swarm size'). Run the same swarm offline (swarm-topo "
+            "simulate / estimate / study), or pass --max-biobots to try anyway")
     if not (_is_int(opt.seed) and 0 <= opt.seed <= MAX_SEED):
         raise bad("--seed", f"an integer in 0..{MAX_SEED}", opt.seed)
     positive = {"--dt": opt.dt, "--barcode-period": opt.barcode_period, "--duration": opt.duration,
