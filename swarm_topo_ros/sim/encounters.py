@@ -2,7 +2,7 @@
 
 Semantics (configurable through :class:`swarm_topo_ros.defaults.EncounterParams`):
 
-- a pair is *in contact* at a step when its distance is < ``threshold`` (mm);
+- a pair is *in contact* at a step when its distance is at most ``threshold`` (mm);
 - an encounter event is recorded at the first step of a contact (its onset),
   so a pair in continuous contact is one event, however long it lasts;
 - a contact that starts less than ``rearm`` seconds after the pair's previous
@@ -10,16 +10,19 @@ Semantics (configurable through :class:`swarm_topo_ros.defaults.EncounterParams`
 - pairs already in contact at the first update are not onsets (they did not
   *come* within the threshold).
 
-The broad phase is a ``scipy.spatial.cKDTree`` (no O(N^2) distance matrix);
-the state kept is the set of pairs seen in contact within the last
-``rearm`` seconds, as sorted int64 keys ``i * N + j``.
+The pairs come from a uniform grid of cells (no O(N^2) distance matrix) and
+the state kept is the set of pairs seen in contact within the last ``rearm``
+seconds, as sorted int64 keys ``i * N + j``; both loops are compiled
+(:mod:`.contact_kernels`).  A pair is in contact when ``dx^2 + dy^2 <=
+threshold^2`` in float64 (the test of ``scipy.spatial.cKDTree.query_pairs``,
+which this replaced: the same pairs, bit for bit).
 """
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from swarm_topo_ros.defaults import ENCOUNTER, EncounterParams
+from swarm_topo_ros.sim.contact_kernels import contact_keys, match_onsets
 from swarm_topo_ros.timebase import TIME_TOL
 
 
@@ -38,35 +41,24 @@ class EncounterDetector:
         self._t_prev: float | None = None
 
     def contacts(self, positions: np.ndarray) -> np.ndarray:
-        """(k, 2) int64 pairs ``i < j`` closer than the threshold; positions (N, 2) mm."""
-        pairs = cKDTree(positions).query_pairs(self.params.threshold, p=2.0, output_type="ndarray")
-        return pairs.astype(np.int64, copy=False).reshape(-1, 2)
+        """(k, 2) int64 pairs ``i < j`` within the threshold, sorted; positions (N, 2) mm."""
+        keys = self._contact_keys(positions)
+        return np.column_stack([keys // self.n, keys % self.n])
+
+    def _contact_keys(self, positions: np.ndarray) -> np.ndarray:
+        pos = np.ascontiguousarray(positions, dtype=np.float64)
+        if pos.shape != (self.n, 2):
+            raise ValueError(f"positions must be ({self.n}, 2) mm, got {pos.shape}")
+        return contact_keys(pos, float(self.params.threshold), self.n)
 
     def update(self, t: float, positions: np.ndarray) -> np.ndarray:
         """Pairs whose contact starts at time ``t`` (s): (k, 2) int64, ``i < j``, sorted."""
-        pairs = self.contacts(positions)
-        keys = np.sort(pairs[:, 0] * self.n + pairs[:, 1])
-        if self._t_prev is None:
-            onset = np.zeros(keys.size, dtype=bool)
-        else:
-            pos = np.searchsorted(self._keys, keys)
-            found = pos < self._keys.size
-            found[found] = self._keys[pos[found]] == keys[found]
-            last = np.full(keys.size, -np.inf)
-            last[found] = self._last[pos[found]]
-            was_in_contact = last >= self._t_prev - TIME_TOL
-            within_rearm = (t - last) <= self.params.rearm + TIME_TOL
-            onset = ~was_in_contact & ~within_rearm
-        # remember: current contacts at t, and older ones still within the re-arm time
-        keep = (t - self._last) <= self.params.rearm + TIME_TOL
-        old_k, old_t = self._keys[keep], self._last[keep]
-        stale = ~np.isin(old_k, keys, assume_unique=True)
-        all_k = np.concatenate([keys, old_k[stale]])
-        all_t = np.concatenate([np.full(keys.size, t), old_t[stale]])
-        order = np.argsort(all_k, kind="stable")
-        self._keys, self._last = all_k[order], all_t[order]
+        keys = self._contact_keys(positions)
+        t_prev = self._t_prev
+        new, self._keys, self._last = match_onsets(keys, float(t), self._keys, self._last,
+                                                   0.0 if t_prev is None else float(t_prev), t_prev is None,
+                                                   float(self.params.rearm), TIME_TOL)
         self._t_prev = t
-        new = keys[onset]
         return np.column_stack([new // self.n, new % self.n])
 
 
