@@ -1,4 +1,4 @@
-"""The cockroach motion model of the paper (Sec. III, Fig. 2, Table I), vectorised over agents.
+"""The cockroach motion model of the paper (Sec. III, Fig. 2, Table I), over arrays of agents (the loops of a step compiled: :mod:`.motion_kernels`).
 
 Each agent is in one of two zones:
 
@@ -31,8 +31,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarm_topo_ros.defaults import INIT, MOTION, InitParams, MotionParams
+from swarm_topo_ros.sim import motion_kernels as K
 from swarm_topo_ros.sim.arena import Arena
-from swarm_topo_ros.sim.track import Track
+from swarm_topo_ros.sim.track import _EPS_U, Track
 
 ZONE_C = 0
 ZONE_P = 1
@@ -160,24 +161,12 @@ class Swarm:
     def step(self) -> None:
         """Advance every agent by ``params.dt`` seconds."""
         p = self.params
-        dt = p.dt
         n = self.n
         log = StepLog(np.zeros(n, bool), np.zeros(n, bool), np.full(n, np.nan), np.zeros(n, bool), np.full(n, np.nan))
 
         # time budget of this step: first finish stops, then move, then maybe stop again
-        budget = np.full(n, dt)
-        used = np.minimum(self.stop_left, budget)
-        self.stop_left -= used
-        budget -= used
-        moving = budget > 0
-        will_stop = moving & (self.until_stop <= budget)
-        move_time = np.where(will_stop, self.until_stop, budget)
-        move_time[~moving] = 0.0
-        self.until_stop = np.where(moving & ~will_stop, self.until_stop - move_time, self.until_stop)
-        stop_idx = np.flatnonzero(will_stop)
-
-        wall = np.flatnonzero((self.zone == ZONE_P) & moving)
-        walk = np.flatnonzero((self.zone == ZONE_C) & moving)
+        budget, move_time, stop_idx, wall, walk = K.plan_step(self.stop_left, self.until_stop, self.zone, p.dt,
+                                                              ZONE_P)
         if wall.size:
             self._step_wall(wall, move_time[wall], log)
         if walk.size:
@@ -188,37 +177,27 @@ class Swarm:
             log.stop_drawn[stop_idx] = self.stop_left[stop_idx]
             self.stop_left[stop_idx] = np.maximum(self.stop_left[stop_idx] - rest, 0.0)
         self._refresh_wall_positions()
-        self.t = round(self.t + dt, 9)
+        self.t = round(self.t + p.dt, 9)
         self.last = log
 
     def _step_wall(self, idx: np.ndarray, tmove: np.ndarray, log: StepLog) -> None:
-        v = self.params.peripheral.speed * self.speed_factor[idx]
-        t_wall = np.minimum(tmove, self.exit_left[idx])
-        self.s[idx] += self.wdir[idx] * v * t_wall
-        self.exit_left[idx] -= t_wall
-        leave = idx[self.exit_left[idx] <= 0.0]
+        leave = K.wall_move(idx, tmove, self.params.peripheral.speed, self.speed_factor, self.exit_left, self.s,
+                            self.wdir)
         if leave.size == 0:
             return
-        pos, tan = self.track.locate(self.ring[leave], self.s[leave])
         theta = self.rng.uniform(0.0, np.pi, leave.size)
-        # open interval (0, pi): a draw of exactly 0 would walk along the wall
-        theta = np.clip(theta, 1e-6, np.pi - 1e-6)
-        self.pos[leave] = pos
-        self.heading[leave] = np.arctan2(tan[:, 1], tan[:, 0]) + theta  # region lies to the left
-        self.zone[leave] = ZONE_C
+        tr = self.track
+        K.wall_exit(leave, theta, tr.ring_offset, tr.ring_length, tr.gstart, tr.ring, tr.start, tr.vec, tr.length,
+                    self.ring, self.s, self.pos, self.heading, self.zone, self.exit_left, log.exited,
+                    log.exit_angle, ZONE_C)
         self.seg_left[leave] = self.rng.exponential(self.params.segment_length, leave.size)
-        self.exit_left[leave] = np.inf
-        log.exited[leave] = True
-        log.exit_angle[leave] = theta
 
     def _step_walk(self, idx: np.ndarray, tmove: np.ndarray, log: StepLog) -> None:
-        dist = self.params.central.speed * self.speed_factor[idx] * tmove
         # leg 1: to the end of the current segment or of the step
-        leg1 = np.minimum(dist, self.seg_left[idx])
+        dist, leg1 = K.walk_legs(idx, tmove, self.params.central.speed, self.speed_factor, self.seg_left)
         done = self._advance(idx, leg1)
-        self.seg_left[idx] -= leg1
         # agents whose segment ended (and were not caught by the wall) turn and walk on
-        turn = ~done & (self.seg_left[idx] <= 0.0)
+        turn = K.after_leg(idx, leg1, done, self.seg_left)
         t_idx = idx[turn]
         if t_idx.size:
             log.turned[t_idx] = True
@@ -235,47 +214,29 @@ class Swarm:
 
         Returns (len(idx),) bool: caught by the wall.
         """
-        p0 = self.pos[idx]
-        h = self.heading[idx]
-        p1 = p0 + length[:, None] * np.column_stack([np.cos(h), np.sin(h)])
+        p0, p1 = K.leg_ends(self.pos, self.heading, idx, length)
         # only a leg that ends outside the walkable region can have reached the
         # track (a leg is <= 1.5 x speed x dt = 2.25 mm; at a reflex corner of the track a
         # leg may cut across the track's corner by less than that, still
         # wall_offset mm away from the wall itself)
         out = ~self.track.inside(p1)
-        hit = np.zeros(idx.size, dtype=bool)
-        seg = np.full(idx.size, -1, dtype=np.int64)
-        along = np.zeros(idx.size)
-        if np.any(out):
-            hit_o, seg_o, along_o = self.track.first_hit(p0[out], p1[out])
-            # numerical safety: a leg that ends outside with no detected crossing
-            # (e.g. exactly through a vertex) is caught at the nearest track point
-            miss = ~hit_o
-            if np.any(miss):
-                ring, s_m = self.track.nearest(p1[out][miss])
-                seg_o[miss] = np.searchsorted(self.track.gstart, self.track.ring_offset[ring] + s_m,
-                                              side="right") - 1
-                along_o[miss] = s_m
-            hit[out], seg[out], along[out] = True, seg_o, along_o
-        self.pos[idx[~hit]] = p1[~hit]
-        c = idx[hit]
-        if c.size:
-            segc = seg[hit]
-            self.zone[c] = ZONE_P
-            self.ring[c] = self.track.ring[segc]
-            self.s[c] = along[hit]
-            d = self.track.vec[segc]
-            dot = np.cos(h[hit]) * d[:, 0] + np.sin(h[hit]) * d[:, 1]
-            sign = np.sign(dot)
-            sign[sign == 0] = self.rng.choice([-1.0, 1.0], int((sign == 0).sum()))
-            self.wdir[c] = sign
-            self.exit_left[c] = self._draw_exit(c)
-        return hit
+        if not out.any():
+            self.pos[idx] = p1
+            return out
+        tr = self.track
+        caught, sign = K.land(idx, p0, p1, out, tr.ring_offset, tr.gstart, tr.ring, tr.start, tr.vec, tr.length,
+                              tr.s0, _EPS_U, self.pos, self.heading, self.zone, self.ring, self.s, ZONE_P)
+        flat = sign == 0
+        if flat.any():  # a heading perpendicular to the wall: either way along it
+            sign[flat] = self.rng.choice([-1.0, 1.0], int(flat.sum()))
+        self.wdir[caught] = sign
+        self.exit_left[caught] = self._draw_exit(caught)
+        return out
 
     def _refresh_wall_positions(self) -> None:
-        on = np.flatnonzero(self.zone == ZONE_P)
-        if on.size:
-            self.pos[on], _ = self.track.locate(self.ring[on], self.s[on])
+        tr = self.track
+        K.refresh(self.zone, ZONE_P, self.ring, self.s, self.pos, tr.ring_offset, tr.ring_length, tr.gstart,
+                  tr.ring, tr.start, tr.vec, tr.length)
 
     @property
     def on_wall(self) -> np.ndarray:

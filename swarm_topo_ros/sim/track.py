@@ -5,7 +5,7 @@ the wall, so they follow the boundary they are on (outer boundary or a
 hole's) around corners.  A random walker that reaches the track is caught by
 the wall.  The track is stored as one flat list of M segments with an
 arclength coordinate per ring, so that moving and locating many agents is a
-handful of vectorised numpy calls.
+handful of compiled loops (:mod:`.track_kernels`).
 """
 from __future__ import annotations
 
@@ -16,15 +16,12 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
 
+from swarm_topo_ros.sim import track_kernels
 from swarm_topo_ros.sim.arena import Arena, ArenaError
 
 #: Intersections closer than this to a leg's start (as a fraction of the
 #: leg) are ignored: an agent leaving the wall starts on the track.
 _EPS_U = 1e-9
-
-
-def _cross(ax, ay, bx, by):
-    return ax * by - ay * bx
 
 
 @dataclass
@@ -98,16 +95,9 @@ class Track:
         ``s`` is wrapped modulo the ring's perimeter; tangents point in the
         ring's direction (region on the left).
         """
-        g = self.ring_offset[ring] + np.mod(s, self.ring_length[ring])
-        k = np.searchsorted(self.gstart, g, side="right") - 1
-        k = np.clip(k, 0, self.gstart.size - 1)
-        # a point wrapped past the last segment of a ring belongs to that ring's last segment
-        bad = self.ring[k] != ring
-        if np.any(bad):
-            k[bad] = np.searchsorted(self.ring, ring[bad], side="right") - 1
-        tan = self.vec[k] / self.length[k, None]
-        pos = self.start[k] + tan * np.clip(g - self.gstart[k], 0.0, self.length[k])[:, None]
-        return pos, tan
+        return track_kernels.locate(self.ring_offset, self.ring_length, self.gstart, self.ring, self.start,
+                                    self.vec, self.length, np.asarray(ring, dtype=np.int64),
+                                    np.asarray(s, dtype=np.float64))
 
     def first_hit(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """First crossing of each leg p0 -> p1 (k, 2) with the track.
@@ -116,26 +106,9 @@ class Track:
         track; (k,) segment index of the first crossing (-1 if none); (k,)
         arclength of the crossing within its ring, mm.
         """
-        k = p0.shape[0]
-        if k == 0:
-            return np.zeros(0, bool), np.zeros(0, np.int64), np.zeros(0)
-        rx = (p1[:, 0] - p0[:, 0])[:, None]
-        ry = (p1[:, 1] - p0[:, 1])[:, None]
-        sx, sy = self.vec[None, :, 0], self.vec[None, :, 1]
-        qx = self.start[None, :, 0] - p0[:, 0, None]
-        qy = self.start[None, :, 1] - p0[:, 1, None]
-        denom = _cross(rx, ry, sx, sy)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = _cross(qx, qy, sx, sy) / denom
-            v = _cross(qx, qy, rx, ry) / denom
-        ok = (denom != 0) & (u > _EPS_U) & (u <= 1.0) & (v >= 0.0) & (v <= 1.0)
-        u = np.where(ok, u, np.inf)
-        seg = np.argmin(u, axis=1)
-        rows = np.arange(k)
-        hit = np.isfinite(u[rows, seg])
-        vv = np.where(hit, v[rows, seg], 0.0)
-        along = self.s0[seg] + vv * self.length[seg]
-        return hit, np.where(hit, seg, -1), along
+        return track_kernels.first_hit(np.ascontiguousarray(p0, dtype=np.float64),
+                                       np.ascontiguousarray(p1, dtype=np.float64), self.start, self.vec,
+                                       self.length, self.s0, _EPS_U)
 
     def inside(self, pos: np.ndarray) -> np.ndarray:
         """(k,) bool: points (k, 2) strictly inside the region random walkers live in."""
@@ -143,11 +116,5 @@ class Track:
 
     def nearest(self, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Nearest track point of each of (k, 2) points: (ring (k,), arclength (k,))."""
-        # distance from every point to every segment, vectorised
-        d = pos[:, None, :] - self.start[None, :, :]
-        u = np.clip((d * self.vec[None]).sum(-1) / (self.length[None] ** 2), 0.0, 1.0)
-        foot = self.start[None] + u[..., None] * self.vec[None]
-        dist = np.hypot(*(pos[:, None, :] - foot).transpose(2, 0, 1))
-        seg = np.argmin(dist, axis=1)
-        rows = np.arange(pos.shape[0])
-        return self.ring[seg], self.s0[seg] + u[rows, seg] * self.length[seg]
+        return track_kernels.nearest(np.ascontiguousarray(pos, dtype=np.float64), self.start, self.vec,
+                                     self.length, self.ring, self.s0)
