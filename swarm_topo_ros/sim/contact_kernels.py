@@ -11,6 +11,10 @@ float64, the tree's own test, every candidate pair is tested, and nothing is fus
 compiles without fast-math, so ``dx * dx + dy * dy`` is two roundings and an add, as in scipy).
 
 Keys are ``i * n + j`` (int64, ``i < j``) of agents ``i``, ``j`` among ``n``.  Positions in mm, times in s.
+
+They keep the GIL (no ``nogil``): each call is microseconds, and the emulator steps the world in a
+thread beside rclpy's executor, where a call that releases the GIL waits for it to come back
+(measured: the Table II run's stepping took 40 s instead of 24 s with ``nogil=True``).
 """
 from __future__ import annotations
 
@@ -24,7 +28,7 @@ __all__ = ["contact_keys", "match_onsets"]
 _CELL_MARGIN = 1.0 + 1e-6
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def contact_keys(pos: np.ndarray, threshold: float, n: int) -> np.ndarray:
     """Sorted (k,) int64 keys ``i * n + j`` of the pairs ``i < j`` of ``pos`` (m, 2) mm within ``threshold``
     mm of each other (``dx * dx + dy * dy <= threshold ** 2``).
@@ -86,13 +90,13 @@ def contact_keys(pos: np.ndarray, threshold: float, n: int) -> np.ndarray:
     return out
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, inline="always")
 def _cell_slot(x: int, y: int, mask: int) -> int:
     """Hash-table slot of grid cell (x, y) (both >= 0)."""
     return ((x * 73856093) ^ (y * 19349663)) & mask
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def match_onsets(keys: np.ndarray, t: float, old_keys: np.ndarray, old_last: np.ndarray, t_prev: float,
                  first: bool, rearm: float, tol: float):
     """The onsets among this step's contacts, and the pairs to remember.

@@ -8,6 +8,10 @@ time.  The arithmetic moved here unchanged: every value is the same float64 oper
 Random draws stay in numpy, between these calls, in their order: numba accepts a ``numpy.random.Generator``
 but unboxes it in about 12 us a call, longer than the draws.  ``shapely.contains_xy`` (is a leg's end inside
 the walkable region) also stays outside.  Lengths in mm, times in s, angles in rad.
+
+They keep the GIL (no ``nogil``): each call is microseconds, and the emulator steps the world in a
+thread beside rclpy's executor, where a call that releases the GIL waits for it to come back
+(measured: the Table II run's stepping took 40 s instead of 24 s with ``nogil=True``).
 """
 from __future__ import annotations
 
@@ -19,7 +23,7 @@ from swarm_topo_ros.sim import track_kernels
 __all__ = ["plan_step", "wall_move", "wall_exit", "walk_legs", "after_leg", "leg_ends", "land", "refresh"]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def plan_step(stop_left: np.ndarray, until_stop: np.ndarray, zone: np.ndarray, dt: float, zone_p: int):
     """This step's time budget of each of the N agents: first finish stops, then move, maybe stop again.
 
@@ -60,7 +64,7 @@ def plan_step(stop_left: np.ndarray, until_stop: np.ndarray, zone: np.ndarray, d
     return budget, move_time, stops[:n_stop].copy(), wall[:n_wall].copy(), walk[:n_walk].copy()
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def wall_move(idx: np.ndarray, tmove: np.ndarray, speed: float, speed_factor: np.ndarray, exit_left: np.ndarray,
               s: np.ndarray, wdir: np.ndarray) -> np.ndarray:
     """Wall followers ``idx`` walk ``tmove`` (k,) s along the track, at most until their exit time: updates
@@ -79,7 +83,7 @@ def wall_move(idx: np.ndarray, tmove: np.ndarray, speed: float, speed_factor: np
     return leave[:n_leave].copy()
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def wall_exit(leave: np.ndarray, theta: np.ndarray, ring_offset: np.ndarray, ring_length: np.ndarray,
               gstart: np.ndarray, seg_ring: np.ndarray, start: np.ndarray, vec: np.ndarray, length: np.ndarray,
               ring: np.ndarray, s: np.ndarray, pos: np.ndarray, heading: np.ndarray, zone: np.ndarray,
@@ -102,7 +106,7 @@ def wall_exit(leave: np.ndarray, theta: np.ndarray, ring_offset: np.ndarray, rin
         exit_angle[a] = th
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def walk_legs(idx: np.ndarray, tmove: np.ndarray, speed: float, speed_factor: np.ndarray, seg_left: np.ndarray):
     """Random walkers ``idx``: the distance (k,) mm each walks in ``tmove`` (k,) s, and its first leg (k,) mm,
     to the end of its segment or of the step."""
@@ -115,7 +119,7 @@ def walk_legs(idx: np.ndarray, tmove: np.ndarray, speed: float, speed_factor: np
     return dist, leg1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def after_leg(idx: np.ndarray, leg: np.ndarray, caught: np.ndarray, seg_left: np.ndarray) -> np.ndarray:
     """Shorten the segments of ``idx`` by their legs (mm); returns the (k,) bool mask of the walkers whose
     segment ended there and who were not caught by the wall: they turn."""
@@ -126,7 +130,7 @@ def after_leg(idx: np.ndarray, leg: np.ndarray, caught: np.ndarray, seg_left: np
     return turn
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def leg_ends(pos: np.ndarray, heading: np.ndarray, idx: np.ndarray, length: np.ndarray):
     """Start (k, 2) and end (k, 2) mm of a straight leg of ``length`` (k,) mm of each agent ``idx``."""
     k = idx.size
@@ -140,7 +144,7 @@ def leg_ends(pos: np.ndarray, heading: np.ndarray, idx: np.ndarray, length: np.n
     return p0, p1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def land(idx: np.ndarray, p0: np.ndarray, p1: np.ndarray, out: np.ndarray, ring_offset: np.ndarray,
          gstart: np.ndarray, seg_ring: np.ndarray, start: np.ndarray, vec: np.ndarray, length: np.ndarray,
          s0: np.ndarray, eps_u: float, pos: np.ndarray, heading: np.ndarray, zone: np.ndarray, ring: np.ndarray,
@@ -175,7 +179,7 @@ def land(idx: np.ndarray, p0: np.ndarray, p1: np.ndarray, out: np.ndarray, ring_
     return caught, sign
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def refresh(zone: np.ndarray, zone_p: int, ring: np.ndarray, s: np.ndarray, pos: np.ndarray,
             ring_offset: np.ndarray, ring_length: np.ndarray, gstart: np.ndarray, seg_ring: np.ndarray,
             start: np.ndarray, vec: np.ndarray, length: np.ndarray) -> None:

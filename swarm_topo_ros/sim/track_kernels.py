@@ -6,6 +6,10 @@ four times in every step of the motion model; compiled, each is one pass.  Every
 same float64 operations in the same order as the numpy expressions they replace (numba compiles without
 fast-math: nothing is fused or reassociated), so the positions are the same bit for bit; ``test/sim``
 compares them with numpy definitions kept there.  Lengths in mm.
+
+They keep the GIL (no ``nogil``): each call is microseconds, and the emulator steps the world in a
+thread beside rclpy's executor, where a call that releases the GIL waits for it to come back
+(measured: the Table II run's stepping took 40 s instead of 24 s with ``nogil=True``).
 """
 from __future__ import annotations
 
@@ -15,7 +19,7 @@ from numba import njit
 __all__ = ["locate", "first_hit", "nearest"]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def locate(ring_offset: np.ndarray, ring_length: np.ndarray, gstart: np.ndarray, seg_ring: np.ndarray,
            start: np.ndarray, vec: np.ndarray, length: np.ndarray, ring: np.ndarray, s: np.ndarray):
     """Points at arclength ``s`` (k,) mm on rings ``ring`` (k,): positions (k, 2) and unit tangents (k, 2).
@@ -46,7 +50,7 @@ def locate(ring_offset: np.ndarray, ring_length: np.ndarray, gstart: np.ndarray,
     return pos, tan
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def first_hit(p0: np.ndarray, p1: np.ndarray, start: np.ndarray, vec: np.ndarray, length: np.ndarray,
               s0: np.ndarray, eps_u: float):
     """First crossing of each leg ``p0`` -> ``p1`` (k, 2) mm with the track's segments (``start``, ``vec``
@@ -83,7 +87,7 @@ def first_hit(p0: np.ndarray, p1: np.ndarray, start: np.ndarray, vec: np.ndarray
     return hit, seg, along
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True)
 def nearest(pos: np.ndarray, start: np.ndarray, vec: np.ndarray, length: np.ndarray, seg_ring: np.ndarray,
             s0: np.ndarray):
     """Nearest track point of each of ``pos`` (k, 2) mm: (ring (k,), arclength on it (k,) mm); on equal
