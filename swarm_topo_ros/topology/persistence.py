@@ -31,6 +31,7 @@ __all__ = [
     "persistent_betti",
     "landmark_components",
     "component_persistence",
+    "window_persistence",
     "describe",
 ]
 
@@ -196,11 +197,31 @@ def component_persistence(edges: np.ndarray, whole: Barcode | None = None) -> li
     can be judged against its own scale.  ``whole``: the barcode of all of
     ``edges`` if already computed; a complex of one component is returned as it.
     """
+    return window_persistence(edges, whole)[1]
+
+
+def window_persistence(edges: np.ndarray, whole: Barcode | None = None) -> tuple[Barcode, list[Barcode]]:
+    """The barcode of the whole complex of ``edges`` and one per connected component (:func:`component_persistence`).
+
+    A complex of several components is computed one component at a time, and its whole barcode is their
+    union: the flag complex of edges that never join two components is the disjoint union of the
+    components' flag complexes, and the homology of a disjoint union is the direct sum, at every filtration
+    value, so the diagrams are the same multiset of (birth, death) values as Ripser's on the whole matrix
+    (checked in test/topology/test_persistence.py); sorted as :func:`flag_persistence` sorts them.  The
+    whole Ripser run on 200 landmarks costs more than the runs on the components together.
+    ``whole``: the barcode of all of ``edges`` if already computed.
+    """
     edges = np.asarray(edges, dtype=np.float64)
     k, lab = landmark_components(edges)
-    if k == 1 and whole is not None:
-        return [whole]
-    return [flag_persistence(edges[np.ix_(lab == c, lab == c)]) for c in range(k)]
+    if k <= 1:  # no landmark: no component
+        bc = whole if whole is not None else flag_persistence(edges)
+        return bc, [bc] * k
+    comps = [flag_persistence(edges[np.ix_(lab == c, lab == c)]) for c in range(k)]
+    if whole is None:
+        whole = Barcode(h0=_as_intervals(np.vstack([bc.h0 for bc in comps])),
+                        h1=_as_intervals(np.vstack([bc.h1 for bc in comps])),
+                        filtration_end=max(bc.filtration_end for bc in comps))
+    return whole, comps
 
 
 def _plural(k: int, word: str, plural: str) -> str:

@@ -35,7 +35,7 @@ from .density import density_core
 from .estimate_record import TopologyEstimate
 from .event_graph import EventGraph, build_event_graph
 from .landmarks import maxmin_landmarks
-from .persistence import component_persistence, flag_persistence
+from .persistence import flag_persistence, window_persistence
 from .significance import (
     ComponentBars,
     Significance,
@@ -187,8 +187,11 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
     timings["witness"] = time.perf_counter() - tic
 
     tic = time.perf_counter()
-    barcode = flag_persistence(edges)
-    comps = component_persistence(edges, barcode) if params.per_component else [barcode]
+    if params.per_component:
+        barcode, comps = window_persistence(edges)
+    else:
+        barcode = flag_persistence(edges)
+        comps = [barcode]
     bars = [ComponentBars.from_barcode(bc) for bc in comps]
     sig = judge(bars, int(pool.size), int(lm.index.size), params, boundary=boundary)
     known = params.components_from_agent_groups and len(bars) == 1

@@ -121,3 +121,27 @@ def test_ripser_and_gudhi_engines_give_identical_barcodes():
             assert np.allclose(np.sort(ia, axis=0), np.sort(ib, axis=0))
         assert a.filtration_end == b.filtration_end
         assert np.isinf(a.h0[:, 1]).sum() == (2 if trial % 2 else 1)
+
+
+@pytest.mark.parametrize("blocks", [2, 3, 5])
+def test_whole_barcode_of_several_components_is_the_union_of_theirs(blocks):
+    """window_persistence computes the components one at a time; the whole barcode it builds from them is
+    the one Ripser gives on the whole matrix, value for value (ties and edges at 0 included)."""
+    from swarm_topo_ros.topology.persistence import landmark_components, window_persistence
+    rng = np.random.default_rng(blocks)
+    parts = [circle(rng, n=int(rng.integers(1, 40)), r=float(rng.uniform(0.3, 2.0))) for _ in range(blocks)]
+    parts[0] = parts[0][:1]  # one component of a single landmark
+    lab = np.concatenate([np.full(len(p), i) for i, p in enumerate(parts)])
+    pts = np.vstack(parts)
+    e = np.round(cdist(pts, pts), 2)  # ties
+    e[e < 0.1] = 0.0
+    e[lab[:, None] != lab[None, :]] = np.inf
+    order = rng.permutation(len(pts))  # components interleaved in landmark order
+    e = e[np.ix_(order, order)]
+    assert landmark_components(e)[0] == blocks
+    whole, comps = window_persistence(e)
+    ref = flag_persistence(e)
+    assert len(comps) == blocks
+    assert np.array_equal(whole.h0, ref.h0) and np.array_equal(whole.h1, ref.h1)
+    assert whole.filtration_end == ref.filtration_end
+    assert whole.h1.shape[0] > 0
