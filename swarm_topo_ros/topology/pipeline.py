@@ -46,7 +46,7 @@ from .significance import (
     vote,
     vote_decided,
 )
-from .witness import lazy_witness_edges
+from .witness import distinct_witnesses, lazy_witness_edges
 
 __all__ = ["EstimatePlan", "estimate", "plan_estimate", "estimate_window", "combine_estimate",
            "estimate_planned", "component_filter", "agent_event_time", "data_window", "events_needed_from"]
@@ -183,7 +183,9 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
     timings["maxmin"] = time.perf_counter() - tic
 
     tic = time.perf_counter()
-    edges = lazy_witness_edges(lm.distances, params.nu)
+    distinct = distinct_witnesses(graph.vertex[witnesses])
+    edges = lazy_witness_edges(lm.distances if distinct.size == witnesses.size else lm.distances[:, distinct],
+                               params.nu)
     timings["witness"] = time.perf_counter() - tic
 
     tic = time.perf_counter()

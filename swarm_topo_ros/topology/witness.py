@@ -21,7 +21,18 @@ import numpy as np
 
 from .kernels import lazy_witness_minmax, witness_offsets
 
-__all__ = ["nu_distance", "lazy_witness_edges", "lazy_witness_edges_bruteforce"]
+__all__ = ["nu_distance", "lazy_witness_edges", "lazy_witness_edges_bruteforce", "distinct_witnesses"]
+
+
+def distinct_witnesses(points: np.ndarray) -> np.ndarray:
+    """Positions (sorted, int64) of the first witness at each distinct point of ``points`` (n_w,) int
+    (e.g. the event graph's vertex of each witness event).
+
+    Witnesses at one point have the same distance to every landmark, so the same column of ``D``: each
+    edge value is a minimum over witnesses, and dropping a repeated column changes no value.  Events of
+    one agent at one time step are one vertex of the event graph (a tenth of a dense window's events)."""
+    _, first = np.unique(np.asarray(points).reshape(-1), return_index=True)
+    return np.sort(first).astype(np.int64)
 
 
 def nu_distance(dist: np.ndarray, nu: int) -> np.ndarray:

@@ -83,3 +83,19 @@ def test_lazy_witness_small_by_hand():
     e2 = lazy_witness_edges(d, 2)
     assert e2[0, 1] == 0.0 and e2[0, 2] == 3.0
     assert np.isinf(lazy_witness_edges(np.array([[1.0, np.inf], [np.inf, 1.0]]), 1)[0, 1])
+
+
+@pytest.mark.parametrize("nu", [0, 1, 2])
+def test_repeated_witnesses_change_no_edge(stream, nu):
+    """Witnesses at one graph vertex have one column of D: distinct_witnesses keeps the first of each, and
+    the lazy witness edges of the distinct columns are those of all of them, bit for bit."""
+    from swarm_topo_ros.topology.witness import distinct_witnesses
+    g = build_event_graph(stream)
+    cand = np.arange(len(stream))
+    d = maxmin_landmarks(g, cand, 30, seed=1).distances
+    dup = np.concatenate([d, d[:, ::7], d[:, :3]], axis=1)  # repeated columns, out of order
+    points = np.concatenate([g.vertex, g.vertex[::7], g.vertex[:3]])
+    keep = distinct_witnesses(points)
+    assert keep.size == np.unique(points).size and np.all(np.diff(keep) > 0)
+    assert np.array_equal(np.unique(points[keep]), np.unique(points))
+    np.testing.assert_array_equal(lazy_witness_edges(dup[:, keep], nu), lazy_witness_edges(dup, nu))
