@@ -37,6 +37,7 @@ from .event_graph import EventGraph, build_event_graph
 from .landmarks import maxmin_landmarks
 from .persistence import flag_persistence, window_persistence
 from .significance import (
+    CONFIDENT,
     ComponentBars,
     Significance,
     check_components,
@@ -49,7 +50,8 @@ from .significance import (
 from .witness import distinct_witnesses, lazy_witness_edges
 
 __all__ = ["EstimatePlan", "estimate", "plan_estimate", "estimate_window", "combine_estimate",
-           "estimate_planned", "component_filter", "agent_event_time", "data_window", "events_needed_from"]
+           "estimate_planned", "needs_confirming", "component_filter", "agent_event_time", "data_window",
+           "events_needed_from"]
 
 STAGES = ("graph", "maxmin", "witness", "persistence")
 
@@ -334,10 +336,19 @@ def _sig(est: TopologyEstimate) -> Significance:
     return est.significance
 
 
+def needs_confirming(plan: EstimatePlan, est: TopologyEstimate) -> bool:
+    """Whether ``plan``'s confirming window can change its estimate ``est`` (of the primary window): only a
+    confident estimate can be confirmed or demoted (:func:`.significance.confirm` keeps every reason of an
+    undetermined one, and an undetermined verdict always has one), so an undetermined one is final and its
+    confirming window is not computed, nor, when it was computed beside it, used."""
+    return plan.previous is not None and _sig(est).verdict == CONFIDENT
+
+
 def combine_estimate(plan: EstimatePlan, est: TopologyEstimate, prev: TopologyEstimate | None) -> TopologyEstimate:
-    """The estimate of ``plan`` from its windows' estimates (``prev``: the confirming one, or None)."""
+    """The estimate of ``plan`` from its windows' estimates (``prev``: the confirming one, or None; ignored
+    when :func:`needs_confirming` is False: an undetermined primary stays as it is)."""
     est.timings["graph"] += plan.choose_s
-    if not plan.confirm:
+    if not plan.confirm or (plan.previous is not None and not needs_confirming(plan, est)):
         return est
     if prev is not None:
         est.timings["confirm"] = sum(prev.timings.values())
@@ -368,9 +379,10 @@ def estimate(
     stream (:func:`data_window`), except under a motion of
     ``params.full_window_motions`` (WF), which uses all of it.  The result is
     judged by :func:`.significance.judge` and, with
-    ``params.confirm_previous_window``, confirmed on the disjoint window of the
-    same length just before (:func:`.significance.confirm`; seed + 1 there),
-    which must start at or after ``t_min`` (the phase start; None: the first event).
+    ``params.confirm_previous_window``, a confident result is confirmed on the disjoint
+    window of the same length just before (:func:`.significance.confirm`; seed + 1 there),
+    which must start at or after ``t_min`` (the phase start; None: the first event); an
+    undetermined one is final (:func:`needs_confirming`).
     The steps are :func:`plan_estimate`, :func:`estimate_window` for each
     window (independent: they may run in parallel) and :func:`combine_estimate`.
 
@@ -397,5 +409,5 @@ def estimate_planned(events: Events, params: TopologyParams, plan: EstimatePlan)
     """:func:`estimate` of ``plan`` (from :func:`plan_estimate` with the same ``params``), one window after
     the other."""
     est = estimate_window(events, params, plan)
-    prev = estimate_window(events, params, plan, previous=True) if plan.previous is not None else None
+    prev = estimate_window(events, params, plan, previous=True) if needs_confirming(plan, est) else None
     return combine_estimate(plan, est, prev)

@@ -164,7 +164,8 @@ def test_plan_windows_then_combine_is_the_estimate():
     want = estimate(ev, params, t_end=110.0, seed=4, t_min=20.0, motion="RW")
     assert (got.betti, got.verdict, got.confidence, got.reasons) == (want.betti, want.verdict, want.confidence,
                                                                       want.reasons)
-    assert got.window == want.window and got.previous_window == want.previous_window == prev
+    assert got.window == want.window and got.previous_window == want.previous_window
+    assert got.previous_window == (prev if newer.verdict == CONFIDENT else None)  # only a confident one is confirmed
     np.testing.assert_array_equal(got.edges, want.edges)
 
     no_room = plan_estimate(ev, params, t_end=110.0, seed=4, t_min=100.0, motion="RW")
@@ -249,3 +250,31 @@ def test_plan_rejects_a_settling_time_that_is_not_a_duration(settle):
     ev = random_walk_stream(n_agents=100, box=600.0, duration=10.0, seed=0)
     with pytest.raises(ValueError, match="settle"):
         plan_estimate(ev, dataclasses.replace(TOPOLOGY, settle=settle), motion="RW")
+
+
+def test_an_undetermined_estimate_is_not_confirmed():
+    """Only a confident estimate can be confirmed or demoted: an undetermined primary window is final, its
+    confirming window is not computed (estimate) and, where it was computed beside it (the base station's
+    workers), not used; a confident one carries its confirming window as before."""
+    from swarm_topo_ros.topology.pipeline import needs_confirming
+    ev = random_walk_stream(n_agents=100, box=500.0, duration=120.0)
+    params = dataclasses.replace(TOPOLOGY, window=40.0)
+    plan = plan_estimate(ev, params, t_end=110.0, seed=4, t_min=20.0, motion="RW")
+    newer, older = estimate_window(ev, params, plan), estimate_window(ev, params, plan, previous=True)
+    undecided = Significance(newer.betti, UNDETERMINED, 0.3, [REASON_AMBIGUOUS])
+    sure = Significance(newer.betti, CONFIDENT, 0.9, [])
+    und_in = dataclasses.replace(newer, significance=undecided, verdict=UNDETERMINED, confidence=0.3,
+                                 reasons=[REASON_AMBIGUOUS])
+    sure_in = dataclasses.replace(newer, significance=sure)
+    assert not needs_confirming(plan, und_in) and needs_confirming(plan, sure_in)
+    und = combine_estimate(plan, und_in, older)
+    assert (und.verdict, und.confidence, und.reasons) == (UNDETERMINED, 0.3, [REASON_AMBIGUOUS])
+    assert und.previous is None and und.previous_betti is None and "confirm" not in und.timings
+    conf = combine_estimate(plan, sure_in, older)
+    assert conf.previous is older and conf.previous_betti == older.betti
+    # estimate() computes the confirming window exactly when it is needed
+    for t_end in (60.0, 80.0, 100.0, 110.0):
+        est = estimate(ev, params, t_end=t_end, seed=4, t_min=20.0, motion="RW")
+        p = plan_estimate(ev, params, t_end=t_end, seed=4, t_min=20.0, motion="RW")
+        assert (est.previous is not None) == (p.previous is not None and est.significance is not None
+                                              and estimate_window(ev, params, p).verdict == CONFIDENT)
