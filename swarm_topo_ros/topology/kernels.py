@@ -114,9 +114,8 @@ def _sssp_buckets(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, src
     has its final distance (every relaxation from that bucket lands at least one bucket higher, float
     rounding included) and the buckets need no order inside.  ``head`` holds a power of two > max weight /
     width + 2 of slots (tentative distances span at most the largest weight), ``ent_v``/``ent_next`` at least
-    nnz + 2 entries (one per successful relaxation, and the one written last that may not be kept).  Each
-    vertex's distance is the minimum over its neighbours of their distance plus the weight, as in the heap
-    version: the same floats."""
+    nnz + 1 entries (one per successful relaxation).  Each vertex's distance is the minimum over its
+    neighbours of their distance plus the weight, as in the heap version: the same floats."""
     mask = head.size - 1  # a power of two: slot = bucket & mask
     settled[:] = False
     head[:] = -1
@@ -136,19 +135,14 @@ def _sssp_buckets(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, src
             settled[v] = True
             dv = dist[v]
             for k in range(indptr[v], indptr[v + 1]):
-                # branch-free relaxation (the comparison's outcome is unpredictable): the entry is
-                # written either way and kept only if the distance improved
                 u = indices[k]
                 nd = dv + data[k]
-                old = dist[u]
-                better = nd < old
-                dist[u] = nd if better else old
-                b = int(nd * inv_width) & mask
-                hb = head[b]
-                ent_v[n_ent], ent_next[n_ent] = u, hb
-                head[b] = n_ent if better else hb
-                n_ent += better
-                pending += better
+                if nd < dist[u]:
+                    dist[u] = nd
+                    b = int(nd * inv_width) & mask
+                    ent_v[n_ent], ent_next[n_ent], head[b] = u, head[b], n_ent
+                    n_ent += 1
+                    pending += 1
         cur += 1
 
 
@@ -169,7 +163,7 @@ def _workspace(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray):
     n_slots = 1 << int(np.ceil(np.log2(int(w_max * inv_width) + 3)))
     if n_slots > _SLOTS_PER_VERTEX * n + 1024:
         n_slots = 0
-    n_ent = indices.size + 2 if n_slots else 0
+    n_ent = indices.size + 1 if n_slots else 0
     n_heap = 0 if n_slots else n
     return (inv_width, np.empty(n_slots, dtype=np.int64), np.empty(n_ent, dtype=np.int64),
             np.empty(n_ent, dtype=np.int64), np.empty(n, dtype=np.bool_), np.empty(n_heap),
