@@ -30,7 +30,7 @@ def distinct_witnesses(points: np.ndarray) -> np.ndarray:
 
     Witnesses at one point have the same distance to every landmark, so the same column of ``D``: each
     edge value is a minimum over witnesses, and dropping a repeated column changes no value.  Events of
-    one agent at one time step are one vertex of the event graph (a tenth of a dense window's events)."""
+    one agent at one time step are one vertex of the event graph (10-17 % of a window's events on D1-D3)."""
     _, first = np.unique(np.asarray(points).reshape(-1), return_index=True)
     return np.sort(first).astype(np.int64)
 
