@@ -33,7 +33,7 @@ import numpy as np
 from swarm_topo_ros.defaults import INIT, MOTION, InitParams, MotionParams
 from swarm_topo_ros.sim import motion_kernels as K
 from swarm_topo_ros.sim.arena import Arena
-from swarm_topo_ros.sim.track import _EPS_U, Track
+from swarm_topo_ros.sim.track import EPS_U, Track
 
 ZONE_C = 0
 ZONE_P = 1
@@ -186,10 +186,8 @@ class Swarm:
         if leave.size == 0:
             return
         theta = self.rng.uniform(0.0, np.pi, leave.size)
-        tr = self.track
-        K.wall_exit(leave, theta, tr.ring_offset, tr.ring_length, tr.gstart, tr.ring, tr.start, tr.vec, tr.length,
-                    self.ring, self.s, self.pos, self.heading, self.zone, self.exit_left, log.exited,
-                    log.exit_angle, ZONE_C)
+        K.wall_exit(leave, theta, self.track.arrays, self.ring, self.s, self.pos, self.heading, self.zone,
+                    self.exit_left, log.exited, log.exit_angle, ZONE_C)
         self.seg_left[leave] = self.rng.exponential(self.params.segment_length, leave.size)
 
     def _step_walk(self, idx: np.ndarray, tmove: np.ndarray, log: StepLog) -> None:
@@ -223,9 +221,8 @@ class Swarm:
         if not out.any():
             self.pos[idx] = p1
             return out
-        tr = self.track
-        caught, sign = K.land(idx, p0, p1, out, tr.ring_offset, tr.gstart, tr.ring, tr.start, tr.vec, tr.length,
-                              tr.s0, _EPS_U, self.pos, self.heading, self.zone, self.ring, self.s, ZONE_P)
+        caught, sign = K.land(idx, p0, p1, out, self.track.arrays, EPS_U, self.pos, self.heading, self.zone,
+                              self.ring, self.s, ZONE_P)
         flat = sign == 0
         if flat.any():  # a heading perpendicular to the wall: either way along it
             sign[flat] = self.rng.choice([-1.0, 1.0], int(flat.sum()))
@@ -234,9 +231,7 @@ class Swarm:
         return out
 
     def _refresh_wall_positions(self) -> None:
-        tr = self.track
-        K.refresh(self.zone, ZONE_P, self.ring, self.s, self.pos, tr.ring_offset, tr.ring_length, tr.gstart,
-                  tr.ring, tr.start, tr.vec, tr.length)
+        K.refresh(self.zone, ZONE_P, self.ring, self.s, self.pos, self.track.arrays)
 
     @property
     def on_wall(self) -> np.ndarray:

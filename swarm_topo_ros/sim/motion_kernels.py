@@ -84,14 +84,13 @@ def wall_move(idx: np.ndarray, tmove: np.ndarray, speed: float, speed_factor: np
 
 
 @njit(cache=True)
-def wall_exit(leave: np.ndarray, theta: np.ndarray, ring_offset: np.ndarray, ring_length: np.ndarray,
-              gstart: np.ndarray, seg_ring: np.ndarray, start: np.ndarray, vec: np.ndarray, length: np.ndarray,
-              ring: np.ndarray, s: np.ndarray, pos: np.ndarray, heading: np.ndarray, zone: np.ndarray,
-              exit_left: np.ndarray, exited: np.ndarray, exit_angle: np.ndarray, zone_c: int) -> None:
+def wall_exit(leave: np.ndarray, theta: np.ndarray, track, ring: np.ndarray, s: np.ndarray, pos: np.ndarray,
+              heading: np.ndarray, zone: np.ndarray, exit_left: np.ndarray, exited: np.ndarray,
+              exit_angle: np.ndarray, zone_c: int) -> None:
     """Agents ``leave`` step off the wall at angles ``theta`` (k,) from its tangent (clipped into the open
-    interval (0, pi): exactly 0 would walk along the wall), into the region on its left."""
-    at, tan = track_kernels.locate(ring_offset, ring_length, gstart, seg_ring, start, vec, length, ring[leave],
-                                   s[leave])
+    interval (0, pi): exactly 0 would walk along the wall), into the region on its left.  ``track``: the
+    track's :attr:`~swarm_topo_ros.sim.track.Track.arrays`."""
+    at, tan = track_kernels.locate(track, ring[leave], s[leave])
     lo, hi = 1e-6, np.pi - 1e-6
     for t in range(leave.size):
         a = leave[t]
@@ -145,17 +144,16 @@ def leg_ends(pos: np.ndarray, heading: np.ndarray, idx: np.ndarray, length: np.n
 
 
 @njit(cache=True)
-def land(idx: np.ndarray, p0: np.ndarray, p1: np.ndarray, out: np.ndarray, ring_offset: np.ndarray,
-         gstart: np.ndarray, seg_ring: np.ndarray, start: np.ndarray, vec: np.ndarray, length: np.ndarray,
-         s0: np.ndarray, eps_u: float, pos: np.ndarray, heading: np.ndarray, zone: np.ndarray, ring: np.ndarray,
-         s: np.ndarray, zone_p: int):
+def land(idx: np.ndarray, p0: np.ndarray, p1: np.ndarray, out: np.ndarray, track, eps_u: float, pos: np.ndarray,
+         heading: np.ndarray, zone: np.ndarray, ring: np.ndarray, s: np.ndarray, zone_p: int):
     """End the legs of ``idx``: an agent whose leg ends inside the region (``out`` False) is at its end; one
     whose leg ends outside was caught by the wall where the leg first crosses the track (or, if no crossing
     is found, e.g. exactly through a vertex, at the track point nearest its end) and walks it in the
     direction of its heading.
 
     Returns (the caught agents (int64), the sign of their heading along the track (+1, -1, or 0 when
-    perpendicular: the caller draws it))."""
+    perpendicular: the caller draws it)).  ``track``: the track's :attr:`~swarm_topo_ros.sim.track.Track.arrays`."""
+    ring_offset, _, gstart, seg_ring, start, vec, length, s0 = track
     out_at = np.flatnonzero(out)
     hit, seg, along = track_kernels.first_hit(p0[out_at], p1[out_at], start, vec, length, s0, eps_u)
     miss = np.flatnonzero(~hit)
@@ -180,13 +178,11 @@ def land(idx: np.ndarray, p0: np.ndarray, p1: np.ndarray, out: np.ndarray, ring_
 
 
 @njit(cache=True)
-def refresh(zone: np.ndarray, zone_p: int, ring: np.ndarray, s: np.ndarray, pos: np.ndarray,
-            ring_offset: np.ndarray, ring_length: np.ndarray, gstart: np.ndarray, seg_ring: np.ndarray,
-            start: np.ndarray, vec: np.ndarray, length: np.ndarray) -> None:
-    """Positions (mm) of the agents on the wall from their track coordinates."""
+def refresh(zone: np.ndarray, zone_p: int, ring: np.ndarray, s: np.ndarray, pos: np.ndarray, track) -> None:
+    """Positions (mm) of the agents on the wall from their track coordinates (``track``: the track's
+    :attr:`~swarm_topo_ros.sim.track.Track.arrays`)."""
     on = np.flatnonzero(zone == zone_p)
     if on.size:
-        at, _ = track_kernels.locate(ring_offset, ring_length, gstart, seg_ring, start, vec, length, ring[on],
-                                     s[on])
+        at, _ = track_kernels.locate(track, ring[on], s[on])
         for t in range(on.size):
             pos[on[t], 0], pos[on[t], 1] = at[t, 0], at[t, 1]

@@ -9,6 +9,7 @@ handful of compiled loops (:mod:`.track_kernels`).
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +22,7 @@ from swarm_topo_ros.sim.arena import Arena, ArenaError
 
 #: Intersections closer than this to a leg's start (as a fraction of the
 #: leg) are ignored: an agent leaving the wall starts on the track.
-_EPS_U = 1e-9
+EPS_U = 1e-9
 
 
 @dataclass
@@ -85,6 +86,13 @@ class Track:
                    length=np.concatenate(lens), ring=ring, s0=s0, gstart=ring_offset[ring] + s0,
                    ring_length=ring_length, ring_offset=ring_offset)
 
+    @functools.cached_property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """(ring_offset, ring_length, gstart, ring, start, vec, length, s0): the arrays the compiled loops
+        (:mod:`.track_kernels`, :mod:`.motion_kernels`) take as one argument."""
+        return (self.ring_offset, self.ring_length, self.gstart, self.ring, self.start, self.vec, self.length,
+                self.s0)
+
     @property
     def n_rings(self) -> int:
         return int(self.ring_length.size)
@@ -95,9 +103,7 @@ class Track:
         ``s`` is wrapped modulo the ring's perimeter; tangents point in the
         ring's direction (region on the left).
         """
-        return track_kernels.locate(self.ring_offset, self.ring_length, self.gstart, self.ring, self.start,
-                                    self.vec, self.length, np.asarray(ring, dtype=np.int64),
-                                    np.asarray(s, dtype=np.float64))
+        return track_kernels.locate(self.arrays, np.asarray(ring, dtype=np.int64), np.asarray(s, dtype=np.float64))
 
     def first_hit(self, p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """First crossing of each leg p0 -> p1 (k, 2) with the track.
@@ -108,7 +114,7 @@ class Track:
         """
         return track_kernels.first_hit(np.ascontiguousarray(p0, dtype=np.float64),
                                        np.ascontiguousarray(p1, dtype=np.float64), self.start, self.vec,
-                                       self.length, self.s0, _EPS_U)
+                                       self.length, self.s0, EPS_U)
 
     def inside(self, pos: np.ndarray) -> np.ndarray:
         """(k,) bool: points (k, 2) strictly inside the region random walkers live in."""

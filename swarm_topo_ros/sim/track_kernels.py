@@ -20,13 +20,15 @@ __all__ = ["locate", "first_hit", "nearest"]
 
 
 @njit(cache=True)
-def locate(ring_offset: np.ndarray, ring_length: np.ndarray, gstart: np.ndarray, seg_ring: np.ndarray,
-           start: np.ndarray, vec: np.ndarray, length: np.ndarray, ring: np.ndarray, s: np.ndarray):
+def locate(arrays, ring: np.ndarray, s: np.ndarray):
     """Points at arclength ``s`` (k,) mm on rings ``ring`` (k,): positions (k, 2) and unit tangents (k, 2).
 
-    The track's arrays as in :class:`~swarm_topo_ros.sim.track.Track`; ``s`` is wrapped modulo the ring's
-    perimeter (``np.mod``: the divisor's sign), and a point wrapped past a ring's last segment belongs to it.
+    ``arrays``: the track's (ring_offset, ring_length, gstart, ring, start, vec, length, s0) as in
+    :class:`~swarm_topo_ros.sim.track.Track` (:attr:`~swarm_topo_ros.sim.track.Track.arrays`); ``s`` is wrapped
+    modulo the ring's perimeter (``np.mod``: the divisor's sign), and a point wrapped past a ring's last segment
+    belongs to it.
     """
+    ring_offset, ring_length, gstart, seg_ring, start, vec, length, _ = arrays
     k = ring.size
     pos = np.empty((k, 2))
     tan = np.empty((k, 2))

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from swarm_topo_ros.sim.arena import builtin_arena
-from swarm_topo_ros.sim.track import _EPS_U, Track
+from swarm_topo_ros.sim.track import EPS_U, Track
 
 
 def locate_ref(tr: Track, ring, s):
@@ -23,7 +23,7 @@ def first_hit_ref(tr: Track, p0, p1):
     with np.errstate(divide="ignore", invalid="ignore"):
         u = (qx * sy - qy * sx) / denom
         v = (qx * ry - qy * rx) / denom
-    ok = (denom != 0) & (u > _EPS_U) & (u <= 1.0) & (v >= 0.0) & (v <= 1.0)
+    ok = (denom != 0) & (u > EPS_U) & (u <= 1.0) & (v >= 0.0) & (v <= 1.0)
     u = np.where(ok, u, np.inf)
     seg = np.argmin(u, axis=1)
     rows = np.arange(len(p0))
