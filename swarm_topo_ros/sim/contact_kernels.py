@@ -2,7 +2,7 @@
 
 One step of :class:`~swarm_topo_ros.sim.encounters.EncounterDetector` used to be a ``scipy.spatial.cKDTree``
 built and queried for the pairs, and about twenty numpy calls to match them against the pairs seen before:
-0.3 ms a step for 250 agents, a third of a closed-loop run's simulation (2.5 s of 800 s of sim time, D3).
+0.27 ms a step for 250 agents, a third of a closed-loop run's simulation (2.1 s in 800 s of sim time, D3).
 Here the pairs come from a uniform grid of cells a little wider than the threshold (an agent's contacts lie
 in its own cell or the eight around it; cells hashed into O(m) slots) and the matching is one merge of two
 sorted key arrays.  The

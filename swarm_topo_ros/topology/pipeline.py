@@ -187,7 +187,7 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
     tic = time.perf_counter()
     distinct = distinct_witnesses(graph.vertex[witnesses])
     # np.take keeps the rows C-contiguous (``lm.distances[:, distinct]`` would be Fortran-ordered and be copied
-    # again by the compiled loops: 2.5 ms of a 20 ms stage)
+    # again for the compiled loops: 19.6 against 18.5 ms for the stage on a D3 window)
     edges = lazy_witness_edges(lm.distances if distinct.size == witnesses.size
                                else np.take(lm.distances, distinct, axis=1), params.nu)
     timings["witness"] = time.perf_counter() - tic
@@ -350,8 +350,10 @@ def combine_estimate(plan: EstimatePlan, est: TopologyEstimate, prev: TopologyEs
     """The estimate of ``plan`` from its windows' estimates (``prev``: the confirming one, or None; ignored
     when :func:`needs_confirming` is False: an undetermined primary stays as it is)."""
     est.timings["graph"] += plan.choose_s
-    if not plan.confirm or (plan.previous is not None and not needs_confirming(plan, est)):
+    if not plan.confirm:
         return est
+    if plan.previous is not None and not needs_confirming(plan, est):
+        return est  # undetermined before confirmation: final
     if prev is not None:
         est.timings["confirm"] = sum(prev.timings.values())
         est.previous_window = prev.window
