@@ -69,6 +69,9 @@ def main(argv=None) -> int:
     p.add_argument("--components-from-agent-groups", action=argparse.BooleanOptionalAction,
                    default=TOPOLOGY.components_from_agent_groups,
                    help="interior: one group of agents and a connected complex give one component; H1 alone judged")
+    p.add_argument("--join-met-pieces", action=argparse.BooleanOptionalAction,
+                   default=TOPOLOGY.join_met_pieces,
+                   help="interior: a complex in pieces whose agents met is one component; its pieces' loops add up")
     p.add_argument("--settle", type=float, default=TOPOLOGY.settle,
                    help="s: random-walk estimates read no events from the first SETTLE s of their phase")
     p.add_argument("--out", type=Path, required=True)
@@ -83,6 +86,7 @@ def main(argv=None) -> int:
                                   confirm_boundary_growth=a.confirm_boundary_growth,
                                   confirm_merged_components=a.confirm_merged_components,
                                   components_from_agent_groups=a.components_from_agent_groups,
+                                  join_met_pieces=a.join_met_pieces,
                                   settle=a.settle) for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:

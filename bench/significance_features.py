@@ -138,7 +138,7 @@ def main() -> None:
     ap.add_argument("--window", type=float, default=TOPOLOGY.window, help="s")
     ap.add_argument("--n-landmarks", default=str(TOPOLOGY.n_landmarks), help="comma list")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                    help="override a TopologyParams field (number or 'none'), e.g. window_agent_events=8")
+                    help="override a TopologyParams field (number, true/false or 'none'), e.g. window_agent_events=8")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, required=True)
     a = ap.parse_args()
@@ -147,7 +147,9 @@ def main() -> None:
     sets = {}
     for kv in a.set:
         k, _, v = kv.partition("=")
-        sets[k] = None if v.lower() == "none" else (int(v) if v.lstrip("-").isdigit() else float(v))
+        low = v.lower()
+        sets[k] = (None if low == "none" else low == "true" if low in ("true", "false")
+                   else int(v) if v.lstrip("-").isdigit() else float(v))
     d2 = builtin_arena("d2")
     density = defaults.PAPER_CASES[2].agents / d2.geometry.area
     specs = [{"kind": "generated", "arena_seed": s, "holes": holes[s % len(holes)], "seed": s, "density": density,

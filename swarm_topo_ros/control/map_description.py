@@ -50,7 +50,7 @@ The map states only what the encounter data can support (docs/mapping.md):
   larger holes).  "0 holes of at least 350 mm" does not deny a 250 mm one.
 - **passages**: "at least one narrow passage", claimed only on positive
   evidence: at least ``PASSAGE_SPLIT_SHARE`` of the run's periodic random-walk
-  barcodes split the free space (beta_0 > 1, ``PhaseRecord.n_split``).  In a
+  barcodes split the free space (beta_0 > 1 or a complex in pieces, ``PhaseRecord.n_split``).  In a
   room of several parts joined by narrow openings, few encounter chains cross
   an opening within a window, and the landmark complex splits there although
   every agent is in one group (the split is then undetermined as a

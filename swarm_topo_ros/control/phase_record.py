@@ -11,12 +11,13 @@ hold).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from swarm_topo_ros.topology.significance import CONFIDENT, UNDETERMINED, grown_trace
 
-__all__ = ["PhaseRecord", "betti_pair", "splits_free_space", "verdict_of"]
+__all__ = ["PhaseRecord", "betti_pair", "complex_pieces", "splits_free_space", "verdict_of"]
 
 
 def verdict_of(confident: bool | None) -> str | None:
@@ -24,10 +25,18 @@ def verdict_of(confident: bool | None) -> str | None:
     return None if confident is None else CONFIDENT if confident else UNDETERMINED
 
 
-def splits_free_space(betti: Sequence[int]) -> bool:
-    """Whether an estimate splits the free space into components (beta_0 > 1): counted over a phase's
-    periodic barcodes as evidence of a narrow passage (``PhaseRecord.n_split``, docs/mapping.md)."""
-    return len(betti) > 0 and int(betti[0]) > 1
+def splits_free_space(betti: Sequence[int], pieces: int = 1) -> bool:
+    """Whether an estimate splits the free space into components: beta_0 > 1, or a landmark complex in more
+    than one piece (``pieces``, :func:`complex_pieces`; with ``TopologyParams.join_met_pieces`` the pieces of
+    agents that met count as one component).  Counted over a phase's periodic barcodes as evidence of a
+    narrow passage (``PhaseRecord.n_split``, docs/mapping.md)."""
+    return (len(betti) > 0 and int(betti[0]) > 1) or int(pieces) > 1
+
+
+def complex_pieces(h0_deaths: Iterable[float]) -> int:
+    """Components of a landmark complex: its H0 bars that never die (deaths, s; a message's dimension-0
+    ``intervals``' ``death``, a barcode's ``h0[:, 1]``)."""
+    return sum(1 for d in h0_deaths if math.isinf(float(d)))
 
 
 def betti_pair(b: Sequence[int] | None) -> tuple[int, int] | None:

@@ -155,6 +155,20 @@ class TopologyParams:
     #: "Session 17" two confident maps became wrong (generated 23/23 -> 22/24 right): a split also
     #: signals a swarm not yet spread, and without it random walks agree early on missed holes.
     components_from_agent_groups: bool = False
+    #: Interior: a landmark complex in *pieces* (components of the complex, i.e. of the window's event
+    #: graph: sub-swarms that did not meet inside the window, common in the 10 s windows of dense
+    #: multi-room swarms) whose agents met earlier in the run is one component of the free space per
+    #: group of agents, and its loops are the pieces' loops, each piece judged on its own scale as any
+    #: component is (topology/significance.py ``check_components``).  Only when every excess component
+    #: is such a piece (no finite H0 feature: a split inside a connected complex stays undetermined, see
+    #: ``components_from_agent_groups``).  A hole between two pieces is seen by neither, so pieces are a
+    #: lower bound on the holes: pieces with no loop at all are undetermined (``REASON_PIECES_NO_LOOP``;
+    #: on the tuning maps of docs/accuracy.md "Session 21", generator 5116, two such (1, 0) random walks
+    #: made "0 holes" confident next to a 250 mm hole).  False: more pieces than groups is undetermined
+    #: (``REASON_SOCIAL``).  Default since session 21: on fresh held-out maps (generator 5290-5339, D3
+    #: 520-539, adaptive, clustered start) 21 -> 27 of 50 generated maps confident, every confident map
+    #: right at its stated resolution in both arms, the same two wrong at 200 mm; D3 16/20 either way.
+    join_met_pieces: bool = True
     #: The persistence threshold (s) up to which the resolution datasheet's ``resolved_hole_diameter``
     #: holds: the 95th percentile of the thresholds of its tuning trials at the paper's density (seeds
     #: 0-39, 800 mm room, holes 200-400 mm, 160 trials: median 3.63 s, 95th percentile 4.16 s).  An

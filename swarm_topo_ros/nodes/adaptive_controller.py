@@ -56,6 +56,7 @@ from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
 from swarm_topo_ros.defaults import MOTION_TAU_EXIT, ROS
 from swarm_topo_ros.nodes.adaptive_params import PREFIX, declare_adaptive_params
 from swarm_topo_ros.nodes.controller_common import ControllerNodeBase, controller_main, wire_controller
+from swarm_topo_ros.nodes.convert import barcode_pieces
 from swarm_topo_ros.nodes.params import freeze_use_sim_time, read_only
 from swarm_topo_ros.nodes.qos import barcode_qos
 from swarm_topo_ros.protocol.adaptive_loop import EXTEND, FINISH, AdaptiveLoop
@@ -158,7 +159,8 @@ class AdaptiveControllerNode(ControllerNodeBase):
         if betti is None:
             raise RuntimeError(f"the barcode for sim t = {T:g} s has no Betti numbers")
         d = self.loop.decide(T, betti, int(msg.n_events_window), float(msg.window_end) - float(msg.window_start),
-                             msg.verdict or CONFIDENT, float(msg.persistence_threshold), list(msg.previous_betti))
+                             msg.verdict or CONFIDENT, float(msg.persistence_threshold), list(msg.previous_betti),
+                             barcode_pieces(msg))
         if d.kind == EXTEND:
             sw.phase = d.phase
             self.output.publish(sw, self.t_sim)

@@ -3,8 +3,8 @@
 Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``):
     n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
     min_persistence_fraction (double), subsamples (int, >= 1), subsample_quorum (int; 0 = a majority of
-    subsamples), confirm_boundary_growth, confirm_merged_components, components_from_agent_groups (bool):
-    the estimate's ``TopologyParams``.
+    subsamples), confirm_boundary_growth, confirm_merged_components, components_from_agent_groups,
+    join_met_pieces (bool): the estimate's ``TopologyParams``.
     seed (int): seed of the witness subsample and the first landmark.
     barcode_period (double, s of sim time): period of the periodic barcodes.
     tag_qos_depth (int): depth of the tag subscription when ``tag_keep_all`` is false.
@@ -86,7 +86,10 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
                                          "components (sub-swarms since mixed) confirms")),
         components_from_agent_groups=bool(p("components_from_agent_groups", TOPOLOGY.components_from_agent_groups,
                                             "interior: one group of agents and a connected complex give one "
-                                            "component; the H1 bars alone are judged")))
+                                            "component; the H1 bars alone are judged")),
+        join_met_pieces=bool(p("join_met_pieces", TOPOLOGY.join_met_pieces,
+                               "interior: a complex in pieces whose agents met is one component per group; "
+                               "the pieces' loops add up")))
     quorum(topology.subsamples, topology.subsample_quorum)  # ValueError naming the setting
     seed = int(p("seed", 0, "seed of the witness subsample and the first landmark"))
     period = float(p("barcode_period", ROS.barcode_period, "sim-time period of the barcodes, s"))

@@ -16,13 +16,14 @@ from std_msgs.msg import Header
 
 from swarm_topo_msgs.msg import Barcode, EncounterTag, PersistenceInterval
 
+from ..control.phase_record import complex_pieces
 from ..jsonio import json_number
 from ..protocol.tag_admission import REASONS
 from ..timebase import ns_to_seconds, ns_to_stamp, seconds_to_ns, stamp_to_ns
 
 __all__ = [
     "time_to_ns", "ns_to_time", "seconds_to_time", "time_to_seconds",
-    "make_tag", "tags_to_arrays", "estimate_to_barcode", "barcode_to_dict", "barcode_rejections",
+    "make_tag", "tags_to_arrays", "estimate_to_barcode", "barcode_to_dict", "barcode_rejections", "barcode_pieces",
 ]
 
 
@@ -118,6 +119,11 @@ def barcode_rejections(msg: Barcode) -> dict[str, int]:
     out = dict.fromkeys(REASONS, 0)
     out.update({str(r): int(c) for r, c in zip(msg.rejected_reasons, msg.rejected_counts)})
     return out
+
+
+def barcode_pieces(msg: Barcode) -> int:
+    """Components of the landmark complex a Barcode describes: its dimension-0 bars that never die."""
+    return complex_pieces(iv.death for iv in msg.intervals if iv.dimension == 0)
 
 
 def barcode_to_dict(msg: Barcode) -> dict:

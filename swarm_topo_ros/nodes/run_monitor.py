@@ -35,7 +35,7 @@ from rclpy.node import Node
 from swarm_topo_msgs.msg import Barcode, ControllerPhase, RecorderStatus, SwarmStatus
 from swarm_topo_ros.control.phase_record import splits_free_space
 from swarm_topo_ros.defaults import ROS
-from swarm_topo_ros.nodes.convert import barcode_rejections, barcode_to_dict, time_to_seconds
+from swarm_topo_ros.nodes.convert import barcode_pieces, barcode_rejections, barcode_to_dict, time_to_seconds
 from swarm_topo_ros.nodes.ground_truth import cdr_to_positions
 from swarm_topo_ros.nodes.qos import barcode_qos, ground_truth_qos, phase_qos, recorder_status_qos, status_qos
 from swarm_topo_ros.protocol.barcode_latency import BarcodeLatency
@@ -152,7 +152,7 @@ class RunMonitorNode(Node):
         elif msg.phase:
             tally = self.periodic.setdefault(msg.phase, [0, 0])
             tally[0] += 1
-            tally[1] += splits_free_space(msg.betti)
+            tally[1] += splits_free_space(msg.betti, barcode_pieces(msg))
 
     def _on_phase(self, msg: ControllerPhase) -> None:
         if msg.finished:

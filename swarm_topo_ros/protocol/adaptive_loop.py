@@ -89,17 +89,19 @@ class AdaptiveLoop:
         return None if self.finished else self.phase.t_end
 
     def decide(self, t: float, betti: tuple[int, int], n_events: int, window: float, verdict: str,
-               threshold: float | None = None, previous_betti: Sequence[int] | None = None) -> Decision:
+               threshold: float | None = None, previous_betti: Sequence[int] | None = None,
+               pieces: int = 1) -> Decision:
         """Take the periodic barcode at decision time ``t`` (s): its Betti numbers, the events in its
-        window, the window's length (s), its verdict, its persistence threshold (s, None: not known) and
-        its confirming window's Betti numbers (None or empty: none, or not known)."""
+        window, the window's length (s), its verdict, its persistence threshold (s, None: not known), its
+        confirming window's Betti numbers (None or empty: none, or not known) and the components of its
+        landmark complex (:func:`~swarm_topo_ros.control.phase_record.complex_pieces`)."""
         if self.finished:
             raise RuntimeError(f"the adaptive run is over; no decision at t = {t:g} s")
         betti = (int(betti[0]), int(betti[1]))
         prev = betti_pair(previous_betti)
         confident = verdict == CONFIDENT
         self._periodic += 1
-        self._split += splits_free_space(betti)
+        self._split += splits_free_space(betti, pieces)
         if not self.policy.observe(Observation(t, betti, int(n_events), float(window), confident, prev)):
             self.phase = dataclasses.replace(self.phase, t_end=self.next_time(t))
             return Decision(EXTEND, self.phase, self.index)

@@ -20,7 +20,7 @@ import numpy as np
 
 from swarm_topo_ros.control.adaptive import AdaptiveParams
 from swarm_topo_ros.control.map_description import describe_map, judge_map, map_matches
-from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair
+from swarm_topo_ros.control.phase_record import PhaseRecord, betti_pair, complex_pieces
 from swarm_topo_ros.defaults import (
     ENCOUNTER,
     EXPLORED,
@@ -144,7 +144,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             res.barcodes.append([round(t, 6), loop.phase.motion, [int(b) for b in est.betti], est.verdict,
                                  float(est.threshold), round(float(est.window[0]), 6), list(est.reasons)])
             decision = loop.decide(t, tuple(est.betti), n_ev, win, est.verdict, float(est.threshold),
-                                   est.previous_betti)
+                                   est.previous_betti, complex_pieces(est.barcode.h0[:, 1]))
             if decision.kind == EXTEND:
                 _publish(barcodes, decision.index, decision.phase, t)
                 continue

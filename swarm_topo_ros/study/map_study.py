@@ -59,6 +59,7 @@ class MapTrial:
     confirm_boundary_growth: bool = defaults.TOPOLOGY.confirm_boundary_growth
     confirm_merged_components: bool = defaults.TOPOLOGY.confirm_merged_components
     components_from_agent_groups: bool = defaults.TOPOLOGY.components_from_agent_groups
+    join_met_pieces: bool = defaults.TOPOLOGY.join_met_pieces
     settle: float = defaults.TOPOLOGY.settle
 
 
@@ -108,6 +109,7 @@ def run_map_trial(trial: MapTrial) -> dict:
                                    confirm_boundary_growth=trial.confirm_boundary_growth,
                                    confirm_merged_components=trial.confirm_merged_components,
                                    components_from_agent_groups=trial.components_from_agent_groups,
+                                   join_met_pieces=trial.join_met_pieces,
                                    settle=trial.settle)
     res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed,
                    judge_windows=True)

@@ -207,7 +207,7 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
         if known and groups == 1:  # one component, known from the encounters: judge the H1 bars alone
             sig = judge(known_components(bars), int(pool.size), int(lm.index.size), params)
         else:
-            sig = check_components(sig, groups)
+            sig = check_components(sig, groups, len(bars) if params.join_met_pieces else None)
     # threshold reported: the floor of the component with the most bars (the largest)
     main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
     threshold = params.min_persistence_fraction * main.filtration_end

@@ -82,8 +82,9 @@ REASON_OPEN_BOUNDARY = "a wall not yet traced round (fewer loops than components
 REASON_SOCIAL = "more components than groups of agents that have not met (sub-swarms not yet mixed)"
 REASON_UNACCOUNTED = "tags not accounted for by the swarm"
 REASON_SPLIT_VOTE = "no majority of the window's subsamples agree"
+REASON_PIECES_NO_LOOP = "the complex is in pieces with no loop (holes between the pieces are not seen)"
 REASONS = (REASON_FEW_EVENTS, REASON_AMBIGUOUS, REASON_NO_COMPLEX, REASON_UNCONFIRMED, REASON_NO_SECOND,
-           REASON_OPEN_BOUNDARY, REASON_SOCIAL, REASON_UNACCOUNTED, REASON_SPLIT_VOTE)
+           REASON_OPEN_BOUNDARY, REASON_SOCIAL, REASON_UNACCOUNTED, REASON_SPLIT_VOTE, REASON_PIECES_NO_LOOP)
 
 
 @dataclass(frozen=True)
@@ -283,7 +284,7 @@ def known_components(components: list[ComponentBars]) -> list[ComponentBars]:
     return [ComponentBars(h1=c.h1, h0=np.zeros(0), scale=c.scale) for c in components]
 
 
-def check_components(sig: Significance, groups: int) -> Significance:
+def check_components(sig: Significance, groups: int, pieces: int | None = None) -> Significance:
     """Interior (RW / NM): undetermined when beta_0 exceeds ``groups``, the groups of agents whose
     encounters do not join them (:func:`~.agent_groups.agent_groups` over the estimate's span).
 
@@ -292,9 +293,22 @@ def check_components(sig: Significance, groups: int) -> Significance:
     encounter metric, not a wall.  Issue 20 saw a confident (2, 0) at t = 60 s in a 1 m square with
     one round hole (510 agents, clustered start, RW); on 40 held-out runs of that room every estimate
     with beta_0 > 1 had a single agent group over its 20 s span (docs/accuracy.md).  No parameter.
+
+    ``pieces`` (``TopologyParams.join_met_pieces``): the components of the landmark complex.  When every
+    component the estimate counts is such a piece (beta_0 = ``pieces``: no finite H0 bar is a feature),
+    the pieces are sub-swarms of ``groups`` components of the free space, and each piece's loops are
+    loops of the free space: the estimate is (``groups``, beta_1) and keeps its verdict.  The pieces'
+    regions are disjoint, so their holes add up, but a hole between two pieces is seen by neither: the
+    pieces are a lower bound on the holes, and pieces with no loop at all deny none
+    (:data:`REASON_PIECES_NO_LOOP`, undetermined).
     """
     if sig.betti[0] <= max(groups, 1):
         return sig
+    if pieces is not None and groups >= 1 and sig.betti[0] == pieces:
+        if sig.betti[1] == 0:
+            return Significance((int(groups), 0), UNDETERMINED, min(sig.confidence, 0.49),
+                                sig.reasons + [REASON_PIECES_NO_LOOP], sig.margin)
+        return Significance((int(groups), sig.betti[1]), sig.verdict, sig.confidence, list(sig.reasons), sig.margin)
     return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49), sig.reasons + [REASON_SOCIAL],
                         sig.margin)
 

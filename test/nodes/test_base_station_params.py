@@ -35,6 +35,8 @@ def test_subsamples_and_quorum_reach_the_estimate(tmp_path):
     assert not _declare(tmp_path).topology.confirm_merged_components
     assert _declare(tmp_path, components_from_agent_groups=True).topology.components_from_agent_groups
     assert not _declare(tmp_path).topology.components_from_agent_groups
+    assert _declare(tmp_path).topology.join_met_pieces  # the default since session 21
+    assert not _declare(tmp_path, join_met_pieces=False).topology.join_met_pieces
 
 
 def test_an_impossible_quorum_is_refused_with_the_reason(tmp_path):

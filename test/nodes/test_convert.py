@@ -23,3 +23,16 @@ def test_the_confirming_windows_betti_numbers_travel_with_the_barcode():
     # an estimate with no confirming window sends an empty list, which reads back as "none"
     none = barcode_to_dict(estimate_to_barcode(_estimate(None)))
     assert none["previous_betti"] == [] and betti_pair(none["previous_betti"]) is None
+
+
+def test_the_pieces_of_the_complex_travel_as_its_bars_that_never_die():
+    """A joined estimate (beta_0 1, two pieces: ``join_met_pieces``) still shows its pieces in the message."""
+    import dataclasses
+
+    from swarm_topo_ros.nodes.convert import barcode_pieces
+
+    bars = Barcode(h0=np.array([[0.0, np.inf], [0.0, np.inf], [0.0, 1.5]]), h1=np.array([[1.0, 4.0]]),
+                   filtration_end=20.0)
+    msg = estimate_to_barcode(dataclasses.replace(_estimate(None), betti=(1, 1), barcode=bars), motion="RW")
+    assert barcode_pieces(msg) == 2 and list(msg.betti) == [1, 1]
+    assert barcode_pieces(estimate_to_barcode(_estimate(None))) == 0  # no bars at all

@@ -32,6 +32,14 @@ def test_each_ended_phase_counts_its_periodic_barcodes_and_those_that_split_the_
     assert [r.to_dict()["n_split"] for r in loop.records] == [1, 2]
 
 
+def test_a_complex_in_pieces_splits_the_free_space_whatever_its_beta_0():
+    """``join_met_pieces`` gives beta_0 = 1 to a complex in two pieces whose agents met: still a split."""
+    loop = AdaptiveLoop(FAST, 10.0)
+    for t, b, pieces in ((10.0, (1, 0), 2), (20.0, (1, 0), 1)):
+        d = loop.decide(t, b, 100, 10.0, "confident", pieces=pieces)
+    assert d.kind == SWITCH and (d.ended.n_periodic, d.ended.n_split) == (2, 1)
+
+
 def test_max_duration_finishes_and_no_decision_after():
     loop = AdaptiveLoop(FAST, 10.0)
     t, d = 0.0, None

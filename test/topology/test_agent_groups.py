@@ -8,7 +8,7 @@ import numpy as np
 from swarm_topo_ros.defaults import TOPOLOGY
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.topology.agent_groups import agent_groups
-from swarm_topo_ros.topology.significance import REASON_SOCIAL, Significance, check_components
+from swarm_topo_ros.topology.significance import REASON_PIECES_NO_LOOP, REASON_SOCIAL, Significance, check_components
 
 
 def ev(rows) -> Events:
@@ -33,6 +33,22 @@ def test_more_components_than_groups_is_undetermined_and_says_why():
     assert out.verdict == "undetermined" and out.reasons == [REASON_SOCIAL] and out.confidence == 0.49
     assert out.betti == (2, 0)
     assert check_components(sig, 2) is sig and check_components(Significance((1, 1), "confident", 0.9), 0).verdict == "confident"
+
+
+def test_pieces_of_agents_that_met_are_one_component_with_their_loops():
+    sig = Significance((2, 1), "confident", 0.8)
+    joined = check_components(sig, 1, pieces=2)
+    assert joined.betti == (1, 1) and joined.verdict == "confident" and joined.confidence == 0.8 and not joined.reasons
+    doubt = check_components(Significance((2, 1), "undetermined", 0.3, ["x"]), 1, pieces=2)
+    assert doubt.betti == (1, 1) and doubt.verdict == "undetermined" and doubt.reasons == ["x"]
+    assert check_components(Significance((3, 1), "confident", 0.8), 2, pieces=3).betti == (2, 1)
+    # pieces are a lower bound on the holes: with no loop in any piece they deny none
+    bare = check_components(Significance((2, 0), "confident", 0.8), 1, pieces=2)
+    assert bare.betti == (1, 0) and bare.verdict == "undetermined" and bare.reasons == [REASON_PIECES_NO_LOOP]
+    # a finite H0 feature (beta_0 above the pieces) or no pieces given: the sub-swarm rule as before
+    for out in (check_components(Significance((3, 0), "confident", 0.8), 1, pieces=2), check_components(sig, 1)):
+        assert out.verdict == "undetermined" and REASON_SOCIAL in out.reasons and out.betti[0] > 1
+    assert check_components(sig, 2, pieces=2) is sig
 
 
 def test_the_pipeline_names_a_social_split_and_keeps_a_physical_one():
@@ -95,11 +111,43 @@ def test_the_run_history_makes_a_later_split_social():
         rows.append((round(float(t), 1), int(a), int(b)))
     crossing = [(1.0, 0, 12)]
     events = ev(crossing + rows)
-    alone = estimate(events, TOPOLOGY, t_end=60.0, seed=0, t_min=20.0, motion="RW")
-    hist = estimate(events, TOPOLOGY, t_end=60.0, seed=0, t_min=20.0, motion="RW",
+    apart = dataclasses.replace(TOPOLOGY, join_met_pieces=False)  # the sub-swarm rule alone
+    alone = estimate(events, apart, t_end=60.0, seed=0, t_min=20.0, motion="RW")
+    hist = estimate(events, apart, t_end=60.0, seed=0, t_min=20.0, motion="RW",
                     agent_labels=run_labels(events, 60.0))
     assert alone.betti[0] == 2 and REASON_SOCIAL not in alone.reasons
     assert hist.betti == alone.betti and REASON_SOCIAL in hist.reasons and hist.verdict == "undetermined"
+
+
+def test_join_met_pieces_joins_the_pieces_of_one_group_and_keeps_separate_rooms():
+    """``join_met_pieces``: two cliques that met once before the window make a complex in two pieces, one
+    component of free space with the pieces' loops; two rooms nobody crossed stay two components."""
+    from shapely.geometry import MultiPolygon, box
+
+    from swarm_topo_ros.defaults import INIT
+    from swarm_topo_ros.sim.arena import make_arena
+    from swarm_topo_ros.sim.run import simulate
+    from swarm_topo_ros.topology.agent_groups import run_labels
+    from swarm_topo_ros.topology.pipeline import estimate
+
+    join = dataclasses.replace(TOPOLOGY, join_met_pieces=True)
+    apart = dataclasses.replace(TOPOLOGY, join_met_pieces=False)
+    rng = np.random.default_rng(0)
+    rows = [(1.0, 0, 12)]
+    for t in np.arange(20.0, 60.0, 0.1):
+        a, b = rng.choice(12, 2, replace=False) + 12 * int(rng.integers(2))
+        rows.append((round(float(t), 1), int(a), int(b)))
+    events = ev(rows)
+    labels = run_labels(events, 60.0)
+    before = estimate(events, apart, t_end=60.0, seed=0, t_min=20.0, motion="RW", agent_labels=labels)
+    after = estimate(events, join, t_end=60.0, seed=0, t_min=20.0, motion="RW", agent_labels=labels)
+    assert before.betti[0] == 2 and REASON_SOCIAL in before.reasons and before.n_components_kept == 2
+    assert after.betti == (1, before.betti[1]) and REASON_SOCIAL not in after.reasons
+    assert (REASON_PIECES_NO_LOOP in after.reasons) == (after.betti[1] == 0)
+    assert int(np.isinf(after.barcode.h0[:, 1]).sum()) == 2  # the barcode still shows both pieces
+    two = make_arena(MultiPolygon([box(-500, -250, -50, 250), box(50, -250, 500, 250)]), "two-rooms", "test")
+    ev2 = simulate(two, 240, 60.0, "RW", seed=1, init=dataclasses.replace(INIT, mode="uniform")).events
+    assert estimate(ev2, join, t_end=60.0, seed=1, motion="RW", agent_labels=run_labels(ev2, 60.0)).betti[0] == 2
 
 
 def test_one_group_of_agents_fixes_the_component_count_of_a_connected_complex():
@@ -115,7 +163,7 @@ def test_one_group_of_agents_fixes_the_component_count_of_a_connected_complex():
     from swarm_topo_ros.topology.pipeline import estimate
     from swarm_topo_ros.topology.significance import ComponentBars, judge, known_components
 
-    known = dataclasses.replace(TOPOLOGY, components_from_agent_groups=True)
+    known = dataclasses.replace(TOPOLOGY, components_from_agent_groups=True, join_met_pieces=False)
     room = make_arena(box(-500, -500, 500, 500).difference(Point(0, 0).buffer(220, quad_segs=64)), "sq440", "test")
     ev_room = simulate(room, 510, 60.0, "RW", seed=306).events
     before = estimate(ev_room, TOPOLOGY, t_end=60.0, seed=306, motion="RW")
