@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -14,6 +15,29 @@ from swarm_topo_ros.topology.significance import REASON_PIECES_NO_LOOP, REASON_S
 def ev(rows) -> Events:
     t, a, b = np.asarray(rows, dtype=np.float64).T
     return Events.from_arrays(t, a.astype(np.int64), b.astype(np.int64))
+
+
+def cliques_that_met() -> Events:
+    """Two cliques of 12 agents meeting only inside from 20 to 60 s; agents 0 and 12 met once, at t = 1 s."""
+    rng = np.random.default_rng(0)
+    rows = [(1.0, 0, 12)]
+    for t in np.arange(20.0, 60.0, 0.1):
+        a, b = rng.choice(12, 2, replace=False) + 12 * int(rng.integers(2))
+        rows.append((round(float(t), 1), int(a), int(b)))
+    return ev(rows)
+
+
+@functools.lru_cache(maxsize=1)
+def two_rooms_events() -> Events:
+    """60 s of RW in two separate rooms from a uniform start (240 agents, seed 1): two physical components."""
+    from shapely.geometry import MultiPolygon, box
+
+    from swarm_topo_ros.defaults import INIT
+    from swarm_topo_ros.sim.arena import make_arena
+    from swarm_topo_ros.sim.run import simulate
+
+    two = make_arena(MultiPolygon([box(-500, -250, -50, 250), box(50, -250, 500, 250)]), "two-rooms", "test")
+    return simulate(two, 240, 60.0, "RW", seed=1, init=dataclasses.replace(INIT, mode="uniform")).events
 
 
 def test_groups_join_through_any_encounter_of_the_span():
@@ -54,9 +78,8 @@ def test_pieces_of_agents_that_met_are_one_component_with_their_loops():
 def test_the_pipeline_names_a_social_split_and_keeps_a_physical_one():
     """A single room from a clustered start, where the estimate splits the swarm (seed 306 of the
     held-out runs of docs/accuracy.md), against two separate rooms from a uniform start."""
-    from shapely.geometry import MultiPolygon, Point, box
+    from shapely.geometry import Point, box
 
-    from swarm_topo_ros.defaults import INIT
     from swarm_topo_ros.sim.arena import make_arena
     from swarm_topo_ros.sim.run import simulate
     from swarm_topo_ros.topology.pipeline import estimate
@@ -67,8 +90,7 @@ def test_the_pipeline_names_a_social_split_and_keeps_a_physical_one():
     off = estimate(ev, dataclasses.replace(TOPOLOGY, physical_components=False), t_end=60.0, seed=306, motion="RW")
     assert on.betti == off.betti and on.betti[0] >= 2
     assert REASON_SOCIAL in on.reasons and REASON_SOCIAL not in off.reasons and on.verdict == "undetermined"
-    two = make_arena(MultiPolygon([box(-500, -250, -50, 250), box(50, -250, 500, 250)]), "two-rooms", "test")
-    ev2 = simulate(two, 240, 60.0, "RW", seed=1, init=dataclasses.replace(INIT, mode="uniform")).events
+    ev2 = two_rooms_events()
     phys = estimate(ev2, TOPOLOGY, t_end=60.0, seed=1, motion="RW")
     assert phys.betti[0] == 2 and REASON_SOCIAL not in phys.reasons
 
@@ -122,22 +144,12 @@ def test_the_run_history_makes_a_later_split_social():
 def test_join_met_pieces_joins_the_pieces_of_one_group_and_keeps_separate_rooms():
     """``join_met_pieces``: two cliques that met once before the window make a complex in two pieces, one
     component of free space with the pieces' loops; two rooms nobody crossed stay two components."""
-    from shapely.geometry import MultiPolygon, box
-
-    from swarm_topo_ros.defaults import INIT
-    from swarm_topo_ros.sim.arena import make_arena
-    from swarm_topo_ros.sim.run import simulate
     from swarm_topo_ros.topology.agent_groups import run_labels
     from swarm_topo_ros.topology.pipeline import estimate
 
     join = dataclasses.replace(TOPOLOGY, join_met_pieces=True)
     apart = dataclasses.replace(TOPOLOGY, join_met_pieces=False)
-    rng = np.random.default_rng(0)
-    rows = [(1.0, 0, 12)]
-    for t in np.arange(20.0, 60.0, 0.1):
-        a, b = rng.choice(12, 2, replace=False) + 12 * int(rng.integers(2))
-        rows.append((round(float(t), 1), int(a), int(b)))
-    events = ev(rows)
+    events = cliques_that_met()
     labels = run_labels(events, 60.0)
     before = estimate(events, apart, t_end=60.0, seed=0, t_min=20.0, motion="RW", agent_labels=labels)
     after = estimate(events, join, t_end=60.0, seed=0, t_min=20.0, motion="RW", agent_labels=labels)
@@ -145,8 +157,7 @@ def test_join_met_pieces_joins_the_pieces_of_one_group_and_keeps_separate_rooms(
     assert after.betti == (1, before.betti[1]) and REASON_SOCIAL not in after.reasons
     assert (REASON_PIECES_NO_LOOP in after.reasons) == (after.betti[1] == 0)
     assert int(np.isinf(after.barcode.h0[:, 1]).sum()) == 2  # the barcode still shows both pieces
-    two = make_arena(MultiPolygon([box(-500, -250, -50, 250), box(50, -250, 500, 250)]), "two-rooms", "test")
-    ev2 = simulate(two, 240, 60.0, "RW", seed=1, init=dataclasses.replace(INIT, mode="uniform")).events
+    ev2 = two_rooms_events()
     assert estimate(ev2, join, t_end=60.0, seed=1, motion="RW", agent_labels=run_labels(ev2, 60.0)).betti[0] == 2
 
 
@@ -154,9 +165,8 @@ def test_one_group_of_agents_fixes_the_component_count_of_a_connected_complex():
     """``components_from_agent_groups``: the seed-306 room's split (a long finite H0 bar in one connected
     landmark complex, every agent in one group) is one component, its H1 bars judged alone; two separate
     rooms (two groups) and a complex in two pieces are judged as before."""
-    from shapely.geometry import MultiPolygon, Point, box
+    from shapely.geometry import Point, box
 
-    from swarm_topo_ros.defaults import INIT
     from swarm_topo_ros.sim.arena import make_arena
     from swarm_topo_ros.sim.run import simulate
     from swarm_topo_ros.topology.agent_groups import run_labels
@@ -174,14 +184,8 @@ def test_one_group_of_agents_fixes_the_component_count_of_a_connected_complex():
     bars = [ComponentBars.from_barcode(after.barcode)]
     alone = judge(known_components(bars), after.n_events_kept, after.n_landmarks, known)
     assert alone.betti == after.betti and known_components(bars)[0].h0.size == 0 < bars[0].h0.size
-    two = make_arena(MultiPolygon([box(-500, -250, -50, 250), box(50, -250, 500, 250)]), "two-rooms", "test")
-    ev2 = simulate(two, 240, 60.0, "RW", seed=1, init=dataclasses.replace(INIT, mode="uniform")).events
+    ev2 = two_rooms_events()
     assert estimate(ev2, known, t_end=60.0, seed=1, motion="RW").betti[0] == 2
-    rng = np.random.default_rng(0)
-    rows = [(1.0, 0, 12)]
-    for t in np.arange(20.0, 60.0, 0.1):  # two cliques that met once, before the window: two pieces
-        a, b = rng.choice(12, 2, replace=False) + 12 * int(rng.integers(2))
-        rows.append((round(float(t), 1), int(a), int(b)))
-    events = ev(rows)
+    events = cliques_that_met()
     pieces = estimate(events, known, t_end=60.0, seed=0, t_min=20.0, motion="RW", agent_labels=run_labels(events, 60.0))
     assert pieces.betti[0] == 2 and REASON_SOCIAL in pieces.reasons
