@@ -1,7 +1,8 @@
-"""Compiled loops of the estimate (numba): maxmin with its Dijkstra rows, the witness offsets, and the lazy
-witness edges.
+"""Compiled loops of the estimate (numba): maxmin with its Dijkstra rows (this module); the witness offsets
+and the lazy witness edges (:mod:`.witness_kernels`).
 
-These are the O(n_l x graph), O(n_l x n_w) and O(n_l^2 x n_w) loops of the pipeline.
+These are the O(n_l x graph), O(n_l x n_w) and O(n_l^2 x n_w) loops of the pipeline (the last one pruned
+exactly by cells of witnesses: :func:`.witness_kernels.lazy_witness_minmax`).
 Written in numpy/scipy they cost 0.12 s and 0.07 s per window at n_E 3000 /
 n_l 200 (200 scipy Dijkstra calls with their per-call validation; a
 (n_l, n_w) temporary per landmark row); compiled, each is one pass over the
@@ -21,7 +22,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["sssp", "maxmin_rows", "witness_offsets", "lazy_witness_minmax", "warm_up", "heap_pop", "heap_push"]
+from .witness_kernels import lazy_witness_minmax, witness_offsets
+
+__all__ = ["sssp", "maxmin_rows", "warm_up", "heap_pop", "heap_push"]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -232,100 +235,6 @@ def maxmin_rows(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, cand_
             break  # every candidate coincides with a landmark
         index[k], radius[k] = nxt, mind[nxt]
     return index[:k].copy(), rows[:k].copy(), mind, radius[:k].copy()
-
-
-@njit(cache=True, nogil=True)
-def witness_offsets(dist: np.ndarray, nu: int):
-    """Each witness's nu-distance and the lazy witness offsets, in two passes over the rows.
-
-    Args:
-        dist: (n_l, n_w) float64, C-contiguous, landmark-to-witness distances, s (inf allowed, no nan).
-        nu: 1 or 2, at most n_l.
-
-    Returns:
-        (m (n_w,) the nu-th smallest distance of each witness, as ``np.partition`` gives it (ties count
-        apart); f (n_l, n_w) ``dist - m``, inf where ``dist`` is not finite or the difference is nan).
-        At n_l 200 / n_w 3000 numpy's partition down the columns of a row-major matrix and the masks took
-        10.6 ms, this 1.5 ms (one micro-benchmark, on a loaded machine).
-    """
-    n_l, n_w = dist.shape
-    m1 = np.full(n_w, np.inf)
-    m2 = np.full(n_w, np.inf)
-    for a in range(n_l):
-        row = dist[a]
-        for w in range(n_w):
-            x = row[w]
-            if x < m1[w]:
-                m2[w] = m1[w]
-                m1[w] = x
-            elif x < m2[w]:
-                m2[w] = x
-    m = m1 if nu == 1 else m2
-    f = np.empty((n_l, n_w))
-    for a in range(n_l):
-        row = dist[a]
-        for w in range(n_w):
-            x = row[w]
-            if x == np.inf or x == -np.inf:
-                f[a, w] = np.inf
-            else:
-                y = x - m[w]
-                f[a, w] = np.inf if y != y else y
-    return m, f
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _min_of_max(m: float, x: float, y: float) -> float:
-    """``min(m, max(x, y))`` (no nan)."""
-    z = x if x > y else y
-    return z if z < m else m
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _minmax_pair(fa: np.ndarray, fb: np.ndarray) -> float:
-    """``min_w max(fa[w], fb[w])`` of two (n_w,) rows (inf for no witness)."""
-    best = np.inf
-    for w in range(fa.size):
-        best = _min_of_max(best, fa[w], fb[w])
-    return best
-
-
-@njit(cache=True, nogil=True)
-def lazy_witness_minmax(f: np.ndarray) -> np.ndarray:
-    """(n_l, n_l) ``E[a, b] = min_w max(f[a, w], f[b, w])`` for a != b, inf on the diagonal.
-
-    Landmark ``a`` is compared with four others in one pass over the witnesses: four independent
-    min chains keep the core busy where one chain waits on each comparison (measured 2.2-3.7x at
-    n_l 200 / n_w 3000; numba does not vectorise the min-max reduction).  Each entry is the same
-    min of the same maxima, taken in the same witness order: the same floats.
-
-    Args:
-        f: (n_l, n_w) float64, C-contiguous: witness w's distance to landmark a minus its nu-distance
-            (inf where w does not see a; never nan).
-    """
-    n_l, n_w = f.shape
-    edges = np.full((n_l, n_l), np.inf)
-    for a in range(n_l - 1):
-        fa = f[a]
-        b = a + 1
-        while b + 3 < n_l:
-            f0, f1, f2, f3 = f[b], f[b + 1], f[b + 2], f[b + 3]
-            m0 = m1 = m2 = m3 = np.inf
-            for w in range(n_w):
-                x = fa[w]
-                m0 = _min_of_max(m0, x, f0[w])
-                m1 = _min_of_max(m1, x, f1[w])
-                m2 = _min_of_max(m2, x, f2[w])
-                m3 = _min_of_max(m3, x, f3[w])
-            edges[a, b] = edges[b, a] = m0
-            edges[a, b + 1] = edges[b + 1, a] = m1
-            edges[a, b + 2] = edges[b + 2, a] = m2
-            edges[a, b + 3] = edges[b + 3, a] = m3
-            b += 4
-        while b < n_l:
-            edges[a, b] = edges[b, a] = _minmax_pair(fa, f[b])
-            b += 1
-    return edges
 
 
 def warm_up() -> None:

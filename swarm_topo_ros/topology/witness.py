@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import lazy_witness_minmax, witness_offsets
+from .witness_kernels import lazy_witness_minmax, witness_offsets
 
 __all__ = ["nu_distance", "lazy_witness_edges", "lazy_witness_edges_bruteforce", "distinct_witnesses"]
 

@@ -5,8 +5,9 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from swarm_topo_ros.topology.event_graph import build_event_graph
-from swarm_topo_ros.topology.kernels import _workspace, lazy_witness_minmax, maxmin_rows, sssp, witness_offsets
+from swarm_topo_ros.topology.kernels import _workspace, maxmin_rows, sssp
 from swarm_topo_ros.topology.synthetic import random_walk_stream
+from swarm_topo_ros.topology.witness_kernels import lazy_witness_minmax, witness_offsets
 
 
 def _random_graph(n: int, deg: int, weights, seed: int) -> csr_matrix:
@@ -87,6 +88,24 @@ def test_lazy_witness_minmax_equals_numpy(n_l):
     off = ~np.eye(n_l, dtype=bool)
     assert np.array_equal(e[off], ref[off])
     assert np.all(np.isinf(e[-1][off[-1]])) and np.all(np.isinf(np.diag(e)))
+
+
+@pytest.mark.parametrize("n_cells", [1, 3, 32, 500])
+def test_lazy_witness_minmax_pruned_by_cells_equals_numpy(n_cells):
+    """Witnesses of a plane (compact cells, so most cells are skipped), a second component no landmark of
+    the first sees, -inf offsets, cells left empty, and more cells than landmarks."""
+    rng = np.random.default_rng(7)
+    lm, wit = rng.random((60, 2)), rng.random((900, 2))
+    d = np.linalg.norm(lm[:, None, :] - wit[None, :, :], axis=2)
+    d[:40, 600:] = np.inf  # witnesses 600.. are in another component, with landmarks 40..
+    d[40:, :600] = np.inf
+    _, f = witness_offsets(np.ascontiguousarray(d), 2)
+    f[5, 10] = -np.inf  # a witness seen by one landmark
+    e = lazy_witness_minmax(f, n_cells)
+    ref = np.maximum(f[:, None, :], f[None, :, :]).min(axis=2)
+    np.fill_diagonal(ref, np.inf)
+    assert np.array_equal(e, ref)
+    assert np.isinf(e[0, 50]) and np.isfinite(e[0, 1]) and np.isfinite(e[41, 50])
 
 
 @pytest.mark.parametrize("nu", [1, 2])
