@@ -29,10 +29,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, csgraph_from_dense, dijkstra, floyd_warshall
 
 from ..events import Events
+from .event_graph_kernels import event_graph_csr
 
 __all__ = [
     "EventGraph",
@@ -106,59 +107,25 @@ class EventGraph:
         return int(k), lab[self.vertex].astype(np.int64)
 
 
-def _agent_chains(events: Events) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Time-consecutive event pairs of each agent.
-
-    Returns:
-        u, v: (m,) int64 event indices, consecutive in the time-sorted event
-            list of one agent (u before v, t[u] <= t[v]).
-        w: (m,) float64, t[v] - t[u] >= 0, s.
-    """
-    n = len(events)
-    ev = np.concatenate([np.arange(n), np.arange(n)])
-    agent = np.concatenate([events.a, events.b])
-    t = np.concatenate([events.t, events.t])
-    order = np.lexsort((t, agent))  # by agent, then time
-    ev, agent, t = ev[order], agent[order], t[order]
-    same = agent[1:] == agent[:-1]
-    u, v = ev[:-1][same], ev[1:][same]
-    w = t[1:][same] - t[:-1][same]
-    return u, v, w
-
-
 def build_event_graph(events: Events) -> EventGraph:
-    """The exact O(n)-edge encounter graph of ``events`` (see module docstring).
+    """The exact O(n)-edge encounter graph of ``events`` (see module docstring), built in one compiled
+    pass (:func:`.event_graph_kernels.event_graph_csr`).
 
     Args:
         events: n events (any order; duplicates allowed: they contract).
 
     Returns:
-        The :class:`EventGraph` (at most 2n - #agents undirected edges).
+        The :class:`EventGraph` (at most 2n - #agents undirected edges; vertices numbered in the order of
+        their first event, each row's columns ascending).
     """
     n = len(events)
     if n == 0:
         return EventGraph(0, np.zeros(0), np.zeros(0, dtype=np.int64), csr_matrix((0, 0)))
-    u, v, w = _agent_chains(events)
-    zero = w == 0.0
-    # Contract the zero-weight edges: components of the graph made of them.
-    zg = coo_matrix((np.ones(int(zero.sum()), dtype=np.int8), (u[zero], v[zero])), shape=(n, n)).tocsr()
-    n_v, vertex = connected_components(zg, directed=False)
-    vertex = vertex.astype(np.int64)
-    pu, pv, pw = vertex[u[~zero]], vertex[v[~zero]], w[~zero]
-    lo, hi = np.minimum(pu, pv), np.maximum(pu, pv)
-    if lo.size:
-        # Keep the smallest weight of each vertex pair (COO->CSR would sum).
-        order = np.lexsort((pw, hi, lo))
-        lo, hi, pw = lo[order], hi[order], pw[order]
-        first = np.ones(lo.size, dtype=bool)
-        first[1:] = (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1])
-        lo, hi, pw = lo[first], hi[first], pw[first]
-    if np.any(lo == hi):  # pragma: no cover - impossible: contracted events share a time
-        raise AssertionError("self-loop after contraction")
-    rows = np.concatenate([lo, hi])
-    cols = np.concatenate([hi, lo])
-    data = np.concatenate([pw, pw])
-    adj = coo_matrix((data, (rows, cols)), shape=(n_v, n_v)).tocsr()  # no duplicates left to sum
+    vertex, indptr, indices, data = event_graph_csr(np.ascontiguousarray(events.a, dtype=np.int64),
+                                                    np.ascontiguousarray(events.b, dtype=np.int64),
+                                                    np.ascontiguousarray(events.t, dtype=np.float64))
+    n_v = indptr.size - 1
+    adj = csr_matrix((data, indices, indptr), shape=(n_v, n_v))
     return EventGraph(n_events=n, times=events.t.copy(), vertex=vertex, adjacency=adj)
 
 

@@ -1,5 +1,5 @@
 """Compiled loops of the estimate (numba): maxmin with its Dijkstra rows (this module); the witness offsets
-and the lazy witness edges (:mod:`.witness_kernels`).
+and the lazy witness edges (:mod:`.witness_kernels`), the event graph (:mod:`.event_graph_kernels`).
 
 These are the O(n_l x graph), O(n_l x n_w) and O(n_l^2 x n_w) loops of the pipeline (the last one pruned
 exactly by cells of witnesses: :func:`.witness_kernels.lazy_witness_minmax`).
@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .event_graph_kernels import event_graph_csr
 from .witness_kernels import lazy_witness_minmax, witness_offsets
 
 __all__ = ["sssp", "maxmin_rows", "warm_up", "heap_pop", "heap_push"]
@@ -240,6 +241,7 @@ def maxmin_rows(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, cand_
 def warm_up() -> None:
     """Load (or compile) every kernel on a two-vertex graph: a process pays numba's first-call cost
     (about 0.6 s with the machine code cached, 8 s without) here, at start-up, not in its first barcode."""
+    event_graph_csr(np.array([0, 0]), np.array([1, 1]), np.array([0.0, 1.0]))
     indptr, indices, data = np.array([0, 1, 2], np.int32), np.array([1, 0], np.int32), np.array([1.0, 1.0])
     sssp(indptr, indices, data, 0)
     maxmin_rows(indptr, indices, data, np.array([0, 1], np.int64), 0, 2)

@@ -106,3 +106,27 @@ def test_targets_and_empty():
     assert np.array_equal(full[1], full[2])
     g0 = build_event_graph(Events.empty())
     assert g0.n_vertices == 0 and g0.distances([]).shape == (0, 0)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_csr_is_canonical_and_vertices_follow_first_events(seed):
+    """Rows' columns ascending, one entry per vertex pair with the smallest weight of its links, every weight > 0,
+    and vertex numbers in the order of each vertex's first event (scipy's component numbering), events in any order."""
+    from scipy.sparse.csgraph import connected_components
+
+    rng = np.random.default_rng(seed)
+    ev = random_events(rng, 300, 12, 40)
+    ev = ev.take(rng.permutation(len(ev)))
+    g = build_event_graph(ev)
+    adj = g.adjacency
+    assert adj.has_canonical_format and np.all(adj.data > 0) and (adj != adj.T).nnz == 0
+    first = np.unique(g.vertex, return_index=True)[1]
+    assert np.all(np.diff(first) > 0) and g.vertex[0] == 0
+    # the same partition of the events as the components of the zero-weight links
+    full = full_graph_dense(ev)
+    k, lab = connected_components(coo_matrix(full == 0.0), directed=False)
+    assert k == g.n_vertices and np.array_equal(lab, g.vertex)
+    # each stored weight is the smallest link between the two vertices
+    w = np.where(np.isfinite(full) & (full > 0), full, np.inf)
+    for u, v, x in zip(*adj.nonzero(), adj.data):
+        assert x == w[np.ix_(g.vertex == u, g.vertex == v)].min()
