@@ -87,6 +87,15 @@ def _barcode(events: EventStore, job: BarcodeJob, topology: TopologyParams, seed
     return est, int(est.n_events_window), float(est.window[1] - est.window[0])
 
 
+def _flush(events: EventStore, pending: list[tuple[int, np.ndarray]]) -> None:
+    """Add the encounters of the steps in ``pending`` (time ns, (k, 2) agent pairs) to ``events`` in one
+    call, and empty it: the store is read only at barcodes, and one call per step cost about 40 us."""
+    if pending:
+        pairs = np.concatenate([p for _, p in pending])
+        events.add(np.repeat([t for t, _ in pending], [len(p) for _, p in pending]), pairs[:, 0], pairs[:, 1])
+        pending.clear()
+
+
 def _judge_windows(arena: Arena, frames: np.ndarray, period: float, barcodes: list[list]) -> None:
     """Append to each barcode record the explored truth of its window: ``frames`` (T, N, 2) mm, one every
     ``period`` s from t = 0."""
@@ -128,6 +137,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     step = 0
     sample = max(1, int(round(EXPLORED.sample_period / MOTION.dt)))
     frames = [swarm.pos.astype(np.float32)]
+    pending: list[tuple[int, np.ndarray]] = []  # (time ns, (k, 2) pairs) of the steps since the last barcode
     while True:
         swarm.step()
         step += 1
@@ -135,11 +145,12 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             frames.append(swarm.pos.astype(np.float32))
         new = det.update(swarm.t, swarm.pos)
         if new.size:
-            events.add(np.full(len(new), seconds_to_ns(swarm.t)), new[:, 0], new[:, 1])
+            pending.append((seconds_to_ns(swarm.t), new))
         t = swarm.t
         if loop is not None:
             if step % stride:
                 continue
+            _flush(events, pending)
             est, n_ev, win = _barcode(events, barcodes.periodic_job(t), topology, seed)
             res.barcodes.append([round(t, 6), loop.phase.motion, [int(b) for b in est.betti], est.verdict,
                                  float(est.threshold), round(float(est.window[0]), 6), list(est.reasons)])
@@ -157,6 +168,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             follow = follower.step(t, index)
             if follow.kind == WAIT:
                 continue
+            _flush(events, pending)
             done = follow.index is None
             nxt_index = index if follow.index is None else follow.index
             nxt = sched[nxt_index]
