@@ -22,9 +22,10 @@ from swarm_topo_ros.defaults import ROS, TopologyParams
 from swarm_topo_ros.nodes.convert import estimate_to_barcode
 from swarm_topo_ros.nodes.params import publish_unless_shut_down
 from swarm_topo_ros.nodes.qos import barcode_qos
-from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, unaccounted
+from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, same_estimate, unaccounted
 from swarm_topo_ros.protocol.estimate_pool import EstimateWorkerDied
 from swarm_topo_ros.protocol.estimator import Estimator, InProcessEstimator
+from swarm_topo_ros.topology.estimate_record import TopologyEstimate
 
 __all__ = ["BarcodeOutput"]
 
@@ -46,6 +47,7 @@ class BarcodeOutput:
         self.node, self.estimator, self.topology, self.seed = node, estimator, topology, seed
         self.barcodes: deque[Barcode] = deque(maxlen=ROS.barcodes_kept)
         self._pub = node.create_publisher(Barcode, ROS.barcode_topic, barcode_qos())
+        self._last: tuple[BarcodeJob, TopologyEstimate] | None = None  # the job before and its estimate
 
     def compute(self, job: BarcodeJob, events, counts: dict, labels=None, foreign: bool = False) -> None:
         """Estimate ``job`` on ``events`` (with the run's agent ``labels``), publish it with ``counts``
@@ -63,13 +65,19 @@ class BarcodeOutput:
             f"barcode ({kind}) window [{est.window[0]:.1f}, {est.window[1]:.1f}] s: betti {tuple(est.betti)}, "
             f"{est.n_events_window} events, computed in {time.perf_counter() - tic:.2f} s")
 
-    def _estimate(self, job: BarcodeJob, events, labels=None):
+    def _estimate(self, job: BarcodeJob, events, labels=None) -> TopologyEstimate:
+        """The estimate of ``job``; the one of the job before when it has the same window (a phase-end barcode
+        at a periodic barcode's time: :func:`~swarm_topo_ros.protocol.barcode_schedule.same_estimate`)."""
+        if self._last is not None and same_estimate(self._last[0], job):
+            return self._last[1]
         try:
-            return self.estimator.estimate(events, job, self.topology, self.seed, labels)
+            est = self.estimator.estimate(events, job, self.topology, self.seed, labels)
         except EstimateWorkerDied as exc:
             self.node.get_logger().error(f"{exc}; the estimates are computed in this process from now on")
             self.estimator = InProcessEstimator()
-        return self.estimator.estimate(events, job, self.topology, self.seed, labels)
+            est = self.estimator.estimate(events, job, self.topology, self.seed, labels)
+        self._last = (job, est)
+        return est
 
     def close(self) -> None:
         """Stop the estimator's workers (an in-process estimator from then on)."""

@@ -36,7 +36,7 @@ from swarm_topo_ros.topology.pipeline import (
 from swarm_topo_ros.topology.significance import REASON_UNACCOUNTED, UNDETERMINED
 
 __all__ = ["WINDOW_SLACK", "BarcodeJob", "BarcodeScheduler", "estimate_job", "job_events_from", "job_params",
-           "unaccounted",
+           "same_estimate", "unaccounted",
            "periodic_window_start", "phase_start_at"]
 
 #: Events this much older than a window's start are read anyway (float slack on event times), s.
@@ -57,6 +57,14 @@ class BarcodeJob:
     motion: str
     phase_end: bool
     t_min: float = 0.0
+
+
+def same_estimate(a: BarcodeJob, b: BarcodeJob, tol: float = TIME_TOL) -> bool:
+    """Whether jobs ``a`` and ``b`` have one estimate: the same window, phase start and motion, whether
+    periodic or phase end (a phase that ends on a periodic barcode's time gets both, with one window).
+    Their estimates read the same events and the run's agent groups as of the same time."""
+    return (a.motion == b.motion and abs(a.t_end - b.t_end) <= tol and abs(a.t_min - b.t_min) <= tol
+            and (a.t0 == b.t0 or abs(a.t0 - b.t0) <= tol))
 
 
 def phase_start_at(t_end: float, phase_starts: list[float], tol: float = TIME_TOL) -> float:

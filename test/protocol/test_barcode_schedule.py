@@ -11,6 +11,7 @@ from swarm_topo_ros.protocol.barcode_schedule import (
     job_params,
     periodic_window_start,
     phase_start_at,
+    same_estimate,
 )
 
 W40 = dataclasses.replace(TOPOLOGY, window=40.0, confirm_previous_window=True)
@@ -47,6 +48,21 @@ def test_periodic_jobs_wait_for_the_phase_their_time_belongs_to():
     assert [(j.t_end, j.phase_end, j.phase) for j in jobs] == [(40.0, True, "I"), (50.0, False, "II"),
                                                                (60.0, False, "II")]
     assert jobs[1].t0 == 40.0 and jobs[2].t0 == 40.0 and jobs[2].t_min == 40.0
+
+
+def test_a_phase_end_at_a_periodic_time_has_the_periodic_estimate():
+    """Phase I ends at 40 s, a periodic barcode's time: its phase-end job has the periodic job's window (the base
+    station computes it once); the next periodic job, or another motion, does not."""
+    s = BarcodeScheduler(10.0, W40)
+    table_ii(s, 1)
+    periodic = s.due(60.0)[-1]
+    s.on_phase(1, "II", "WF", 40.0, 150.0, False, 40.0)
+    end, after, _ = s.due(60.0)
+    assert (periodic.t_end, periodic.phase_end, end.t_end, end.phase_end) == (40.0, False, 40.0, True)
+    assert same_estimate(periodic, end) and same_estimate(end, periodic)
+    assert not same_estimate(end, after)
+    assert not same_estimate(periodic, dataclasses.replace(end, motion="RW"))
+    assert not same_estimate(periodic, dataclasses.replace(end, t0=10.0))
 
 
 def test_a_phase_end_job_waits_for_its_end_to_be_confirmed():
