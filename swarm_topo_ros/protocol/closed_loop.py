@@ -80,10 +80,11 @@ class LoopResult:
     wall_time: float = 0.0
 
 
-def _barcode(events: EventStore, job: BarcodeJob, topology: TopologyParams, seed: int):
+def _barcode(estimator: InProcessEstimator, events: EventStore, job: BarcodeJob, topology: TopologyParams,
+             seed: int):
     """The base station's barcode for ``job``: (estimate, events in its window, window length in s)."""
-    est = InProcessEstimator().estimate(events.events(job_events_from(job, topology), job.t_end), job, topology,
-                                        seed, events.agent_labels(job.t_end))
+    est = estimator.estimate(events.events(job_events_from(job, topology), job.t_end), job, topology, seed,
+                             events.agent_labels(job.t_end))
     return est, int(est.n_events_window), float(est.window[1] - est.window[0])
 
 
@@ -129,6 +130,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
     det = EncounterDetector(n_agents, ENCOUNTER)
     det.update(swarm.t, swarm.pos)
     events = EventStore()  # the base station's windowed store
+    estimator = InProcessEstimator()
     res = LoopResult()
     regions, _ = arena.map_regions()  # once: the opening is costly
     truth_map = map_truth(arena, None, regions=regions)
@@ -151,7 +153,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             if step % stride:
                 continue
             _flush(events, pending)
-            est, n_ev, win = _barcode(events, barcodes.periodic_job(t), topology, seed)
+            est, n_ev, win = _barcode(estimator, events, barcodes.periodic_job(t), topology, seed)
             res.barcodes.append([round(t, 6), loop.phase.motion, [int(b) for b in est.betti], est.verdict,
                                  float(est.threshold), round(float(est.window[0]), 6), list(est.reasons)])
             decision = loop.decide(t, tuple(est.betti), n_ev, win, est.verdict, float(est.threshold),
@@ -175,7 +177,7 @@ def run_loop(arena: Arena, n_agents: int, *, controller: str = "schedule",
             # the next phase's message (or the finished one) closes this phase: its phase-end barcode
             job = _publish(barcodes, nxt_index, nxt, t, finished=done)
             assert job is not None
-            est, n_ev, _ = _barcode(events, job, topology, seed)
+            est, n_ev, _ = _barcode(estimator, events, job, topology, seed)
             record = PhaseRecord(name=phase.name, motion=phase.motion, t_start=phase.t_start, t_end=t,
                                  betti=tuple(est.betti), n_events=n_ev, verdict=est.verdict,
                                  threshold=float(est.threshold), previous_betti=betti_pair(est.previous_betti))

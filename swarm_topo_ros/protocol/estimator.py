@@ -18,6 +18,7 @@ from swarm_topo_ros.defaults import TopologyParams
 from swarm_topo_ros.events import Events
 from swarm_topo_ros.protocol.barcode_schedule import BarcodeJob, estimate_job
 from swarm_topo_ros.topology.estimate_record import TopologyEstimate
+from swarm_topo_ros.topology.kernels import warm_up
 
 __all__ = ["Estimator", "InProcessEstimator", "make_estimator"]
 
@@ -32,7 +33,12 @@ class Estimator(Protocol):
 
 
 class InProcessEstimator:
-    """The estimate in the calling thread (:func:`~swarm_topo_ros.protocol.barcode_schedule.estimate_job`)."""
+    """The estimate in the calling thread (:func:`~swarm_topo_ros.protocol.barcode_schedule.estimate_job`).
+    Creating it loads the compiled kernels (:func:`~swarm_topo_ros.topology.kernels.warm_up`: about 0.3 s once
+    per process, nothing after), so that the first barcode does not pay it."""
+
+    def __init__(self) -> None:
+        warm_up()
 
     def estimate(self, events: Events, job: BarcodeJob, topology: TopologyParams, seed: int,
                  agent_labels: np.ndarray | None = None) -> TopologyEstimate:
