@@ -2,6 +2,7 @@
 in an error and replaced by computing in the node's own thread (no barcode is lost)."""
 from __future__ import annotations
 
+import dataclasses
 import os
 import signal
 
@@ -18,6 +19,7 @@ from swarm_topo_ros.protocol.estimator import InProcessEstimator
 from swarm_topo_ros.topology.synthetic import random_walk_stream
 
 JOB = BarcodeJob(100.0, 60.0, "", "NM", False)
+LATER = BarcodeJob(110.0, 70.0, "", "NM", False)
 
 
 def _fill(bs: BaseStationNode) -> None:
@@ -68,8 +70,11 @@ def test_a_dead_worker_is_reported_and_the_node_computes_on(ros_context, monkeyp
         assert isinstance(bs.estimator, EstimatePool)
         pid = bs.estimator.pids[0]
         os.kill(pid, signal.SIGKILL)
-        bs.compute_now(JOB)
+        bs.compute_now(dataclasses.replace(JOB, phase_end=True))  # the same window: the estimate just computed
         assert len(bs.barcodes) == 2 and list(bs.barcodes[0].betti) == list(bs.barcodes[1].betti)
+        assert isinstance(bs.estimator, EstimatePool) and not errors
+        bs.compute_now(LATER)  # a new window: the dead worker is found, and the node computes it itself
+        assert len(bs.barcodes) == 3 and bs.barcodes[2].window_end == pytest.approx(LATER.t_end)
         assert isinstance(bs.estimator, InProcessEstimator)
         assert len(errors) == 1 and f"died (pid {pid} exit code -9)" in errors[0]
         assert "computed in this process from now on" in errors[0]
