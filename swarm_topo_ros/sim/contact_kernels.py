@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..bucket_order import bucket_order
+
 __all__ = ["contact_keys", "match_onsets"]
 
 #: Cell width as a multiple of the threshold: wider than it by far more than a rounding error, so two
@@ -52,19 +54,11 @@ def contact_keys(pos: np.ndarray, threshold: float, n: int) -> np.ndarray:
     cx = np.empty(m, dtype=np.int64)
     cy = np.empty(m, dtype=np.int64)
     slot = np.empty(m, dtype=np.int64)
-    start = np.zeros(n_slots + 1, dtype=np.int64)
     for i in range(m):
         cx[i] = int((pos[i, 0] - x0) * inv) + 1  # >= 1: a neighbouring cell's coordinate stays >= 0
         cy[i] = int((pos[i, 1] - y0) * inv) + 1
         slot[i] = _cell_slot(cx[i], cy[i], mask)
-        start[slot[i] + 1] += 1
-    for c in range(n_slots):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    order = np.empty(m, dtype=np.int64)
-    for i in range(m):
-        order[fill[slot[i]]] = i
-        fill[slot[i]] += 1
+    start, order = bucket_order(slot, n_slots)
     keys = np.empty(max(16, 4 * m), dtype=np.int64)
     k = 0
     for i in range(m):

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..bucket_order import bucket_order
+
 __all__ = ["WITNESS_CELLS", "witness_offsets", "lazy_witness_minmax"]
 
 
@@ -104,16 +106,7 @@ def _witness_cells(f: np.ndarray, n_cells: int):
             if f[a, w] < best:
                 best, c = f[a, w], a
         cell[w] = c
-    starts = np.zeros(n_cells + 1, dtype=np.int64)
-    for w in range(n_w):
-        starts[cell[w] + 1] += 1
-    for k in range(n_cells):
-        starts[k + 1] += starts[k]
-    fill = starts[:-1].copy()
-    order = np.empty(n_w, dtype=np.int64)
-    for w in range(n_w):
-        order[fill[cell[w]]] = w
-        fill[cell[w]] += 1
+    starts, order = bucket_order(cell, n_cells)
     g = np.empty((n_l, n_w))
     low = np.empty((n_l, n_cells))
     for a in range(n_l):
