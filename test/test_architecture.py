@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "swarm_topo_ros"
 
 #: Folders (and top-level modules) by layer, bottom first.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("(root)", "defaults", "timebase", "jsonio", "events", "parent_death"),
+    ("(root)", "defaults", "timebase", "jsonio", "events", "parent_death", "bucket_order"),
     ("sim", "topology"),
     ("control",),
     ("protocol",),
