@@ -74,6 +74,9 @@ def main(argv=None) -> int:
                    help="interior: a complex in pieces whose agents met is one component; its pieces' loops add up")
     p.add_argument("--settle", type=float, default=TOPOLOGY.settle,
                    help="s: random-walk estimates read no events from the first SETTLE s of their phase")
+    p.add_argument("--max-encounter-dispersion", type=float, default=TOPOLOGY.max_encounter_dispersion,
+                   help="interior: undetermined while the agents' encounter counts over the last 30 s have a "
+                        "variance above this times their mean (default: off)")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
     try:
@@ -87,7 +90,8 @@ def main(argv=None) -> int:
                                   confirm_merged_components=a.confirm_merged_components,
                                   components_from_agent_groups=a.components_from_agent_groups,
                                   join_met_pieces=a.join_met_pieces,
-                                  settle=a.settle) for t in trials]
+                                  settle=a.settle, max_encounter_dispersion=a.max_encounter_dispersion)
+              for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:
         records = []

@@ -169,6 +169,15 @@ class TopologyParams:
     #: 520-539, adaptive, clustered start) 21 -> 27 of 50 generated maps confident, every confident map
     #: right at its stated resolution in both arms, the same two wrong at 200 mm; D3 16/20 either way.
     join_met_pieces: bool = True
+    #: Interior: an estimate is undetermined while the swarm is not evenly spread over what it explores:
+    #: the agents' encounter counts over the last ``spread_span`` s of the phase have a variance more than
+    #: this many times their mean (Fisher's index of dispersion; topology/spread.py,
+    #: ``REASON_UNEVEN``).  None = off (the default until judged on held-out maps).  After a clustered
+    #: start the density stays uneven for hundreds of seconds and the holes of the sparse part are missed
+    #: by confident estimates (docs/accuracy.md "Session 22", tuning data).
+    max_encounter_dispersion: float | None = None
+    #: The span of ``max_encounter_dispersion``'s counts, s (ending at the window's end, not before the phase).
+    spread_span: float = 30.0
     #: The persistence threshold (s) up to which the resolution datasheet's ``resolved_hole_diameter``
     #: holds: the 95th percentile of the thresholds of its tuning trials at the paper's density (seeds
     #: 0-39, 800 mm room, holes 200-400 mm, 160 trials: median 3.63 s, 95th percentile 4.16 s).  An

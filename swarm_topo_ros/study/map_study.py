@@ -61,6 +61,7 @@ class MapTrial:
     components_from_agent_groups: bool = defaults.TOPOLOGY.components_from_agent_groups
     join_met_pieces: bool = defaults.TOPOLOGY.join_met_pieces
     settle: float = defaults.TOPOLOGY.settle
+    max_encounter_dispersion: float | None = defaults.TOPOLOGY.max_encounter_dispersion
 
 
 def map_trials(first_arena: int, n_arenas: int, seeds: list[int], min_hole: float = MIN_HOLE,
@@ -110,7 +111,8 @@ def run_map_trial(trial: MapTrial) -> dict:
                                    confirm_merged_components=trial.confirm_merged_components,
                                    components_from_agent_groups=trial.components_from_agent_groups,
                                    join_met_pieces=trial.join_met_pieces,
-                                   settle=trial.settle)
+                                   settle=trial.settle,
+                                   max_encounter_dispersion=trial.max_encounter_dispersion)
     res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed,
                    judge_windows=True)
     m, truth = res.map, res.explored_map

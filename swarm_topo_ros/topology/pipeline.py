@@ -41,12 +41,14 @@ from .significance import (
     ComponentBars,
     Significance,
     check_components,
+    check_spread,
     confirm,
     judge,
     known_components,
     vote,
     vote_decided,
 )
+from .spread import encounter_dispersion
 from .witness import distinct_witnesses, lazy_witness_edges
 
 __all__ = ["EstimatePlan", "estimate", "plan_estimate", "estimate_window", "combine_estimate",
@@ -108,9 +110,12 @@ def data_window(events: Events, params: TopologyParams, t0: float, t1: float) ->
 
 def events_needed_from(t0: float, t_end: float, t_min: float | None, params: TopologyParams = TOPOLOGY) -> float:
     """Earliest event time (s) :func:`estimate` may read for the window [t0, t_end]:
-    with ``confirm_previous_window``, one more window length before ``t0``,
-    but not before ``t_min`` (the phase start)."""
+    with ``confirm_previous_window``, one more window length before ``t0``, with
+    ``max_encounter_dispersion`` at least ``spread_span`` before ``t_end``, but not
+    before ``t_min`` (the phase start)."""
     lo = t0 - (t_end - t0) if params.confirm_previous_window else t0
+    if params.max_encounter_dispersion is not None:
+        lo = min(lo, t_end - params.spread_span)
     return lo if t_min is None else max(float(t_min), lo)
 
 
@@ -160,13 +165,15 @@ def _window_graph(events: Events, params: TopologyParams, t0: float, t1: float) 
 
 def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: float, seed: int,
                      boundary: bool = False, span: tuple[float, float] | None = None,
-                     agent_labels: np.ndarray | None = None, shared: _WindowGraph | None = None
-                     ) -> TopologyEstimate:
+                     agent_labels: np.ndarray | None = None, shared: _WindowGraph | None = None,
+                     spread_from: float | None = None) -> TopologyEstimate:
     """The pipeline on the events of [t0, t1] (s), judged by :func:`.significance.judge` (not confirmed);
     an interior estimate also by :func:`.significance.check_components` with the agent groups of the
     events in ``span`` (s; default [t0, t1]), or of the whole run's encounters (``agent_labels``, per
     agent id, from :func:`.agent_groups.run_labels`) when given.  ``shared``: the window's graph, built
-    once for all of its subsamples (its time is counted where it was built)."""
+    once for all of its subsamples (its time is counted where it was built).  ``spread_from`` (s): an
+    interior estimate is also judged by :func:`.significance.check_spread` on the encounters of
+    ``[spread_from, t1]`` (None: not)."""
     timings = {s: 0.0 for s in STAGES}
     tic = time.perf_counter()
     wg = shared if shared is not None else _window_graph(events, params, t0, t1)
@@ -208,6 +215,8 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
             sig = judge(known_components(bars), int(pool.size), int(lm.index.size), params)
         else:
             sig = check_components(sig, groups, len(bars) if params.join_met_pieces else None)
+    if not boundary and spread_from is not None:
+        sig = check_spread(sig, encounter_dispersion(events, spread_from, t1), params.max_encounter_dispersion)
     # threshold reported: the floor of the component with the most bars (the largest)
     main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
     threshold = params.min_persistence_fraction * main.filtration_end
@@ -251,7 +260,8 @@ class EstimatePlan:
     confirming window with part of the primary's boundary confirms it
     (``TopologyParams.confirm_boundary_growth``, :func:`.significance.confirm`); ``merge``: in the
     interior, a confirming window with the same loops and more components confirms it
-    (``TopologyParams.confirm_merged_components``).
+    (``TopologyParams.confirm_merged_components``); ``spread_from``: the start (s) of the span whose
+    encounters test the swarm's spread (``TopologyParams.max_encounter_dispersion``; None: off).
     """
 
     window: tuple[float, float]
@@ -263,6 +273,7 @@ class EstimatePlan:
     agent_labels: np.ndarray | None = None
     growth: bool = False
     merge: bool = False
+    spread_from: float | None = None
 
 
 def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: float | None = None, seed: int = 0,
@@ -289,9 +300,10 @@ def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: floa
     boundary = motion is not None and motion in params.boundary_motions
     w = t1 - t0
     room = params.confirm_previous_window and w > 0 and t0 - w >= earliest - TIME_TOL
+    spread = None if params.max_encounter_dispersion is None else min(t1, max(earliest, t1 - params.spread_span))
     return EstimatePlan((t0, t1), (t0 - w, t0) if room else None, int(seed), boundary,
                         bool(params.confirm_previous_window), choose_s, agent_labels,
-                        bool(params.confirm_boundary_growth), bool(params.confirm_merged_components))
+                        bool(params.confirm_boundary_growth), bool(params.confirm_merged_components), spread)
 
 
 def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, previous: bool = False
@@ -320,7 +332,7 @@ def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, 
     while not sigs or not vote_decided(sigs, k, need):
         seed = plan.seed + int(previous) + 2 * len(ests)
         ests.append(_estimate_window(events, params, window[0], window[1], seed, plan.boundary, span,
-                                     plan.agent_labels, shared))
+                                     plan.agent_labels, shared, None if previous else plan.spread_from))
         sigs.append(_sig(ests[-1]))
     if k == 1:
         return ests[0]

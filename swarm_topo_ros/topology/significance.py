@@ -66,7 +66,8 @@ import numpy as np
 from ..defaults import TOPOLOGY, TopologyParams
 
 __all__ = ["ComponentBars", "Significance", "judge", "confirm", "grown_trace", "gap_cut", "check_boundary",
-           "check_components", "known_components", "vote", "vote_decided", "quorum", "CONFIDENT", "UNDETERMINED",
+           "check_components", "check_spread", "known_components", "vote", "vote_decided", "quorum", "CONFIDENT",
+           "UNDETERMINED",
            "REASONS"]
 
 CONFIDENT = "confident"
@@ -83,8 +84,10 @@ REASON_SOCIAL = "more components than groups of agents that have not met (sub-sw
 REASON_UNACCOUNTED = "tags not accounted for by the swarm"
 REASON_SPLIT_VOTE = "no majority of the window's subsamples agree"
 REASON_PIECES_NO_LOOP = "the complex is in pieces with no loop (holes between the pieces are not seen)"
+REASON_UNEVEN = "the swarm is not yet evenly spread (its agents' encounter counts are over-dispersed)"
 REASONS = (REASON_FEW_EVENTS, REASON_AMBIGUOUS, REASON_NO_COMPLEX, REASON_UNCONFIRMED, REASON_NO_SECOND,
-           REASON_OPEN_BOUNDARY, REASON_SOCIAL, REASON_UNACCOUNTED, REASON_SPLIT_VOTE, REASON_PIECES_NO_LOOP)
+           REASON_OPEN_BOUNDARY, REASON_SOCIAL, REASON_UNACCOUNTED, REASON_SPLIT_VOTE, REASON_PIECES_NO_LOOP,
+           REASON_UNEVEN)
 
 
 @dataclass(frozen=True)
@@ -310,6 +313,17 @@ def check_components(sig: Significance, groups: int, pieces: int | None = None) 
                                 sig.reasons + [REASON_PIECES_NO_LOOP], sig.margin)
         return Significance((int(groups), sig.betti[1]), sig.verdict, sig.confidence, list(sig.reasons), sig.margin)
     return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49), sig.reasons + [REASON_SOCIAL],
+                        sig.margin)
+
+
+def check_spread(sig: Significance, dispersion: float, limit: float | None) -> Significance:
+    """Interior: undetermined when the agents' encounter counts have a variance more than ``limit`` times
+    their mean (:func:`~.spread.encounter_dispersion`; ``TopologyParams.max_encounter_dispersion``, None:
+    no check): a swarm denser on one side of what it explored resolves the holes of the sparse side
+    worse than the estimate's threshold says (:data:`REASON_UNEVEN`).  nan (too few agents) passes."""
+    if limit is None or not dispersion > limit:
+        return sig
+    return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49), sig.reasons + [REASON_UNEVEN],
                         sig.margin)
 
 
