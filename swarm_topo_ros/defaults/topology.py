@@ -172,9 +172,11 @@ class TopologyParams:
     #: Interior: an estimate is undetermined while the swarm is not evenly spread over what it explores:
     #: the agents' encounter counts over the last ``spread_span`` s of the phase have a variance more than
     #: this many times their mean (Fisher's index of dispersion; topology/spread.py,
-    #: ``REASON_UNEVEN``).  None = off (the default until judged on held-out maps).  After a clustered
-    #: start the density stays uneven for hundreds of seconds and the holes of the sparse part are missed
-    #: by confident estimates (docs/accuracy.md "Session 22", tuning data).
+    #: ``REASON_UNEVEN``).  None = off.  After a clustered start the density stays uneven for hundreds of
+    #: seconds and the holes of the sparse part are missed by confident estimates.  Not the default: 3.5
+    #: (fitted per estimate on tuning arenas 600-659) made every confident held-out map right (generator
+    #: 5290-5339 and D3 520-539: 28 of 28, 41 of 43 before) but left fewer of them (41 -> 28 right at
+    #: 200 mm): the random walks do not even out within 900 s (docs/accuracy.md "Session 22").
     max_encounter_dispersion: float | None = None
     #: The span of ``max_encounter_dispersion``'s counts, s (ending at the window's end, not before the phase).
     spread_span: float = 30.0

@@ -8,10 +8,11 @@ one side of the arena), agents of the sparse side meet fewer others and the vari
 of the density contrast.  The variance over the mean is Fisher's index of dispersion of the counts (the
 statistic of his test of a Poisson sample).  Encounter events only: no position is used.
 
-Measured on tuning arenas (generator 606-621, 1-3 rooms, 1-3 holes of at least 250 mm, the paper's
-density; docs/accuracy.md "Session 22"): over 30 s of random walk, 1.95-2.48 from a uniform start and
-4.0-16.5 after a clustered start and 150 s of wall following, where the density per ninth of the arena
-ranged from 0.27 to 1.48 of its mean and the holes of the sparse part were missed.
+Measured with this function on tuning arenas (generator 600-659, 1-3 rooms, 0-3 holes of at least 250 mm,
+the paper's density; docs/accuracy.md "Session 22"), over the last 30 s of a random walk: 1.9-2.6 from a
+uniform start and 2.6-10.8 after a clustered start and 150 s of wall following (10th-90th percentiles),
+where arena 621's density per ninth of the arena ranged from 0.27 to 1.48 of its mean and the holes of the
+sparse part were missed.
 """
 from __future__ import annotations
 
