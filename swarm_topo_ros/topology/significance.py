@@ -170,6 +170,12 @@ def gap_cut(q: np.ndarray, floor: float, gap: float, band: float) -> tuple[int, 
     return k, min(margins) - 1.0 if margins else math.inf
 
 
+def _doubted(sig: Significance, reason: str, betti: tuple[int, int] | None = None) -> Significance:
+    """``sig`` undetermined for one more ``reason`` (confidence at most 0.49), with ``betti`` if given."""
+    return Significance(sig.betti if betti is None else betti, UNDETERMINED, min(sig.confidence, 0.49),
+                        sig.reasons + [reason], sig.margin)
+
+
 def _confidence(margin: float) -> float:
     return 1.0 if math.isinf(margin) and margin > 0 else float(min(1.0, max(0.0, 0.5 + margin / 2)))
 
@@ -232,8 +238,7 @@ def confirm(primary: Significance, previous: Significance | None, growth: bool =
     mixed since; the primary's loops recur, which is what confirmation tests (noise loops do not).
     """
     if previous is None:
-        reasons = primary.reasons + [REASON_NO_SECOND]
-        return Significance(primary.betti, UNDETERMINED, min(primary.confidence, 0.49), reasons, primary.margin)
+        return _doubted(primary, REASON_NO_SECOND)
     reasons = list(primary.reasons)
     conf = min(primary.confidence, previous.confidence)
     grown = (growth and previous.verdict == CONFIDENT and previous.betti[0] <= primary.betti[0]
@@ -275,8 +280,7 @@ def check_boundary(sig: Significance) -> Significance:
     """
     if sig.betti[1] >= sig.betti[0]:
         return sig
-    return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49),
-                        sig.reasons + [REASON_OPEN_BOUNDARY], sig.margin)
+    return _doubted(sig, REASON_OPEN_BOUNDARY)
 
 
 def known_components(components: list[ComponentBars]) -> list[ComponentBars]:
@@ -309,11 +313,9 @@ def check_components(sig: Significance, groups: int, pieces: int | None = None) 
         return sig
     if pieces is not None and groups >= 1 and sig.betti[0] == pieces:
         if sig.betti[1] == 0:
-            return Significance((int(groups), 0), UNDETERMINED, min(sig.confidence, 0.49),
-                                sig.reasons + [REASON_PIECES_NO_LOOP], sig.margin)
+            return _doubted(sig, REASON_PIECES_NO_LOOP, (int(groups), 0))
         return Significance((int(groups), sig.betti[1]), sig.verdict, sig.confidence, list(sig.reasons), sig.margin)
-    return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49), sig.reasons + [REASON_SOCIAL],
-                        sig.margin)
+    return _doubted(sig, REASON_SOCIAL)
 
 
 def check_spread(sig: Significance, dispersion: float, limit: float | None) -> Significance:
@@ -323,8 +325,7 @@ def check_spread(sig: Significance, dispersion: float, limit: float | None) -> S
     worse than the estimate's threshold says (:data:`REASON_UNEVEN`).  nan (too few agents) passes."""
     if limit is None or not dispersion > limit:
         return sig
-    return Significance(sig.betti, UNDETERMINED, min(sig.confidence, 0.49), sig.reasons + [REASON_UNEVEN],
-                        sig.margin)
+    return _doubted(sig, REASON_UNEVEN)
 
 
 def _votes(sigs: list[Significance]) -> dict[tuple[int, int], list[int]]:
