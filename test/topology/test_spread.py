@@ -6,6 +6,7 @@ import dataclasses
 import math
 
 import numpy as np
+import pytest
 
 from swarm_topo_ros.defaults import TOPOLOGY
 from swarm_topo_ros.events import Events
@@ -38,7 +39,10 @@ def test_even_encounters_are_poisson_and_uneven_ones_over_dispersed():
     d_even, d_uneven = encounter_dispersion(even, 0.0, 30.0), encounter_dispersion(uneven, 0.0, 30.0)
     assert 0.8 < d_even < 1.3  # a Poisson count: variance = mean
     assert d_uneven > 4.0  # the density contrast: variance grows with its square
-    assert encounter_dispersion(even, 0.0, 10.0) < encounter_dispersion(even, 0.0, 30.0) + 0.3  # the span's slice
+    part = even.in_window(0.0, 10.0)  # only the span's encounters count, each for both of its agents
+    _, counts = np.unique(np.concatenate([part.a, part.b]), return_counts=True)
+    assert encounter_dispersion(even, 0.0, 10.0) == pytest.approx(counts.var() / counts.mean())
+    assert encounter_dispersion(even, 0.0, 10.0) != pytest.approx(d_even)
     assert math.isnan(encounter_dispersion(Events.from_arrays([1.0], [0], [1]), 0.0, 0.5))  # no agent seen
     assert math.isnan(encounter_dispersion(Events.empty(), 0.0, 1.0))
 
