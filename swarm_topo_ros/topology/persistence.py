@@ -185,6 +185,8 @@ def landmark_components(edges: np.ndarray) -> tuple[int, np.ndarray]:
         return 0, np.zeros(0, dtype=np.int64)
     adj = np.isfinite(edges)
     np.fill_diagonal(adj, False)
+    if n == 1 or adj.sum() == n * (n - 1):  # every edge enters: one component (most windows; 1 ms of scipy)
+        return 1, np.zeros(n, dtype=np.int64)
     k, lab = connected_components(csr_matrix(adj), directed=False)
     return int(k), lab.astype(np.int64)
 

@@ -145,3 +145,17 @@ def test_whole_barcode_of_several_components_is_the_union_of_theirs(blocks):
     assert np.array_equal(whole.h0, ref.h0) and np.array_equal(whole.h1, ref.h1)
     assert whole.filtration_end == ref.filtration_end
     assert whole.h1.shape[0] > 0
+
+
+def test_landmark_components_of_a_complex_whose_every_edge_enters():
+    """Every edge finite (zeros included): one component; one landmark: one; none: none."""
+    from swarm_topo_ros.topology.persistence import landmark_components
+
+    pts = circle(np.random.default_rng(0), n=30)
+    e = np.round(cdist(pts, pts), 1)
+    k, lab = landmark_components(e)
+    assert k == 1 and lab.tolist() == [0] * 30
+    assert landmark_components(np.zeros((1, 1)))[0] == 1
+    e[3, 7] = e[7, 3] = np.inf  # one edge that never enters does not split the rest
+    assert landmark_components(e)[0] == 1
+    assert landmark_components(np.zeros((0, 0)))[0] == 0
