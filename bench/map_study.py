@@ -77,6 +77,11 @@ def main(argv=None) -> int:
     p.add_argument("--max-encounter-dispersion", type=float, default=TOPOLOGY.max_encounter_dispersion,
                    help="interior: undetermined while the agents' encounter counts over the last 30 s have a "
                         "variance above this times their mean (default: off)")
+    p.add_argument("--walk-metric-motions", type=lambda x: tuple(m for m in x.split(",") if m),
+                   default=TOPOLOGY.walk_metric_motions,
+                   help="comma-separated motions (e.g. RW) whose windows use the walk metric (default: none)")
+    p.add_argument("--walk-links", type=int, default=TOPOLOGY.walk_links,
+                   help="later events of the same agent each event is linked to under the walk metric")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
     try:
@@ -90,7 +95,8 @@ def main(argv=None) -> int:
                                   confirm_merged_components=a.confirm_merged_components,
                                   components_from_agent_groups=a.components_from_agent_groups,
                                   join_met_pieces=a.join_met_pieces,
-                                  settle=a.settle, max_encounter_dispersion=a.max_encounter_dispersion)
+                                  settle=a.settle, max_encounter_dispersion=a.max_encounter_dispersion,
+                                  walk_metric_motions=a.walk_metric_motions, walk_links=a.walk_links)
               for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .paper import MOTION
+
 
 @dataclass(frozen=True)
 class TopologyParams:
@@ -180,6 +182,20 @@ class TopologyParams:
     max_encounter_dispersion: float | None = None
     #: The span of ``max_encounter_dispersion``'s counts, s (ending at the window's end, not before the phase).
     spread_span: float = 30.0
+    #: Motions whose windows use the walk metric (topology/event_graph.py): the link between two events of
+    #: one agent weighs the random walk's rms displacement over the time between them (over its speed), not
+    #: that time, so a sparse part of the swarm, where agents go long without a meeting, is not stretched.
+    #: () = the time metric everywhere (the default).  ("RW",) gave more confident estimates at the same
+    #: precision (tuning arenas 600-659, held-out 8100-8159) and 40 of 40 correct, confident D3 maps (held-out
+    #: 540-579, 28 before), but one more confident generated map wrong at 200 mm (5 against 4 of 29 / 25), and
+    #: its datasheet resolution is 250 mm: not adopted (docs/accuracy.md "Session 23").
+    walk_metric_motions: tuple[str, ...] = ()
+    #: The walk metric's mean run duration, s: Table I's mean segment length over the central zone's speed
+    #: (30 mm / 15 mm/s = 2 s: derived, not fitted).
+    walk_tau: float = MOTION.segment_length / MOTION.central.speed
+    #: Later events of the same agent each event is linked to under the walk metric (the metric is concave
+    #: in time, so a direct link can be shorter than the chain through the events between).
+    walk_links: int = 1
     #: The persistence threshold (s) up to which the resolution datasheet's ``resolved_hole_diameter``
     #: holds: the 95th percentile of the thresholds of its tuning trials at the paper's density (seeds
     #: 0-39, 800 mm room, holes 200-400 mm, 160 trials: median 3.63 s, 95th percentile 4.16 s).  An

@@ -44,7 +44,8 @@ class MapTrial:
     whether a growing wall trace confirms (``TopologyParams.confirm_boundary_growth``) and whether a window
     with more components confirms in the interior (``confirm_merged_components``) and whether one group of
     agents fixes the interior's components (``components_from_agent_groups``) and how long a random walk
-    settles before its estimates read events (``settle``, s)."""
+    settles before its estimates read events (``settle``, s) and which motions' windows use the walk metric
+    (``walk_metric_motions``, with ``walk_links`` links per event and agent)."""
 
     task_id: int
     arena_seed: int
@@ -62,6 +63,8 @@ class MapTrial:
     join_met_pieces: bool = defaults.TOPOLOGY.join_met_pieces
     settle: float = defaults.TOPOLOGY.settle
     max_encounter_dispersion: float | None = defaults.TOPOLOGY.max_encounter_dispersion
+    walk_metric_motions: tuple[str, ...] = defaults.TOPOLOGY.walk_metric_motions
+    walk_links: int = defaults.TOPOLOGY.walk_links
 
 
 def map_trials(first_arena: int, n_arenas: int, seeds: list[int], min_hole: float = MIN_HOLE,
@@ -112,7 +115,9 @@ def run_map_trial(trial: MapTrial) -> dict:
                                    components_from_agent_groups=trial.components_from_agent_groups,
                                    join_met_pieces=trial.join_met_pieces,
                                    settle=trial.settle,
-                                   max_encounter_dispersion=trial.max_encounter_dispersion)
+                                   max_encounter_dispersion=trial.max_encounter_dispersion,
+                                   walk_metric_motions=tuple(trial.walk_metric_motions),
+                                   walk_links=trial.walk_links)
     res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed,
                    judge_windows=True)
     m, truth = res.map, res.explored_map

@@ -95,7 +95,9 @@ class EstimatePlan:
     (``TopologyParams.confirm_boundary_growth``, :func:`.significance.confirm`); ``merge``: in the
     interior, a confirming window with the same loops and more components confirms it
     (``TopologyParams.confirm_merged_components``); ``spread_from``: the start (s) of the span whose
-    encounters test the swarm's spread (``TopologyParams.max_encounter_dispersion``; None: off).
+    encounters test the swarm's spread (``TopologyParams.max_encounter_dispersion``; None: off);
+    ``walk_tau``: the windows' graphs use the walk metric with this mean run duration (s; 0: the time
+    metric; ``TopologyParams.walk_metric_motions``).
     """
 
     window: tuple[float, float]
@@ -108,6 +110,7 @@ class EstimatePlan:
     growth: bool = False
     merge: bool = False
     spread_from: float | None = None
+    walk_tau: float = 0.0
 
 
 def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: float | None = None, seed: int = 0,
@@ -121,6 +124,10 @@ def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: floa
                          f"{params.density_k}")
     if not (math.isfinite(params.settle) and params.settle >= 0):
         raise ValueError(f"settle must be a finite number of seconds >= 0, got {params.settle}")
+    if params.walk_metric_motions and not (math.isfinite(params.walk_tau) and params.walk_tau > 0
+                                           and params.walk_links >= 1):
+        raise ValueError(f"the walk metric needs walk_tau > 0 s and walk_links >= 1, got {params.walk_tau}, "
+                         f"{params.walk_links}")
     lo, t1 = _window(events, params, t_end)
     first = float(events.t.min()) if len(events) else t1
     earliest = first if t_min is None else max(float(t_min), min(first, t1))
@@ -137,4 +144,5 @@ def plan_estimate(events: Events, params: TopologyParams = TOPOLOGY, t_end: floa
     spread = None if params.max_encounter_dispersion is None else min(t1, max(earliest, t1 - params.spread_span))
     return EstimatePlan((t0, t1), (t0 - w, t0) if room else None, int(seed), boundary,
                         bool(params.confirm_previous_window), choose_s, agent_labels,
-                        bool(params.confirm_boundary_growth), bool(params.confirm_merged_components), spread)
+                        bool(params.confirm_boundary_growth), bool(params.confirm_merged_components), spread,
+                        float(params.walk_tau) if motion in params.walk_metric_motions else 0.0)

@@ -21,6 +21,15 @@ Construction used here (exact, O(n) edges):
   COO -> CSR conversion would sum them.
 * Events in different connected components are at distance ``inf``.
 
+The **walk metric** (``walk_tau`` > 0, off by default: ``TopologyParams.walk_metric_motions``) weighs the
+link between two events of one agent by the root-mean-square displacement of a persistent random walk over
+the time between them, divided by its speed
+(:func:`.event_graph_kernels.walk_displacement`: about ``dt`` over straight runs, ``sqrt(2 tau dt)`` over
+many): a random walker that met nobody for 10 s has wandered about 95 mm, not the 150 mm of path it walked,
+so long gaps between encounters (a sparse part of the swarm) do not stretch the metric as much.  That
+weight is concave in ``dt``, so the chain of consecutive events is no longer exact: each event is joined to
+``links`` later events of each of its agents.
+
 :func:`full_graph_dense` / :func:`brute_force_distances` build the literal
 all-pairs construction for tests.
 """
@@ -107,23 +116,28 @@ class EventGraph:
         return int(k), lab[self.vertex].astype(np.int64)
 
 
-def build_event_graph(events: Events) -> EventGraph:
-    """The exact O(n)-edge encounter graph of ``events`` (see module docstring), built in one compiled
+def build_event_graph(events: Events, walk_tau: float = 0.0, links: int = 1) -> EventGraph:
+    """The exact O(n x links)-edge encounter graph of ``events`` (see module docstring), built in one compiled
     pass (:func:`.event_graph_kernels.event_graph_csr`).
 
     Args:
         events: n events (any order; duplicates allowed: they contract).
+        walk_tau: 0 (the default) for the time metric; > 0 for the walk metric (see the module docstring):
+            the random walk's mean run duration, s.
+        links: later events of the same agent each event is joined to (1: consecutive events only; more
+            only matter for the walk metric).
 
     Returns:
-        The :class:`EventGraph` (at most 2n - #agents undirected edges; vertices numbered in the order of
-        their first event, each row's columns ascending).
+        The :class:`EventGraph` (with one link, at most 2n - #agents undirected edges; vertices numbered in
+        the order of their first event, each row's columns ascending).
     """
     n = len(events)
     if n == 0:
         return EventGraph(0, np.zeros(0), np.zeros(0, dtype=np.int64), csr_matrix((0, 0)))
     vertex, indptr, indices, data = event_graph_csr(np.ascontiguousarray(events.a, dtype=np.int64),
                                                     np.ascontiguousarray(events.b, dtype=np.int64),
-                                                    np.ascontiguousarray(events.t, dtype=np.float64))
+                                                    np.ascontiguousarray(events.t, dtype=np.float64),
+                                                    float(walk_tau), int(links))
     n_v = indptr.size - 1
     adj = csr_matrix((data, indices, indptr), shape=(n_v, n_v))
     return EventGraph(n_events=n, times=events.t.copy(), vertex=vertex, adjacency=adj)

@@ -1,4 +1,5 @@
-"""The event graph's construction as one compiled pass (numba): agent chains, contraction, CSR.
+"""The event graph's construction as one compiled pass (numba): agent chains, contraction, CSR; the walk
+metric's link weight (:func:`walk_displacement`).
 
 :func:`event_graph_csr` builds the graph :mod:`.event_graph` describes (its module docstring has the
 rules) from the event arrays: each agent's events in time order form a chain, zero-weight links contract
@@ -15,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["event_graph_csr"]
+__all__ = ["event_graph_csr", "walk_displacement"]
 
 
 @njit(cache=True, nogil=True)
@@ -27,13 +28,31 @@ def _root(parent: np.ndarray, i: int) -> int:
     return i
 
 
+@njit(cache=True, nogil=True, inline="always")
+def walk_displacement(dt: float, tau: float) -> float:
+    """The root-mean-square displacement of a persistent random walk over ``dt`` s, over its speed (s):
+    ``sqrt(2 tau (dt - tau (1 - exp(-dt / tau))))``, runs of mean duration ``tau`` s in uniformly random
+    directions (the mean squared displacement of a 2-D run-and-tumble walk).  About ``dt`` for
+    ``dt << tau`` (straight runs), about ``sqrt(2 tau dt)`` for ``dt >> tau`` (diffusion); ``dt`` itself
+    when ``tau`` is 0 (the time metric)."""
+    if tau <= 0.0:
+        return dt
+    return np.sqrt(2.0 * tau * (dt - tau * (1.0 - np.exp(-dt / tau))))
+
+
 @njit(cache=True, nogil=True)
-def event_graph_csr(a: np.ndarray, b: np.ndarray, t: np.ndarray):
-    """The contracted consecutive-event graph of n events.
+def event_graph_csr(a: np.ndarray, b: np.ndarray, t: np.ndarray, tau: float = 0.0, links: int = 1):
+    """The contracted event graph of n events.
 
     Args:
         a, b: (n,) int64 agent ids of each event.
         t: (n,) float64 event times, s (any order).
+        tau: 0 for the time metric (weight ``|t_i - t_j|``); > 0 for the walk metric, the weight
+            :func:`walk_displacement` of the time between the two events (``tau``: the walk's mean run
+            duration, s).
+        links: each event is joined to this many later events of each of its agents (1: the chain of
+            consecutive events, exact for the time metric; the walk metric is concave in time, so a direct
+            link is shorter than the chain through the events between).
 
     Returns:
         (vertex (n,) int64: each event's graph vertex, numbered in the order of the vertices' first
@@ -75,20 +94,32 @@ def event_graph_csr(a: np.ndarray, b: np.ndarray, t: np.ndarray):
         if agent[p] == agent[q] and tt[q] - tt[p] != 0.0:
             deg[vertex[ev[p]] + 1] += 1
             deg[vertex[ev[q]] + 1] += 1
+        for j in range(k + 2, min(m, k + 1 + links)):  # the walk metric's further links (none when links = 1)
+            q = by_agent[j]
+            if agent[q] != agent[p]:
+                break
+            if tt[q] - tt[p] != 0.0:
+                deg[vertex[ev[p]] + 1] += 1
+                deg[vertex[ev[q]] + 1] += 1
     for v in range(n_v):
         deg[v + 1] += deg[v]
     fill = deg[:-1].copy()
     col = np.empty(deg[n_v], dtype=np.int64)
     wt = np.empty(deg[n_v])
     for k in range(m - 1):
-        p, q = by_agent[k], by_agent[k + 1]
-        w = tt[q] - tt[p]
-        if agent[p] == agent[q] and w != 0.0:
-            u, v = vertex[ev[p]], vertex[ev[q]]
-            col[fill[u]], wt[fill[u]] = v, w
-            fill[u] += 1
-            col[fill[v]], wt[fill[v]] = u, w
-            fill[v] += 1
+        p = by_agent[k]
+        for j in range(k + 1, min(m, k + 1 + links)):
+            q = by_agent[j]
+            if agent[q] != agent[p]:
+                break
+            dt = tt[q] - tt[p]
+            if dt != 0.0:
+                w = dt if tau <= 0.0 else walk_displacement(dt, tau)
+                u, v = vertex[ev[p]], vertex[ev[q]]
+                col[fill[u]], wt[fill[u]] = v, w
+                fill[u] += 1
+                col[fill[v]], wt[fill[v]] = u, w
+                fill[v] += 1
     indptr = np.zeros(n_v + 1, dtype=np.int32)
     out = 0
     for v in range(n_v):

@@ -93,9 +93,10 @@ class _WindowGraph:
     core: np.ndarray
 
 
-def _window_graph(events: Events, params: TopologyParams, t0: float, t1: float) -> _WindowGraph:
+def _window_graph(events: Events, params: TopologyParams, t0: float, t1: float, walk_tau: float = 0.0
+                  ) -> _WindowGraph:
     win = events.in_window(t0, t1)
-    graph = build_event_graph(win)
+    graph = build_event_graph(win, walk_tau, params.walk_links if walk_tau > 0 else 1)
     pool, n_comp_kept = component_filter(graph, params.min_component_fraction)
     core = pool if params.density_keep is None else density_core(graph, pool, params.density_k, params.density_keep)
     return _WindowGraph(win, graph, pool, n_comp_kept, core)
@@ -104,17 +105,17 @@ def _window_graph(events: Events, params: TopologyParams, t0: float, t1: float) 
 def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: float, seed: int,
                      boundary: bool = False, span: tuple[float, float] | None = None,
                      agent_labels: np.ndarray | None = None, shared: _WindowGraph | None = None,
-                     spread_from: float | None = None) -> TopologyEstimate:
+                     spread_from: float | None = None, walk_tau: float = 0.0) -> TopologyEstimate:
     """The pipeline on the events of [t0, t1] (s), judged by :func:`.significance.judge` (not confirmed);
     an interior estimate also by :func:`.significance.check_components` with the agent groups of the
     events in ``span`` (s; default [t0, t1]), or of the whole run's encounters (``agent_labels``, per
     agent id, from :func:`.agent_groups.run_labels`) when given.  ``shared``: the window's graph, built
     once for all of its subsamples (its time is counted where it was built).  ``spread_from`` (s): an
     interior estimate is also judged by :func:`.significance.check_spread` on the encounters of
-    ``[spread_from, t1]`` (None: not)."""
+    ``[spread_from, t1]`` (None: not).  ``walk_tau`` (s): the graph's walk metric (0: the time metric)."""
     timings = {s: 0.0 for s in STAGES}
     tic = time.perf_counter()
-    wg = shared if shared is not None else _window_graph(events, params, t0, t1)
+    wg = shared if shared is not None else _window_graph(events, params, t0, t1, walk_tau)
     win, graph, pool, n_comp_kept, core = wg.events, wg.graph, wg.pool, wg.n_comp_kept, wg.core
     n_win = len(win)
     timings["graph"] = time.perf_counter() - tic
@@ -206,12 +207,13 @@ def estimate_window(events: Events, params: TopologyParams, plan: EstimatePlan, 
     shared, graph_s = None, 0.0
     if k > 1:  # the subsamples share the window's graph
         tic = time.perf_counter()
-        shared = _window_graph(events, params, window[0], window[1])
+        shared = _window_graph(events, params, window[0], window[1], plan.walk_tau)
         graph_s = time.perf_counter() - tic
     while not sigs or not vote_decided(sigs, k, need):
         seed = plan.seed + int(previous) + 2 * len(ests)
         ests.append(_estimate_window(events, params, window[0], window[1], seed, plan.boundary, span,
-                                     plan.agent_labels, shared, None if previous else plan.spread_from))
+                                     plan.agent_labels, shared, None if previous else plan.spread_from,
+                                     plan.walk_tau))
         sigs.append(_sig(ests[-1]))
     if k == 1:
         return ests[0]

@@ -130,3 +130,47 @@ def test_csr_is_canonical_and_vertices_follow_first_events(seed):
     w = np.where(np.isfinite(full) & (full > 0), full, np.inf)
     for u, v, x in zip(*adj.nonzero(), adj.data):
         assert x == w[np.ix_(g.vertex == u, g.vertex == v)].min()
+
+
+def test_walk_displacement_is_the_run_and_tumble_rms_displacement():
+    """The walk metric's weight against a Monte Carlo of the walk it models: runs of exponential duration
+    (mean tau) at unit speed in uniformly random directions."""
+    from swarm_topo_ros.topology.event_graph_kernels import walk_displacement
+
+    tau, n = 2.0, 20000
+    rng = np.random.default_rng(0)
+    for dt in (0.5, 2.0, 10.0, 40.0):
+        pos = np.zeros((n, 2))
+        left = np.full(n, dt)
+        while np.any(left > 0):
+            run = np.minimum(rng.exponential(tau, n), left)
+            ang = rng.uniform(0.0, 2 * np.pi, n)
+            pos += run[:, None] * np.stack([np.cos(ang), np.sin(ang)], 1)
+            left -= run
+        rms = float(np.sqrt(np.mean(np.sum(pos ** 2, axis=1))))
+        assert walk_displacement(dt, tau) == pytest.approx(rms, rel=0.03)
+    assert walk_displacement(3.7, 0.0) == 3.7  # tau 0: the time metric
+    assert walk_displacement(0.01, tau) == pytest.approx(0.01, rel=0.01)  # a straight run
+    assert walk_displacement(1e4, tau) == pytest.approx(np.sqrt(2 * tau * 1e4), rel=0.01)  # diffusion
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_walk_metric_with_every_link_equals_the_all_pairs_walk_metric(seed):
+    """With as many links as an agent has events, the walk metric's graph gives the shortest paths of the
+    literal construction: every two events of one agent joined by the walk weight of their time apart."""
+    from swarm_topo_ros.topology.event_graph_kernels import walk_displacement
+
+    rng = np.random.default_rng(seed)
+    ev = random_events(rng, n=int(rng.integers(5, 60)), n_agents=int(rng.integers(3, 8)), n_times=12)
+    tau = 2.0
+    dense = full_graph_dense(ev)
+    walk = np.where(np.isfinite(dense), np.vectorize(lambda x: walk_displacement(x, tau))(np.where(
+        np.isfinite(dense), dense, 0.0)), np.inf)
+    ref = numpy_floyd(walk)
+    g = build_event_graph(ev, walk_tau=tau, links=len(ev))
+    assert_same_metric(g.distances(np.arange(len(ev))), ref)
+    # one link per event is a longer metric (the chain through the events between), never a shorter one
+    chain = build_event_graph(ev, walk_tau=tau, links=1).distances(np.arange(len(ev)))
+    f = np.isfinite(ref)
+    assert np.all(chain[f] >= ref[f] - 1e-9) and np.array_equal(np.isinf(chain), np.isinf(ref))
+

@@ -278,3 +278,17 @@ def test_an_undetermined_estimate_is_not_confirmed():
         p = plan_estimate(ev, params, t_end=t_end, seed=4, t_min=20.0, motion="RW")
         assert (est.previous is not None) == (p.previous is not None and est.significance is not None
                                               and estimate_window(ev, params, p).verdict == CONFIDENT)
+
+
+def test_walk_metric_applies_to_the_listed_motions_only():
+    from swarm_topo_ros.topology.estimate_plan import plan_estimate
+
+    ev = random_walk_stream(n_agents=60, box=400.0, duration=60.0)
+    p = dataclasses.replace(TOPOLOGY, walk_metric_motions=("RW",))
+    assert plan_estimate(ev, p, 60.0, motion="RW").walk_tau == pytest.approx(2.0)  # Table I: 30 mm / 15 mm/s
+    assert plan_estimate(ev, p, 60.0, motion="WF").walk_tau == 0.0
+    assert plan_estimate(ev, TOPOLOGY, 60.0, motion="RW").walk_tau == 0.0  # off by default
+    rw = estimate(ev, p, 60.0, motion="RW")
+    assert rw.filtration_end < estimate(ev, TOPOLOGY, 60.0, motion="RW").filtration_end  # a shorter metric
+    with pytest.raises(ValueError, match="walk_tau"):
+        plan_estimate(ev, dataclasses.replace(p, walk_tau=0.0), 60.0, motion="RW")
