@@ -241,7 +241,8 @@ def maxmin_rows(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, cand_
 def warm_up() -> None:
     """Load (or compile) every kernel on a two-vertex graph: a process pays numba's first-call cost
     (about 0.6 s with the machine code cached, 8 s without) here, at start-up, not in its first barcode."""
-    event_graph_csr(np.array([0, 0]), np.array([1, 1]), np.array([0.0, 1.0]))
+    # the argument types build_event_graph passes (numba compiles one version per argument signature)
+    event_graph_csr(np.array([0, 0]), np.array([1, 1]), np.array([0.0, 1.0]), 0.0, 1)
     indptr, indices, data = np.array([0, 1, 2], np.int32), np.array([1, 0], np.int32), np.array([1.0, 1.0])
     sssp(indptr, indices, data, 0)
     maxmin_rows(indptr, indices, data, np.array([0, 1], np.int64), 0, 2)
