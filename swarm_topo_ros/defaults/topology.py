@@ -187,8 +187,8 @@ class TopologyParams:
     #: that time, so a sparse part of the swarm, where agents go long without a meeting, is not stretched.
     #: () = the time metric everywhere (the default).  ("RW",) gave more confident estimates at the same
     #: precision (tuning arenas 600-659, held-out 8100-8159) and 40 of 40 correct, confident D3 maps (held-out
-    #: 540-579, 28 before), but one more confident generated map wrong at 200 mm (5 against 4 of 29 / 25), and
-    #: its datasheet resolution is 250 mm: not adopted (docs/accuracy.md "Session 23").
+    #: 540-579, 28 before), but one more confident generated map wrong at 200 mm (5 against 4 of 29 / 25): not
+    #: adopted (docs/accuracy.md "Session 23"; with it, resolution_reference_threshold is 3.556 s).
     walk_metric_motions: tuple[str, ...] = ()
     #: The walk metric's mean run duration, s: Table I's mean segment length over the central zone's speed
     #: (30 mm / 15 mm/s = 2 s: derived, not fitted).
