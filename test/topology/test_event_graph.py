@@ -163,9 +163,10 @@ def test_walk_metric_with_every_link_equals_the_all_pairs_walk_metric(seed):
     rng = np.random.default_rng(seed)
     ev = random_events(rng, n=int(rng.integers(5, 60)), n_agents=int(rng.integers(3, 8)), n_times=12)
     tau = 2.0
-    dense = full_graph_dense(ev)
-    walk = np.where(np.isfinite(dense), np.vectorize(lambda x: walk_displacement(x, tau))(np.where(
-        np.isfinite(dense), dense, 0.0)), np.inf)
+    dense = full_graph_dense(ev)  # |t_i - t_j| where two events share an agent, inf elsewhere
+    walk = np.full_like(dense, np.inf)
+    shared = np.isfinite(dense)
+    walk[shared] = [walk_displacement(x, tau) for x in dense[shared]]
     ref = numpy_floyd(walk)
     g = build_event_graph(ev, walk_tau=tau, links=len(ev))
     assert_same_metric(g.distances(np.arange(len(ev))), ref)
@@ -173,4 +174,3 @@ def test_walk_metric_with_every_link_equals_the_all_pairs_walk_metric(seed):
     chain = build_event_graph(ev, walk_tau=tau, links=1).distances(np.arange(len(ev)))
     f = np.isfinite(ref)
     assert np.all(chain[f] >= ref[f] - 1e-9) and np.array_equal(np.isinf(chain), np.isinf(ref))
-
