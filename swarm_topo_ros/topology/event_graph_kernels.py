@@ -90,11 +90,8 @@ def event_graph_csr(a: np.ndarray, b: np.ndarray, t: np.ndarray, tau: float = 0.
     # links of positive weight between vertices, both directions, then each row sorted and deduplicated
     deg = np.zeros(n_v + 1, dtype=np.int64)
     for k in range(m - 1):
-        p, q = by_agent[k], by_agent[k + 1]
-        if agent[p] == agent[q] and tt[q] - tt[p] != 0.0:
-            deg[vertex[ev[p]] + 1] += 1
-            deg[vertex[ev[q]] + 1] += 1
-        for j in range(k + 2, min(m, k + 1 + links)):  # the walk metric's further links (none when links = 1)
+        p = by_agent[k]
+        for j in range(k + 1, min(m, k + 1 + links)):  # the next ``links`` events of the agent
             q = by_agent[j]
             if agent[q] != agent[p]:
                 break
@@ -114,7 +111,7 @@ def event_graph_csr(a: np.ndarray, b: np.ndarray, t: np.ndarray, tau: float = 0.
                 break
             dt = tt[q] - tt[p]
             if dt != 0.0:
-                w = dt if tau <= 0.0 else walk_displacement(dt, tau)
+                w = walk_displacement(dt, tau)
                 u, v = vertex[ev[p]], vertex[ev[q]]
                 col[fill[u]], wt[fill[u]] = v, w
                 fill[u] += 1

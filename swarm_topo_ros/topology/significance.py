@@ -67,8 +67,7 @@ from ..defaults import TOPOLOGY, TopologyParams
 
 __all__ = ["ComponentBars", "Significance", "judge", "confirm", "grown_trace", "gap_cut", "check_boundary",
            "check_components", "check_spread", "known_components", "vote", "vote_decided", "quorum", "CONFIDENT",
-           "UNDETERMINED",
-           "REASONS"]
+           "UNDETERMINED", "REASONS"]
 
 CONFIDENT = "confident"
 UNDETERMINED = "undetermined"
