@@ -140,7 +140,9 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
            # evaluation only: positions for the summary's explored-region truth (never read by the base station)
            "ground_truth_period": float(EXPLORED.sample_period),
            "timing_file": str((logs / "emulator_timing.json").resolve())}
-    base: dict[str, object] = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True}
+    # a controller always runs: the first periodic barcodes wait for its first phase (however late it arrives)
+    base: dict[str, object] = {"barcode_period": float(opt.barcode_period), "seed": int(opt.seed), "use_sim_time": True,
+                               "expect_controller": True}
     # every reader of the phases must be there for phase 0's messages (a monitor matched late lost its counts)
     ctl: dict[str, object] = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
            "min_phase_subscribers": readers(ROS.phase_topic), "clock_hold": True,

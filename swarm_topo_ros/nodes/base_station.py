@@ -87,7 +87,7 @@ class BaseStationNode(Node):
         self.tags_received = 0
         self._rejected_logged = dict(self.admission.rejected)
         self.n_agents: int | None = None
-        self.schedule = BarcodeScheduler(self.barcode_period, self.topology)
+        self.schedule = BarcodeScheduler(self.barcode_period, self.topology, expect_phases=cfg.expect_controller)
         self._last_confirm_wall = time.monotonic()
         for topic in tag_topics(cfg.tag_shards):  # one reader per shard, one store (protocol/tag_shards.py)
             self.create_subscription(EncounterTag, topic, self.ingest_tag,
@@ -215,6 +215,12 @@ class BaseStationNode(Node):
         if report is not None:
             self._rejected_logged = dict(self.admission.rejected)
             self.get_logger().warning(report)
+        confirmed = self.tracker.confirmed
+        if (self.schedule.expect_phases and self.schedule.phases.current is None and confirmed is not None
+                and confirmed >= self.schedule.next_periodic):
+            self.get_logger().warning(f"sim time {confirmed:g} s is confirmed but no /controller/phase message has "
+                                      "come (expect_controller): the periodic barcodes wait for the controller's "
+                                      "first phase", throttle_duration_sec=ROS.watchdog_period)
         if self.tracker.missing and time.monotonic() - self._last_confirm_wall > ROS.watchdog_period:
             self.get_logger().warning(self.tracker.stall_report() + " Reliable repair re-sends tags this reader "
                                       "did not take, which with hundreds of biobots can take minutes; tags sent "

@@ -23,6 +23,9 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
     tag_key_file (str): the run's tag key (``protocol/tag_auth.py``, a file only its owner can read):
         tags whose ``mac`` does not check are refused as "not authenticated" ("" = tags are not
         authenticated; the default).
+    expect_controller (bool, default false): a controller publishes ``/controller/phase`` (the launcher sets
+        it): no periodic barcode is published before its first phase message, so the first barcodes carry
+        their phase however late that message arrives.
     tag_shards (int): the run's tag topics (``protocol/tag_shards.py``): one reader per shard, all
         into the same store, admission and accounting (default 1: ``/encounter_tags``).
 """
@@ -58,6 +61,7 @@ class BaseStationParams:
     estimate_workers: int = ROS.estimate_workers
     tag_auth: TagAuth | None = None
     tag_shards: int = 1
+    expect_controller: bool = False
 
 
 def declare_base_station_params(node: Node) -> BaseStationParams:
@@ -111,6 +115,9 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
                                          "check ('' = tags not authenticated)"))
     shards = validate_shards(p("tag_shards", 1, "tag topics, one reader each (1 = /encounter_tags; else "
                                                 "/encounter_tags/shard_0 ...)"))
+    expect_controller = bool(p("expect_controller", False,
+                               "a controller publishes /controller/phase: no periodic barcode before its "
+                               "first phase message"))
     t = topology
     if not (t.n_events is not None and t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2)
             and window > 0 and period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
@@ -119,4 +126,4 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
                          f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0), "
                          f"estimate_workers={workers} (>= 1)")
     return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag, in_process,
-                             workers, tag_key(key_file), shards)
+                             workers, tag_key(key_file), shards, expect_controller)

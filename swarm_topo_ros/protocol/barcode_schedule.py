@@ -136,17 +136,21 @@ class BarcodeScheduler:
         period: sim-time period of the periodic barcodes, s (> 0).
         topology: the estimate's parameters (its ``window``, s or None = every event, and
             ``confirm_previous_window`` set how far back events are needed).
+        expect_phases: a controller will publish phases: no periodic job is released before the first
+            phase message (else a barcode confirmed before that message arrived would have no phase; the
+            base station with a launched controller, ``expect_controller``).
 
     Attributes:
         phases: the :class:`PhaseLog` of the phase messages taken.
         next_periodic: sim time (s) of the next periodic barcode.
     """
 
-    def __init__(self, period: float, topology: TopologyParams) -> None:
+    def __init__(self, period: float, topology: TopologyParams, expect_phases: bool = False) -> None:
         if not period > 0:
             raise ValueError(f"barcode period must be > 0 s, got {period}")
         self.period = float(period)
         self.topology = topology
+        self.expect_phases = bool(expect_phases)
         self.phases = PhaseLog()
         self.next_periodic = self.period
         self._phase_jobs: list[BarcodeJob] = []
@@ -182,14 +186,15 @@ class BarcodeScheduler:
 
     def due(self, confirmed: float | None) -> list[BarcodeJob]:
         """Every job whose window is lossless now that sim time ``confirmed`` (s) is: periodic ones up to
-        ``confirmed`` (stopping where the phase of ``T`` is not known yet), then phase-end ones, sorted by
-        window end (a periodic job before the phase-end job of the same instant)."""
+        ``confirmed`` (stopping where the phase of ``T`` is not known yet, or, with ``expect_phases``,
+        before the first phase message), then phase-end ones, sorted by window end (a periodic job before
+        the phase-end job of the same instant)."""
         if confirmed is None:
             return []
         jobs = []
         while self.next_periodic <= confirmed + TIME_TOL:
             t = self.next_periodic
-            if self.phases.waiting_for_phase(t):
+            if self.phases.waiting_for_phase(t) or (self.expect_phases and self.phases.current is None):
                 break  # the phase T belongs to is not known yet: wait for its phase message (deterministic)
             jobs.append(self.periodic_job(t))
             self.next_periodic = round(self.next_periodic + self.period, 9)

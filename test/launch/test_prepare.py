@@ -87,7 +87,8 @@ def test_children_without_record(tmp_path):
     assert (emu["arena"], emu["agents"], emu["duration"], emu["controller_hold"]) == ("d1", 150, 300.0, True)
     assert emu["max_lead"] == pytest.approx(ROS.max_lead_periods * ROS.barcode_period)
     assert emu["timing_file"] == str((tmp_path / "run" / "logs" / "emulator_timing.json").resolve())
-    assert by["base_station"].params == {"barcode_period": ROS.barcode_period, "seed": 0, "use_sim_time": True}
+    assert by["base_station"].params == {"barcode_period": ROS.barcode_period, "seed": 0, "use_sim_time": True,
+                                         "expect_controller": True}
     assert cs[0].cmd[1:5] == ["-m", "swarm_topo_ros.launch.child", "swarm_topo_ros.nodes.base_station", "--ros-args"]
 
 

@@ -50,6 +50,16 @@ def test_periodic_jobs_wait_for_the_phase_their_time_belongs_to():
     assert jobs[1].t0 == 40.0 and jobs[2].t0 == 40.0 and jobs[2].t_min == 40.0
 
 
+def test_with_a_controller_expected_no_periodic_job_comes_before_its_first_phase():
+    free = BarcodeScheduler(10.0, W40)  # no controller: barcodes without a phase, at once
+    assert [(j.t_end, j.phase) for j in free.due(20.0)] == [(10.0, ""), (20.0, "")]
+    s = BarcodeScheduler(10.0, W40, expect_phases=True)
+    assert s.due(20.0) == [] and s.next_periodic == 10.0  # tags confirmed before the phase message came
+    table_ii(s, 1)
+    jobs = s.due(20.0)
+    assert [(j.t_end, j.phase, j.motion) for j in jobs] == [(10.0, "I", "NM"), (20.0, "I", "NM")]
+
+
 def test_a_phase_end_at_a_periodic_time_has_the_periodic_estimate():
     """Phase I ends at 40 s, a periodic barcode's time: its phase-end job has the periodic job's window (the base
     station computes it once); the next periodic job, or another motion, does not."""
