@@ -79,7 +79,8 @@ def main(argv=None) -> int:
                         "variance above this times their mean (default: off)")
     p.add_argument("--walk-metric-motions", type=lambda x: tuple(m for m in x.split(",") if m),
                    default=TOPOLOGY.walk_metric_motions,
-                   help="comma-separated motions (e.g. RW) whose windows use the walk metric (default: none)")
+                   help="comma-separated motions whose windows use the walk metric (default: RW; '' = the "
+                        "time metric everywhere)")
     p.add_argument("--walk-links", type=int, default=TOPOLOGY.walk_links,
                    help="later events of the same agent each event is linked to under the walk metric")
     p.add_argument("--out", type=Path, required=True)

@@ -185,11 +185,14 @@ class TopologyParams:
     #: Motions whose windows use the walk metric (topology/event_graph.py): the link between two events of
     #: one agent weighs the random walk's rms displacement over the time between them (over its speed), not
     #: that time, so a sparse part of the swarm, where agents go long without a meeting, is not stretched.
-    #: () = the time metric everywhere (the default).  ("RW",) gave more confident estimates at the same
-    #: precision (tuning arenas 600-659, held-out 8100-8159) and 40 of 40 correct, confident D3 maps (held-out
-    #: 540-579, 28 before), but one more confident generated map wrong at 200 mm (5 against 4 of 29 / 25): not
-    #: adopted (docs/accuracy.md "Session 23"; with it, resolution_reference_threshold is 3.556 s).
-    walk_metric_motions: tuple[str, ...] = ()
+    #: ("RW",), the default since session 24: the random walk's windows use it, the other motions' the time
+    #: metric (the metric models a run-and-tumble walk, which WF and NM are not).  Chosen on tuning
+    #: arenas 600-659 (per estimate: more confident at the same precision); judged on held-out data twice:
+    #: session 23 (per estimate 8100-8159 passed; maps 5340-5389 failed its rule by one wrong map) and session
+    #: 24 against a rule on rates written first (generator 5390-5449: 33 -> 41 of 60 confident maps, 29 -> 37
+    #: right at 200 mm; D3 580-599: 12 -> 20 of 20 correct and confident; docs/accuracy.md "Session 24").
+    #: () = the time metric everywhere.
+    walk_metric_motions: tuple[str, ...] = ("RW",)
     #: The walk metric's mean run duration, s: Table I's mean segment length over the central zone's speed
     #: (30 mm / 15 mm/s = 2 s: derived, not fitted).
     walk_tau: float = MOTION.segment_length / MOTION.central.speed
@@ -198,11 +201,11 @@ class TopologyParams:
     walk_links: int = 1
     #: The persistence threshold (s) up to which the resolution datasheet's ``resolved_hole_diameter``
     #: holds: the 95th percentile of the thresholds of its tuning trials at the paper's density (seeds
-    #: 0-39, 800 mm room, holes 200-400 mm, 160 trials: median 3.63 s, 95th percentile 4.16 s).  An
-    #: interior estimate with a larger threshold resolves proportionally larger holes only
-    #: (topology/hole_resolution.py; a fit, checked on held-out seeds and arena sizes in
-    #: docs/resolution.md "Arena size").
-    resolution_reference_threshold: float = 4.16
+    #: 0-39, 800 mm room, holes 200-400 mm, 160 trials) with the default metric: 3.556 s with the walk
+    #: metric (session 23; 4.16 s, median 3.63 s, with the time metric).  An interior estimate with a
+    #: larger threshold resolves proportionally larger holes only (topology/hole_resolution.py; a fit,
+    #: checked on held-out seeds and arena sizes in docs/resolution.md).
+    resolution_reference_threshold: float = 3.556
 
 
 TOPOLOGY = TopologyParams()

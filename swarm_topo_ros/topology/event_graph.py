@@ -21,8 +21,8 @@ Construction used here (exact, O(n) edges):
   COO -> CSR conversion would sum them.
 * Events in different connected components are at distance ``inf``.
 
-The **walk metric** (``walk_tau`` > 0, off by default: ``TopologyParams.walk_metric_motions``) weighs the
-link between two events of one agent by the root-mean-square displacement of a persistent random walk over
+The **walk metric** (``walk_tau`` > 0; random-walk windows by default, ``TopologyParams.walk_metric_motions``)
+weighs the link between two events of one agent by the root-mean-square displacement of a persistent random walk over
 the time between them, divided by its speed
 (:func:`.event_graph_kernels.walk_displacement`: about ``dt`` over straight runs, ``sqrt(2 tau dt)`` over
 many): a random walker that met nobody for 10 s has wandered about 95 mm, not the 150 mm of path it walked,

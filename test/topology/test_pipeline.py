@@ -192,7 +192,7 @@ def test_plan_windows_then_combine_is_the_estimate():
         pl = plan_estimate(ev, p, t_end=110.0, seed=4, t_min=20.0, motion=motion)
         got = combine_estimate(pl, dataclasses.replace(newer, significance=mixed),
                                dataclasses.replace(older, significance=split))
-        assert got.verdict == want and got.betti == (1, 1), (motion, p.confirm_merged_components)
+        assert got.verdict == want and got.betti == newer.betti, (motion, p.confirm_merged_components)
 
 
 def test_subsamples_vote_on_the_same_window():
@@ -285,10 +285,13 @@ def test_walk_metric_applies_to_the_listed_motions_only():
 
     ev = random_walk_stream(n_agents=60, box=400.0, duration=60.0)
     p = dataclasses.replace(TOPOLOGY, walk_metric_motions=("RW",))
+    time_only = dataclasses.replace(TOPOLOGY, walk_metric_motions=())
+    assert TOPOLOGY.walk_metric_motions == ("RW",)  # the default since session 24
     assert plan_estimate(ev, p, 60.0, motion="RW").walk_tau == pytest.approx(2.0)  # Table I: 30 mm / 15 mm/s
     assert plan_estimate(ev, p, 60.0, motion="WF").walk_tau == 0.0
-    assert plan_estimate(ev, TOPOLOGY, 60.0, motion="RW").walk_tau == 0.0  # off by default
+    assert plan_estimate(ev, p, 60.0, motion="NM").walk_tau == 0.0
+    assert plan_estimate(ev, time_only, 60.0, motion="RW").walk_tau == 0.0
     rw = estimate(ev, p, 60.0, motion="RW")
-    assert rw.filtration_end < estimate(ev, TOPOLOGY, 60.0, motion="RW").filtration_end  # a shorter metric
+    assert rw.filtration_end < estimate(ev, time_only, 60.0, motion="RW").filtration_end  # a shorter metric
     with pytest.raises(ValueError, match="walk_tau"):
         plan_estimate(ev, dataclasses.replace(p, walk_tau=0.0), 60.0, motion="RW")
