@@ -16,6 +16,7 @@ from swarm_topo_ros.cli import validate as v
 from swarm_topo_ros.defaults import TOPOLOGY, TopologyParams
 from swarm_topo_ros.jsonio import write_json
 from swarm_topo_ros.sim.arena import Arena, ArenaError, load_arena
+from swarm_topo_ros.topology.estimate_plan import walk_metric_motions_from
 
 if TYPE_CHECKING:
     from swarm_topo_ros.events import Events
@@ -46,14 +47,26 @@ def add_topology_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--window", type=v.window_seconds, default=TOPOLOGY.window,
                    help=f"time window, s: only events of the last WINDOW s before the estimate "
                         f"(default {TOPOLOGY.window}); 0 = all events")
+    p.add_argument("--walk-metric-motions", type=_walk_motions, default=TOPOLOGY.walk_metric_motions,
+                   metavar="MOTIONS",
+                   help=f"comma-separated motions whose windows use the walk metric (default "
+                        f"{','.join(TOPOLOGY.walk_metric_motions) or 'none'}); '' = the paper's time metric "
+                        "everywhere")
     v.add_check(p, lambda args: v.check_events_vs_landmarks(args.n_events, args.n_landmarks))
+
+
+def _walk_motions(text: str) -> tuple[str, ...]:
+    try:
+        return walk_metric_motions_from(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def topology_params(args: argparse.Namespace) -> TopologyParams:
     """The pipeline parameters of :func:`add_topology_args`' options (``--window 0`` = all events)."""
     window = None if not args.window else float(args.window)
     return dataclasses.replace(TOPOLOGY, n_events=args.n_events, n_landmarks=args.n_landmarks, nu=args.nu,
-                               window=window)
+                               window=window, walk_metric_motions=tuple(args.walk_metric_motions))
 
 
 def bad_input(message: str) -> NoReturn:

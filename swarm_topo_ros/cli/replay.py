@@ -92,6 +92,7 @@ def _station_parameters(params, args: argparse.Namespace, tag_shards: int = 1) -
             Parameter("nu", Parameter.Type.INTEGER, params.nu),
             Parameter("window", Parameter.Type.DOUBLE, window),
             Parameter("min_persistence_fraction", Parameter.Type.DOUBLE, params.min_persistence_fraction),
+            Parameter("walk_metric_motions", Parameter.Type.STRING, ",".join(params.walk_metric_motions)),
             Parameter("seed", Parameter.Type.INTEGER, args.seed),
             Parameter("barcode_period", Parameter.Type.DOUBLE, float(args.barcode_period)),
             Parameter("tag_shards", Parameter.Type.INTEGER, int(tag_shards))] + (

@@ -4,7 +4,8 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
     n_events (int), n_landmarks (int), nu (int 0/1/2), window (double, s; inf = every event),
     min_persistence_fraction (double), subsamples (int, >= 1), subsample_quorum (int; 0 = a majority of
     subsamples), confirm_boundary_growth, confirm_merged_components, components_from_agent_groups,
-    join_met_pieces (bool): the estimate's ``TopologyParams``.
+    join_met_pieces (bool), walk_metric_motions (str: comma-separated motions whose windows use the walk
+    metric, default "RW"; "" = the paper's time metric everywhere): the estimate's ``TopologyParams``.
     seed (int): seed of the witness subsample and the first landmark.
     barcode_period (double, s of sim time): period of the periodic barcodes.
     tag_qos_depth (int): depth of the tag subscription when ``tag_keep_all`` is false.
@@ -40,6 +41,7 @@ from swarm_topo_ros.defaults import ROS, TOPOLOGY, TopologyParams
 from swarm_topo_ros.nodes.params import read_only, tag_key
 from swarm_topo_ros.protocol.tag_auth import TagAuth
 from swarm_topo_ros.protocol.tag_shards import validate_shards
+from swarm_topo_ros.topology.estimate_plan import walk_metric_motions_from
 from swarm_topo_ros.topology.significance import quorum
 
 __all__ = ["BaseStationParams", "declare_base_station_params"]
@@ -93,7 +95,11 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
                                             "component; the H1 bars alone are judged")),
         join_met_pieces=bool(p("join_met_pieces", TOPOLOGY.join_met_pieces,
                                "interior: a complex in pieces whose agents met is one component per group; "
-                               "the pieces' loops add up")))
+                               "the pieces' loops add up")),
+        walk_metric_motions=walk_metric_motions_from(p(
+            "walk_metric_motions", ",".join(TOPOLOGY.walk_metric_motions),
+            "motions (comma-separated) whose windows weigh an agent's links by the random walk's rms "
+            "displacement, not by time ('' = the paper's time metric everywhere)")))
     quorum(topology.subsamples, topology.subsample_quorum)  # ValueError naming the setting
     seed = int(p("seed", 0, "seed of the witness subsample and the first landmark"))
     period = float(p("barcode_period", ROS.barcode_period, "sim-time period of the barcodes, s"))

@@ -13,11 +13,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..defaults import TOPOLOGY, TopologyParams
+from ..defaults import MOTION_TAU_EXIT, TOPOLOGY, TopologyParams
 from ..events import Events
 from ..timebase import TIME_TOL
 
-__all__ = ["EstimatePlan", "plan_estimate", "agent_event_time", "data_window", "events_needed_from"]
+__all__ = ["EstimatePlan", "plan_estimate", "agent_event_time", "data_window", "events_needed_from",
+           "walk_metric_motions_from"]
+
+
+def walk_metric_motions_from(text: str) -> tuple[str, ...]:
+    """``TopologyParams.walk_metric_motions`` from a comma-separated list ("RW"; "" = the paper's time metric
+    everywhere), as a user gives it (a ROS parameter, a command-line option); ``ValueError`` naming a motion
+    that is not NM, WF or RW."""
+    motions = tuple(m.strip().upper() for m in str(text).split(",") if m.strip())
+    bad = [m for m in motions if m not in MOTION_TAU_EXIT]
+    if bad:
+        raise ValueError(f"walk_metric_motions: unknown motion {', '.join(bad)} (NM, WF or RW; '' = the time "
+                         "metric everywhere)")
+    return tuple(dict.fromkeys(motions))
 
 
 def _window(events: Events, params: TopologyParams, t_end: float | None) -> tuple[float, float]:

@@ -47,6 +47,7 @@ BAD = [
     (["estimate", "--n-events", "50", "--n-landmarks", "60"], ["--n-events", "--n-landmarks"]),
     (["estimate", "--t-end", "150", "--duration", "100"], ["--t-end", "--duration"]),
     (["estimate", "--t-end", "nan"], ["--t-end"]),
+    (["estimate", "--walk-metric-motions", "RW,XX"], ["--walk-metric-motions"]),
     # case
     (["case", "1", "--agents", "0"], ["--agents"]),
     (["case", "1", "--duration", "nan"], ["--duration"]),
@@ -60,6 +61,7 @@ BAD = [
     (["analyze", "nobag", "--window", "-3"], ["--window"]),
     (["analyze", "nobag", "--n-landmarks", "0", "--n-events", "0", "--window", "-3"], ["--n-landmarks"]),
     (["analyze", "nobag", "--t-end", "nan"], ["--t-end"]),
+    (["analyze", "nobag", "--walk-metric-motions", "walk"], ["--walk-metric-motions"]),
     (["analyze", "nobag", "--period", "0"], ["--period"]),
     (["analyze", "nobag", "--seed", "-1"], ["--seed"]),
     (["analyze", "nobag", "--min-persistence-fraction", "2"], ["--min-persistence-fraction"]),

@@ -55,3 +55,28 @@ def test_help_of_every_subcommand_mentions_units(capsys):
         for action in parser._actions:
             if action.dest != "help":
                 assert action.help, f"{name} {action.option_strings or action.dest} has no help"
+
+
+def test_estimate_takes_the_metric_of_the_random_walk_windows(tmp_path):
+    """--walk-metric-motions: the default (RW) and '' (the paper's time metric) give the pipeline's own
+    estimate with each setting."""
+    import dataclasses
+
+    from swarm_topo_ros.defaults import TOPOLOGY
+    from swarm_topo_ros.topology.pipeline import estimate
+
+    sim = tmp_path / "sim"
+    main(["simulate", "--arena", "d1", "--agents", "60", "--duration", "40", "--motion", "RW", "--seed", "1",
+          "--out", str(sim)])
+    ev = Events.from_csv(sim / "events.csv")
+    ends = {}
+    for flag, motions in (([], ("RW",)), (["--walk-metric-motions", ""], ())):
+        out = tmp_path / f"est{len(flag)}"
+        assert main(["estimate", "--events", str(sim / "events.csv"), "--arena", "d1", "--motion", "RW",
+                     *flag, "--out", str(out)]) == 0
+        s = json.loads((out / "summary.json").read_text())
+        direct = estimate(ev, dataclasses.replace(TOPOLOGY, walk_metric_motions=motions), motion="RW")
+        assert s["betti"] == list(direct.betti)
+        assert s["filtration_end"] == pytest.approx(direct.filtration_end)
+        ends[motions] = s["filtration_end"]
+    assert ends[("RW",)] < ends[()]  # the walk metric is shorter than the time metric

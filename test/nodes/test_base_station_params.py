@@ -39,6 +39,14 @@ def test_subsamples_and_quorum_reach_the_estimate(tmp_path):
     assert not _declare(tmp_path, join_met_pieces=False).topology.join_met_pieces
 
 
+def test_the_metric_is_a_parameter_and_a_bad_motion_is_refused_with_the_reason(tmp_path):
+    assert _declare(tmp_path).topology.walk_metric_motions == ("RW",)  # the default since session 24
+    assert _declare(tmp_path, walk_metric_motions="").topology.walk_metric_motions == ()  # the paper's metric
+    assert _declare(tmp_path, walk_metric_motions="rw, NM").topology.walk_metric_motions == ("RW", "NM")
+    with pytest.raises(ValueError, match="unknown motion XX"):
+        _declare(tmp_path, walk_metric_motions="RW,XX")
+
+
 def test_an_impossible_quorum_is_refused_with_the_reason(tmp_path):
     with pytest.raises(ValueError, match="subsample_quorum must be between 1 and subsamples"):
         _declare(tmp_path, subsamples=3, subsample_quorum=4)
