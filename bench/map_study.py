@@ -38,6 +38,7 @@ from swarm_topo_ros.study.map_study import (
     map_trials,
     run_map_trial,
 )
+from swarm_topo_ros.topology.estimate_plan import walk_metric_motions_from
 from swarm_topo_ros.topology.significance import quorum
 
 
@@ -77,7 +78,7 @@ def main(argv=None) -> int:
     p.add_argument("--max-encounter-dispersion", type=float, default=TOPOLOGY.max_encounter_dispersion,
                    help="interior: undetermined while the agents' encounter counts over the last 30 s have a "
                         "variance above this times their mean (default: off)")
-    p.add_argument("--walk-metric-motions", type=lambda x: tuple(m for m in x.split(",") if m),
+    p.add_argument("--walk-metric-motions", type=walk_metric_motions_from,
                    default=TOPOLOGY.walk_metric_motions,
                    help="comma-separated motions whose windows use the walk metric (default: RW; '' = the "
                         "time metric everywhere)")
