@@ -25,10 +25,11 @@ Four settings, each measured (``bench/README.md``, "ROS graph"):
   than 250 biobots) lose them; phases, barcodes, parameter replies and the
   single tag topic keep the default.  A lost tag is repaired after the
   writers' periodic heartbeat (3 s).
-- **A larger shared-memory transport** (``shm_transport``: ``ROS.shm_segment_bytes``,
-  ``ROS.shm_port_queue_capacity``; where the launcher writes the profile).
+- **A larger shared-memory transport** (``shm_transport``: :func:`shm_sizes` of the run's biobots, from
+  ``ROS.shm_segment_bytes`` and ``ROS.shm_port_queue_capacity``; where the launcher writes the profile).
   Fast DDS's default segment and port queue drop tags in the burst of a
-  clustered start at 1000 biobots, and their repair then stalled the run.
+  clustered start at 1000 biobots, and their repair then stalled the run; at
+  250 the first barcode waited seconds behind the same burst.
   Giving a participant its own transports replaces Fast DDS's built-in ones,
   so the profile lists UDPv4 beside the shared memory, bound to
   ``udp_interfaces`` (the launcher's runs discover on localhost only).
@@ -61,6 +62,32 @@ PROFILE_ENV = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE"
 LOCALHOST_INTERFACES: tuple[str, ...] = ("127.0.0.1",)
 #: Set (to anything non-empty): this package writes no profile, Fast DDS keeps its defaults.
 NO_PROFILE_ENV = "SWARM_TOPO_NO_READER_PROFILE"
+
+#: Fast DDS's own shared-memory segment (bytes) and port queue (descriptors): the least :func:`shm_sizes` gives.
+FASTDDS_SHM_DEFAULTS: tuple[int, int] = (512 * 1024, 512)
+
+
+def shm_sizes(biobots: int = ROS.shm_reference_biobots) -> tuple[int, int]:
+    """The shared-memory segment (bytes) and port queue (descriptors) for a run of ``biobots`` biobots.
+
+    ``ROS.shm_segment_bytes`` / ``ROS.shm_port_queue_capacity`` times (biobots / ``ROS.shm_reference_biobots``)^2,
+    the growth of a clustered start's burst with the swarm at the paper's density (263,264 tags in the first
+    15 s at 1000 biobots, 15,700 at 250), each rounded up to a power of two and at least Fast DDS's own
+    (:data:`FASTDDS_SHM_DEFAULTS`): 1000 -> 128 MiB / 524,288, 250 -> 8 MiB / 32,768.
+    """
+    if int(biobots) < 1:
+        raise ValueError(f"biobots must be >= 1, got {biobots!r}")
+    scale = (int(biobots) / ROS.shm_reference_biobots) ** 2
+
+    def pow2(x: float, floor: int) -> int:
+        n = max(int(floor), 1)
+        while n < x:
+            n *= 2
+        return n
+
+    return (pow2(ROS.shm_segment_bytes * scale, FASTDDS_SHM_DEFAULTS[0]),
+            pow2(ROS.shm_port_queue_capacity * scale, FASTDDS_SHM_DEFAULTS[1]))
+
 
 _PARTICIPANT = """  <participant profile_name="swarm_topo_participant" is_default_profile="true">
     <rtps>
@@ -117,11 +144,11 @@ _TAG_WRITER = """  <data_writer profile_name="{topic}">
 
 def profile_xml(max_samples: int = ROS.tag_qos_depth, ignore_local_endpoints: bool = False,
                 tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS, shm_transport: bool = False,
-                udp_interfaces: tuple[str, ...] = ()) -> str:
+                udp_interfaces: tuple[str, ...] = (), shm_biobots: int = ROS.shm_reference_biobots) -> str:
     """The profile text: a default reader holding ``max_samples`` unread samples; with
     ``ignore_local_endpoints`` and/or ``shm_transport`` a default participant that does not match its own
-    endpoints and/or uses the shared-memory transport of ``ROS.shm_segment_bytes`` and
-    ``ROS.shm_port_queue_capacity`` with UDPv4 beside it (bound to ``udp_interfaces``, any interface when
+    endpoints and/or uses the shared-memory transport sized for ``shm_biobots`` biobots (:func:`shm_sizes`)
+    with UDPv4 beside it (bound to ``udp_interfaces``, any interface when
     empty); and (unless ``ROS.tag_heartbeat_piggyback``) a writer profile without piggyback heartbeats for
     each of ``tag_writer_topics`` (fully qualified names, as rmw_fastrtps looks them up)."""
     writers = "" if ROS.tag_heartbeat_piggyback else "".join(
@@ -130,8 +157,8 @@ def profile_xml(max_samples: int = ROS.tag_qos_depth, ignore_local_endpoints: bo
     if shm_transport:
         whitelist = "".join(f"        <interfaceWhiteList><address>{a}</address></interfaceWhiteList>\n"
                             for a in udp_interfaces)
-        transports = _TRANSPORTS.format(segment=int(ROS.shm_segment_bytes), queue=int(ROS.shm_port_queue_capacity),
-                                        whitelist=whitelist)
+        segment, queue = shm_sizes(shm_biobots)
+        transports = _TRANSPORTS.format(segment=segment, queue=queue, whitelist=whitelist)
     if shm_transport or ignore_local_endpoints:
         participant = _PARTICIPANT.format(transports=_USER_TRANSPORTS if shm_transport else "",
                                           properties=_NO_LOCAL if ignore_local_endpoints else "")
@@ -142,10 +169,12 @@ def profile_xml(max_samples: int = ROS.tag_qos_depth, ignore_local_endpoints: bo
 
 def write_profile(path: Path | str, max_samples: int = ROS.tag_qos_depth,
                   ignore_local_endpoints: bool = False, tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS,
-                  shm_transport: bool = False, udp_interfaces: tuple[str, ...] = ()) -> Path:
+                  shm_transport: bool = False, udp_interfaces: tuple[str, ...] = (),
+                  shm_biobots: int = ROS.shm_reference_biobots) -> Path:
     """Write :func:`profile_xml` to ``path`` (atomically; left alone when it already holds that text)."""
     path = Path(path)
-    text = profile_xml(max_samples, ignore_local_endpoints, tag_writer_topics, shm_transport, udp_interfaces)
+    text = profile_xml(max_samples, ignore_local_endpoints, tag_writer_topics, shm_transport, udp_interfaces,
+                       shm_biobots)
     try:
         if path.read_text() == text:
             return path
@@ -166,7 +195,8 @@ def profile_configured(env: MutableMapping[str, str] | None = None) -> bool:
 def ensure_profile(env: MutableMapping[str, str] | None = None, *, max_samples: int = ROS.tag_qos_depth,
                    ignore_local_endpoints: bool = False, path: Path | str | None = None,
                    tag_writer_topics: tuple[str, ...] = DEFAULT_TAG_TOPICS, shm_transport: bool = False,
-                   udp_interfaces: tuple[str, ...] = ()) -> Path | None:
+                   udp_interfaces: tuple[str, ...] = (), shm_biobots: int = ROS.shm_reference_biobots
+                   ) -> Path | None:
     """Point ``env`` (default ``os.environ``; before ``rclpy.init``) at this package's profile
     (:func:`profile_xml`'s settings).
 
@@ -177,11 +207,11 @@ def ensure_profile(env: MutableMapping[str, str] | None = None, *, max_samples: 
     if profile_configured(env) or env.get(NO_PROFILE_ENV):
         return None
     if path is None:
-        tag = ("_no_local" if ignore_local_endpoints else "") + ("_shm" if shm_transport else "")
+        tag = ("_no_local" if ignore_local_endpoints else "") + (f"_shm{int(shm_biobots)}" if shm_transport else "")
         if tuple(tag_writer_topics) != DEFAULT_TAG_TOPICS or udp_interfaces:
             tag += f"_{zlib.crc32(' '.join((*tag_writer_topics, '|', *udp_interfaces)).encode()):08x}"
         path = Path(tempfile.gettempdir()) / f"swarm_topo_fastdds_{int(max_samples)}{tag}.xml"
     written = write_profile(path, max_samples, ignore_local_endpoints, tag_writer_topics, shm_transport,
-                            udp_interfaces)
+                            udp_interfaces, shm_biobots)
     env[PROFILE_ENV[0]] = str(written)
     return written

@@ -19,11 +19,13 @@ from ros_support import next_domain_id, ros_env, stop
 from swarm_topo_ros.defaults import ROS, biobot_name
 from swarm_topo_ros.fastdds_profile import (
     DEFAULT_TAG_TOPICS,
+    FASTDDS_SHM_DEFAULTS,
     NO_PROFILE_ENV,
     PROFILE_ENV,
     ensure_profile,
     profile_configured,
     profile_xml,
+    shm_sizes,
     write_profile,
 )
 
@@ -70,6 +72,23 @@ def test_the_shared_memory_transport_replaces_the_builtin_ones_with_udp_beside_i
     assert ET.fromstring(profile_xml()).find("f:transport_descriptors", NS) is None
 
 
+def test_the_shared_memory_grows_with_the_square_of_the_swarm_from_fast_dds_own_sizes():
+    assert shm_sizes(ROS.shm_reference_biobots) == (ROS.shm_segment_bytes, ROS.shm_port_queue_capacity)
+    assert shm_sizes(250) == (8 * 1024 * 1024, 32768)  # the 250-biobot runs measured (docs/ros_graph.md)
+    assert shm_sizes(500) == (32 * 1024 * 1024, 131072)
+    assert shm_sizes(2) == shm_sizes(12) == FASTDDS_SHM_DEFAULTS  # never below Fast DDS's own
+    sizes = [shm_sizes(n) for n in range(1, 1200, 7)]
+    assert all(b[0] >= a[0] and b[1] >= a[1] for a, b in zip(sizes, sizes[1:]))  # monotone
+    assert all(x & (x - 1) == 0 for s in sizes for x in s)  # powers of two
+    # the queue holds about twice the burst, 263,264 x (n / 1000)^2 tags, at every size measured
+    assert all(shm_sizes(n)[1] >= 1.99 * 263_264 * (n / 1000) ** 2 for n in (250, 500, 1000))
+    root = ET.fromstring(profile_xml(shm_transport=True, shm_biobots=250))
+    assert root.findtext(".//f:segment_size", namespaces=NS) == str(8 * 1024 * 1024)
+    assert root.findtext(".//f:port_queue_capacity", namespaces=NS) == "32768"
+    with pytest.raises(ValueError, match="biobots"):
+        shm_sizes(0)
+
+
 def test_write_is_idempotent_and_replaces_other_text(tmp_path):
     path = tmp_path / "p.xml"
     path.write_text("old")
@@ -105,13 +124,16 @@ def test_the_launcher_names_every_shard_of_its_run(tmp_path, monkeypatch):
     root = ET.parse(env[PROFILE_ENV[0]]).getroot()
     names = {w.get("profile_name") for w in root.findall("f:data_writer", NS)}
     assert names == {f"/encounter_tags/shard_{k}" for k in range(6)}
-    # a sharded run also gets the larger shared memory, its UDP on localhost (the run's discovery range)
+    # every launched run gets the shared memory sized for its biobots, its UDP on localhost (the run's
+    # discovery range)
     assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
     assert [a.text for a in root.iterfind(".//f:interfaceWhiteList/f:address", NS)] == ["127.0.0.1"]
     assert root.findtext(".//f:segment_size", namespaces=NS) == str(ROS.shm_segment_bytes)
-    single = ET.parse(child_env(0, tmp_path, tag_shards=1)[PROFILE_ENV[0]]).getroot()
+    single = ET.parse(child_env(0, tmp_path, tag_shards=1, biobots=250)[PROFILE_ENV[0]]).getroot()
     assert ROS.tag_topic not in {w.get("profile_name") for w in single.findall("f:data_writer", NS)}
-    assert single.find("f:transport_descriptors", NS) is None  # up to 250 biobots: Fast DDS's transports
+    assert single.findtext(".//f:segment_size", namespaces=NS) == str(shm_sizes(250)[0])
+    assert single.findtext(".//f:port_queue_capacity", namespaces=NS) == str(shm_sizes(250)[1])
+    assert [a.text for a in single.iterfind(".//f:interfaceWhiteList/f:address", NS)] == ["127.0.0.1"]
 
 
 _TOPIC_PROFILE = textwrap.dedent("""

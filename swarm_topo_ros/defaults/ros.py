@@ -84,8 +84,11 @@ class RosParams:
     #: (base station 436 / 616 CPU s); the single topic (up to 250) keeps them (no difference outside the
     #: noise).  docs/ros_graph.md, "Where a tag reader's time goes".
     tag_heartbeat_piggyback: bool = False
-    #: Shared-memory transport of the processes ``swarm-topo run`` launches for a sharded run (their Fast
-    #: DDS profile, ``fastdds_profile.py``): segment size, bytes, and port queue capacity, descriptors.  With
+    #: Shared-memory transport of the processes ``swarm-topo run`` launches (their Fast DDS profile,
+    #: ``fastdds_profile.py``) for a run of ``shm_reference_biobots`` biobots: segment size, bytes, and port
+    #: queue capacity, descriptors; a run of n biobots gets them times (n / 1000)^2, the growth of the
+    #: clustered start's burst (``fastdds_profile.shm_sizes``: 263,264 tags in the first 15 s at 1000 on
+    #: D3 x 4, 15,700 at 250 on D3, the same density).  With
     #: Fast DDS's defaults (512 KiB, 512) the burst of a clustered start at 1000 biobots (263,264 tags in
     #: the first 15 s of sim time, ``max_lead``, sent within seconds) overflows the base station's port
     #: queue; the dropped tags are repaired only at the writers' heartbeats while the reader's history
@@ -93,8 +96,13 @@ class RosParams:
     #: t = 15 s with tags of the first 0.1 s missing for minutes (session 18).  32 MiB / 16,384: lossless
     #: at 1.7 and 1.0 x real time, the second after a 70 s repair at the start.  128 MiB / 524,288 (twice
     #: that burst): lossless without a missing tag at 2.0 x (docs/ros_graph.md, "Shared memory").
+    #: At 250 biobots (8 MiB, 32,768; session 25, docs/ros_graph.md "Shared memory at 250") with Fast
+    #: DDS's default transport the first barcode waited 3.3-7.0 s (the barcode latency max; not profiled,
+    #: the same burst), with the sized one 0.48-0.82 s, and the run stepped 35-41 x instead of 25-30 x.
     shm_segment_bytes: int = 128 * 1024 * 1024
     shm_port_queue_capacity: int = 524288
+    #: The swarm size ``shm_segment_bytes`` and ``shm_port_queue_capacity`` were measured for.
+    shm_reference_biobots: int = 1000
     #: Worker processes of the base station's estimates (``estimate_workers``, ``protocol/estimate_pool.py``).
     #: With 2, a barcode's window and its confirming window are computed at once; on 2 cores that did not
     #: lower the barcode latency (bench/README.md), so 1; more cores may use 2.

@@ -180,19 +180,19 @@ def run_tag_shards(opt: LaunchOptions, sc: RunScenario) -> int:
     return shards
 
 
-def child_env(domain_id: int, out: Path, tag_shards: int = 1) -> dict:
+def child_env(domain_id: int, out: Path, tag_shards: int = 1, biobots: int = ROS.shm_reference_biobots) -> dict:
     """The children's environment: the run's domain, localhost discovery, ``OUT/ros_log``, this package first,
     and (unless a profile file or another RMW is configured) ``OUT/fastdds_profile.xml``: the package's reader
     limits with no local endpoint matching, which no launched process needs (each one's node reads only
-    what other processes publish) and which makes creating the biobots about 3x faster, and the tag
-    writers' settings for the run's ``tag_shards`` shard topics, and for a sharded run (more than
-    ``ROS.max_writers_per_tag_reader`` biobots) the larger shared-memory transport, with UDP on localhost
-    as the run's discovery (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT`` must exist."""
+    what other processes publish) and which makes creating the biobots about 3x faster, the tag
+    writers' settings for the run's ``tag_shards`` shard topics, and the shared-memory transport sized for
+    the run's ``biobots`` (``fastdds_profile.shm_sizes``: room for the clustered start's burst), with UDP on
+    localhost as the run's discovery (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT`` must exist."""
     env = dict(os.environ)
     sharded = tag_shards > 1
     ensure_profile(env, ignore_local_endpoints=True, path=out / "fastdds_profile.xml",
                    tag_writer_topics=DEFAULT_TAG_TOPICS + (tag_topics(tag_shards) if sharded else ()),
-                   shm_transport=sharded, udp_interfaces=LOCALHOST_INTERFACES if sharded else ())
+                   shm_transport=True, udp_interfaces=LOCALHOST_INTERFACES, shm_biobots=biobots)
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_LOG_DIR"] = str((out / "ros_log").resolve())
@@ -266,5 +266,5 @@ def prepare(opt: LaunchOptions) -> RunPlan:
         sched.dump_yaml(sc.phases, out / "schedule.yaml")
     run_timeout = opt.run_timeout if opt.run_timeout is not None else 120.0 + 2.0 * sc.duration
     return RunPlan(sc, out, domain_id, child_specs(opt, sc, out),
-                   child_env(domain_id, out, shards), run_timeout,
+                   child_env(domain_id, out, shards, sc.agents), run_timeout,
                    ROS.max_lead_periods * opt.barcode_period)
