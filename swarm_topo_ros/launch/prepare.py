@@ -146,6 +146,8 @@ def child_specs(opt: LaunchOptions, sc: RunScenario, out: Path) -> list[ChildSpe
     # every reader of the phases must be there for phase 0's messages (a monitor matched late lost its counts)
     ctl: dict[str, object] = {"agents": sc.agents, "use_sim_time": True, "startup_timeout": float(opt.startup_timeout),
            "min_phase_subscribers": readers(ROS.phase_topic), "clock_hold": True,
+           # the emulator creates the biobots at the first phase's tau_exit: phase 0 needs no request
+           "created_tau_exit": float(sc.first_tau_exit),
            "timing_file": str((logs / "controller_timing.json").resolve())}
     if sc.adaptive is None:
         ctl["schedule_file"] = str(out / "schedule.yaml")

@@ -44,8 +44,10 @@ def startup_summary(wall0: float | None, emulator: dict | None, controller: dict
     - ``processes_s``: launcher start -> the emulator's constructor (process spawn, Python and rclpy
       imports);
     - ``node_creation_s``: creating the N biobot nodes (the emulator's ``biobot_creation_s``);
-    - ``discovery_s``: biobots created -> first step started: the controller's clients all ready,
-      phase 0 switched and received, the tag and status subscribers matched and ``match_settle``;
+    - ``discovery_s``: biobots created -> first step started: the controller's clients all ready
+      (unless the controller knows the biobots' ``created_tau_exit``, as in a launched run: then they
+      are waited for before the first switch that changes it, and ``controller_ready_s`` can be later
+      than the first step), phase 0 switched and received, the tag and status subscribers matched and ``match_settle``;
       of which ``controller_ready_s`` (every biobot's ``set_parameters`` service ready at the
       controller), ``phase0_received_s`` (phase 0 at the emulator), ``subscribers_matched_s``
       (the emulator's tag and status subscribers matched, before ``match_settle``), all from the

@@ -22,6 +22,15 @@ that holds it decides *what* to switch *when*.  It does:
    ``on_switched(result)`` (an error is logged naming each biobot that
    refused, with its reason, or did not answer).
 
+With ``created_tau_exit`` (the value the biobots were created with; the launcher
+knows it, as it starts the emulator with the first phase's) start-up waits
+only for the phase readers, a switch to that value before any other is
+complete at once without a request (every biobot already runs it), and the
+services are waited for in the background: the first switch that changes the
+value starts its requests once every service is ready or ``startup_timeout``
+has passed (the emulator holds at the phase end meanwhile).  Start-up is then
+not held up by the discovery of 250 services (1-4 s).
+
 Timeouts are on the steady (wall) clock: sim time stands still while the
 emulator waits.  Nothing blocks the executor: futures are completed by the
 executor and inspected in callbacks and in :meth:`BiobotSwitcher.tick`,
@@ -55,6 +64,8 @@ class BiobotSwitcher:
         on_ready: called once start-up is over.
         on_switched: called with each switch's :class:`SwitchResult` when it is complete.
         on_error: called with an exception raised in a future's callback.
+        created_tau_exit: the biobots' tau_exit at their creation, s, if known (None: not known; see the
+            module docstring).
 
     Attributes:
         biobots: node names of the biobots.
@@ -67,7 +78,7 @@ class BiobotSwitcher:
     def __init__(self, node: Node, biobots: list[str], *, startup_timeout: float, switch_timeout: float,
                  request_timeout: float, phase_readers: Callable[[], int], min_phase_readers: int,
                  on_ready: Callable[[], None], on_switched: Callable[[SwitchResult], None],
-                 on_error: Callable[[Exception], None]) -> None:
+                 on_error: Callable[[Exception], None], created_tau_exit: float | None = None) -> None:
         self.node = node
         self.biobots = list(biobots)
         self.startup_timeout, self.switch_timeout, self.request_timeout = startup_timeout, switch_timeout, \
@@ -87,10 +98,12 @@ class BiobotSwitcher:
         self._checking = False
         self._switch: SwitchResult | None = None
         self._round: SwitchRound | None = None
+        self.created_tau_exit = None if created_tau_exit is None else float(created_tau_exit)
+        self._services_done = False  # every service found, or the start-up deadline passed (and reported)
 
     @property
     def ready(self) -> frozenset[str]:
-        """The biobots whose ``set_parameters`` service was found at start-up."""
+        """The biobots whose ``set_parameters`` service was found (at start-up, or by the first switch)."""
         return frozenset(self._ready)
 
     @property
@@ -103,7 +116,11 @@ class BiobotSwitcher:
         if not self.started:
             self._poll_startup(now)
             return False
+        if not self._services_done:
+            self._poll_services(now)
         if self._switch is not None:
+            if self._round is None and self._services_done:
+                self._start_round(self._switch.phase)
             self._check(now)
             return False
         return True
@@ -112,6 +129,24 @@ class BiobotSwitcher:
     def _poll_startup(self, now: float) -> None:
         if self._deadline is None:
             self._deadline = now + self.startup_timeout
+        services = self._poll_services(now) if self.created_tau_exit is None else True
+        readers = self._phase_readers()
+        if readers >= self.min_phase_readers and self.timing["readers_ready"] is None:
+            self.timing["readers_ready"] = time.monotonic()
+        if (not services or readers < self.min_phase_readers) and now < self._deadline:
+            return
+        if readers < self.min_phase_readers:
+            self.node.get_logger().error(
+                f"only {readers} of {self.min_phase_readers} readers of {ROS.phase_topic} after "
+                f"{self.startup_timeout:g} s; starting anyway (a late reader misses the phases before it)")
+        self.started = True
+        self._on_ready()
+
+    def _poll_services(self, now: float) -> bool:
+        """Look for the biobots' services (once the deadline passes, report the missing ones); True when done."""
+        if self._services_done:
+            return True
+        assert self._deadline is not None
         if len(self._ready) < len(self.biobots):
             # in name order, up to the first one not ready (the emulator creates them in that order; each
             # service_is_ready walks the whole graph cache, on the cores the biobots are being created on);
@@ -127,37 +162,45 @@ class BiobotSwitcher:
             if len(self._ready) == len(self.biobots):
                 self.timing["services_ready"] = time.monotonic()
         missing = [n for n in self.biobots if n not in self._ready]
-        readers = self._phase_readers()
-        if readers >= self.min_phase_readers and self.timing["readers_ready"] is None:
-            self.timing["readers_ready"] = time.monotonic()
-        if (missing or readers < self.min_phase_readers) and now < self._deadline:
-            return
+        if missing and now < self._deadline:
+            return False
         log = self.node.get_logger()
-        if readers < self.min_phase_readers:
-            log.error(f"only {readers} of {self.min_phase_readers} readers of {ROS.phase_topic} after "
-                      f"{self.startup_timeout:g} s; starting anyway (a late reader misses the phases before it)")
         if missing:
             log.error(f"{len(missing)} of {len(self.biobots)} biobots have no set_parameters service after "
-                      f"{self.startup_timeout:g} s: {', '.join(missing)}; starting anyway (they count as failed "
+                      f"{self.startup_timeout:g} s: {', '.join(missing)}; going on (they count as failed "
                       "unless they answer)")
         else:
             log.info(f"all {len(self.biobots)} biobots are up "
                      f"({now - (self.timing['clients_created'] or now):.2f} s after the clients were created)")
-        self.started = True
-        self._on_ready()
+        self._services_done = True
+        return True
 
     # ------------------------------------------------------------ switching
     def switch(self, index: int, phase: Phase, t_sim: float) -> None:
         """Set every biobot's tau_exit to ``phase.tau_exit`` at sim time ``t_sim`` s; ``on_switched`` when all
         answered or timed out."""
         self._switch = SwitchResult(index, phase, t_sim)
+        if self.created_tau_exit is not None:
+            preset, self.created_tau_exit = self.created_tau_exit, None  # only until the first switch
+            if phase.tau_exit == preset:  # every biobot runs it since its creation: no request to make
+                now = time.monotonic()
+                self._switch = None
+                self._complete(SwitchResult(index, phase, t_sim), now, now, sorted(self.biobots), {},
+                               "running it since their creation")
+                return
+        if self._services_done:
+            self._start_round(phase)
+        else:
+            self.node.get_logger().info(f"phase {phase.name}: waiting for the biobots' services before switching")
+        self._check(time.monotonic())
+
+    def _start_round(self, phase: Phase) -> None:
         self._checking = True  # no done callback may judge the switch before every request is out
         try:
             self._round = SwitchRound(self.biobots, time.monotonic(), lambda name: self._send(name, phase.tau_exit),
                                       _refusal, self.request_timeout, self.switch_timeout)
         finally:
             self._checking = False
-        self._check(self._round.started)
 
     def _send(self, name: str, tau_exit: float):
         request = SetParameters.Request(
@@ -192,8 +235,12 @@ class BiobotSwitcher:
         sw, rnd = self._switch, self._round
         assert sw is not None and rnd is not None
         self._switch = self._round = None
-        sw.wall_s = now - rnd.started
-        sw.switched, sw.failed = sorted(rnd.switched), dict(rnd.failed)
+        self._complete(sw, now, rnd.started, sorted(rnd.switched), dict(rnd.failed), "switched")
+
+    def _complete(self, sw: SwitchResult, now: float, started: float, switched: list[str], failed: dict[str, str],
+                  how: str) -> None:
+        sw.wall_s = now - started
+        sw.switched, sw.failed = switched, failed
         self.results.append(sw)
         self.current = sw.index
         ph, log = sw.phase, self.node.get_logger()
@@ -202,7 +249,7 @@ class BiobotSwitcher:
                       f"{len(self.biobots)} biobots did not switch: "
                       + "; ".join(f"{n}: {why}" for n, why in sorted(sw.failed.items())))
         log.info(f"phase {ph.name} ({ph.motion}, tau_exit {ph.tau_exit:g} s) started at sim t = {sw.t_sim:g} s: "
-                 f"{sw.n_switched} switched, {sw.n_failed} failed, in {sw.wall_s:.3f} s")
+                 f"{sw.n_switched} {how}, {sw.n_failed} failed, in {sw.wall_s:.3f} s")
         self._on_switched(sw)
 
 

@@ -18,6 +18,12 @@
         published phase's ``t_end``, or going back, is not the emulator's and is dropped, counted and
         warned about, and the sim time acted on is confirmed by ``/swarm/status`` (default false:
         only a clock going back is dropped; :mod:`swarm_topo_ros.nodes.sim_clock`).
+    created_tau_exit (double, s): the tau_exit the biobots were created with, if known; nan (default) = not
+        known.  A first phase of that value is complete without a request (every biobot runs it), and
+        start-up waits only for the phase readers: the biobots' services are waited for (same timeout)
+        before the first switch that changes the value, while the emulator holds at the phase end.  The
+        launcher sets it (it starts the emulator with the first phase's tau_exit): the discovery of 250
+        services (1-4 s) no longer delays the first step.
     timing_file (str): write the start-up times (``time.monotonic()`` s: node created, every
         biobot's service ready, phase readers matched, phase 0 published) and the sim-time stamps
         dropped so far (``clock_dropped``) as JSON to this file when phase 0 is out and again when
@@ -34,6 +40,7 @@ exception is kept in the node's ``error`` and logged (``fail``), and ``main`` th
 """
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -74,6 +81,8 @@ class ControllerParams:
     min_phase_subscribers: int
     timing_file: str
     clock_hold: bool
+    #: The biobots' tau_exit at their creation, s (None: not known); ``BiobotSwitcher``'s ``created_tau_exit``.
+    created_tau_exit: float | None = None
 
 
 def declare_controller_params(node: Node) -> ControllerParams:
@@ -97,7 +106,11 @@ def declare_controller_params(node: Node) -> ControllerParams:
                                     "readers of /controller/phase to wait for before phase 0")),
         timing_file=str(p("timing_file", "", "write the start-up times as JSON here ('' = none)")),
         clock_hold=bool(p("clock_hold", False, "the emulator holds at each phase end: drop sim times past it, "
-                                               "confirm /clock by /swarm/status")))
+                                               "confirm /clock by /swarm/status")),
+        created_tau_exit=_known(p("created_tau_exit", math.nan,
+                                  "s: the tau_exit the biobots were created with, if known (nan = not known): a "
+                                  "first phase of that value needs no request, and start-up does not wait for "
+                                  "the biobots' services (they are waited for before the first switch)")))
     if not (cfg.startup_timeout >= 0 and cfg.switch_timeout > 0 and cfg.request_timeout > 0):
         raise ValueError(f"bad controller parameters: startup_timeout={cfg.startup_timeout} (>= 0), "
                          f"switch_timeout={cfg.switch_timeout} (> 0), request_timeout={cfg.request_timeout} (> 0)")
@@ -106,6 +119,12 @@ def declare_controller_params(node: Node) -> ControllerParams:
     if len(set(cfg.biobots)) != len(cfg.biobots):
         raise ValueError("controller: duplicate names in 'biobots'")
     return cfg
+
+
+def _known(value) -> float | None:
+    """A double parameter's value, None for nan (not known)."""
+    v = float(value)
+    return None if math.isnan(v) else v
 
 
 class ControllerNodeBase(Node):
@@ -214,7 +233,8 @@ def wire_controller(node, cfg: ControllerParams, t_init: float, *, on_ready: Cal
     switcher = BiobotSwitcher(node, cfg.biobots, startup_timeout=cfg.startup_timeout,
                               switch_timeout=cfg.switch_timeout, request_timeout=cfg.request_timeout,
                               phase_readers=output.readers, min_phase_readers=cfg.min_phase_subscribers,
-                              on_ready=on_ready, on_switched=on_switched, on_error=node.fail)
+                              on_ready=on_ready, on_switched=on_switched, on_error=node.fail,
+                              created_tau_exit=cfg.created_tau_exit)
 
     def on_time(t: float) -> None:
         try:

@@ -152,6 +152,52 @@ def test_start_up_names_exactly_the_missing_biobots(ctx):
     assert res.switched == [biobot_name(0), biobot_name(2)] and set(res.failed) == {biobot_name(1)}
 
 
+def test_a_first_phase_the_biobots_were_created_with_needs_no_request_and_no_wait(ctx):
+    """created_tau_exit: phase 0 (NM) is out before any biobot exists; the services are waited for before
+    the first switch that changes the value, and the schedule goes on from there."""
+    names = [biobot_name(i) for i in range(3)]
+    h = Harness(ctx, names, created_tau_exit=TAU_EXIT_NM, startup_timeout=30.0, request_timeout=0.3)
+    assert h.wait_phase(0, timeout=10.0)
+    msg = h.phases[-1]
+    assert (msg.n_switched, msg.n_failed) == (3, 0) and h.ctl.switcher.ready == frozenset()
+    res = h.ctl.switcher.results[-1]
+    assert res.switched == names and res.failed == {}
+    swarm = Swarm(load_arena("d1"), 3, seed=2)
+    h.clock(2.0)  # phase B is due before the biobots are up: it waits for their services
+    assert not spin_until(h.ex, lambda: len(h.phases) > 1, 1.0)
+    assert h.ctl.switcher.switching
+    bots = [BiobotNode(swarm, i, context=ctx) for i in range(swarm.n)]
+    h.add(*bots)
+    assert h.wait_phase(1, timeout=20.0)
+    assert (h.phases[-1].n_switched, h.phases[-1].n_failed) == (3, 0)
+    assert all(math.isinf(x) for x in swarm.tau_exit)
+
+
+def test_a_first_phase_of_another_value_than_the_creation_is_switched_as_before(ctx):
+    swarm = Swarm(load_arena("d1"), 2, seed=1)
+    bots = [BiobotNode(swarm, i, context=ctx) for i in range(swarm.n)]
+    swarm.tau_exit[:] = 1.0
+    h = Harness(ctx, [b.get_name() for b in bots], created_tau_exit=1.0)  # phase A is NM, not 1.0
+    h.add(*bots)
+    assert h.wait_phase(0, timeout=20.0)
+    assert h.phases[-1].n_switched == 2 and list(swarm.tau_exit) == [TAU_EXIT_NM] * 2
+
+
+def test_with_created_tau_exit_a_missing_biobot_is_named_and_fails_the_first_switch(ctx):
+    swarm = Swarm(load_arena("d1"), 2, seed=3)
+    bots = [BiobotNode(swarm, i, context=ctx) for i in range(swarm.n)]
+    names = [b.get_name() for b in bots] + [biobot_name(5)]  # biobot_005 never exists
+    h = Harness(ctx, names, created_tau_exit=TAU_EXIT_NM, startup_timeout=1.0, switch_timeout=1.0,
+                request_timeout=0.3)
+    h.add(*bots)
+    assert h.wait_phase(0, timeout=10.0) and h.phases[-1].n_failed == 0
+    h.clock(2.0)
+    assert h.wait_phase(1, timeout=20.0)
+    res = h.ctl.switcher.results[-1]
+    assert res.switched == names[:2] and set(res.failed) == {biobot_name(5)}
+    assert h.ctl.switcher.ready == frozenset(names[:2])
+
+
 def test_biobots_from_agents_and_a_bad_configuration(ctx):
     ctl = ControllerNode(context=ctx, phases=SCHEDULE, parameter_overrides=[Parameter("agents", value=3)])
     assert ctl.cfg.biobots == ["biobot_000", "biobot_001", "biobot_002"]
