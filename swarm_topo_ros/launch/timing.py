@@ -87,7 +87,10 @@ def barcode_latency_summary(latencies) -> dict:
         return (None, None) if not v else (round(statistics.median(v), 4), round(max(v), 4))
 
     med, mx = stats(lat)
+    worst = max(latencies, key=lambda t: float(t[2]), default=None)
     return {"median": med, "max": mx, "n": len(lat),
+            # the barcode of the max: its window_end (sim s) and whether it was a phase end
+            "max_at": None if worst is None else {"window_end_s": float(worst[0]), "phase_end": bool(worst[1])},
             "periodic": dict(zip(("median", "max"), stats(per))),
             "phase_end": dict(zip(("median", "max"), stats(end))),
             "definition": BARCODE_LATENCY_DEFINITION}
@@ -106,6 +109,8 @@ def format_timing(summary: dict) -> str:
              f"stepping {f(summary.get('step_wall_s'))} s"]
     bl = summary.get("barcode_latency_s") or {}
     if bl.get("n"):
-        parts.append(f"barcode latency median {f(bl.get('median'))} s, max {f(bl.get('max'))} s "
+        at = bl.get("max_at") or {}
+        where = "" if not at else f" at t = {at['window_end_s']:g} s{', a phase end' if at.get('phase_end') else ''}"
+        parts.append(f"barcode latency median {f(bl.get('median'))} s, max {f(bl.get('max'))} s{where} "
                      f"({bl['n']} barcodes)")
     return "; ".join(parts)
