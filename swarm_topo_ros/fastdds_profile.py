@@ -89,6 +89,21 @@ def shm_sizes(biobots: int = ROS.shm_reference_biobots) -> tuple[int, int]:
             pow2(ROS.shm_port_queue_capacity * scale, FASTDDS_SHM_DEFAULTS[1]))
 
 
+#: Where Fast DDS's shared-memory segments and port files live (Linux).
+SHM_DIR = "/dev/shm"
+#: Bytes of a shared-memory port file per descriptor of its queue, and its fixed part: an upper bound of the
+#: files Fast DDS 2.14 wrote here (10,527,920 B at 32,768 descriptors, 159,384,096 B at 524,288).
+SHM_PORT_BYTES_PER_DESCRIPTOR = 320
+SHM_PORT_FIXED_BYTES = 512 * 1024
+
+
+def shm_bytes_needed(biobots: int, participants: int) -> int:
+    """Bytes of ``SHM_DIR`` a run of ``biobots`` biobots and ``participants`` DDS participants (processes) may
+    use with :func:`shm_sizes`: a segment and a port file each."""
+    segment, queue = shm_sizes(biobots)
+    return int(participants) * (segment + SHM_PORT_BYTES_PER_DESCRIPTOR * queue + SHM_PORT_FIXED_BYTES)
+
+
 _PARTICIPANT = """  <participant profile_name="swarm_topo_participant" is_default_profile="true">
     <rtps>
 {transports}{properties}    </rtps>

@@ -25,6 +25,7 @@ from swarm_topo_ros.fastdds_profile import (
     ensure_profile,
     profile_configured,
     profile_xml,
+    shm_bytes_needed,
     shm_sizes,
     write_profile,
 )
@@ -87,6 +88,14 @@ def test_the_shared_memory_grows_with_the_square_of_the_swarm_from_fast_dds_own_
     assert root.findtext(".//f:port_queue_capacity", namespaces=NS) == "32768"
     with pytest.raises(ValueError, match="biobots"):
         shm_sizes(0)
+
+
+def test_the_shared_memory_a_run_needs_bounds_the_files_fast_dds_wrote():
+    # port files measured in /dev/shm: 10,527,920 B at 32,768 descriptors (250 biobots), 159,384,096 B at 524,288
+    for biobots, port_file in ((250, 10_527_920), (1000, 159_384_096)):
+        assert shm_bytes_needed(biobots, 1) >= shm_sizes(biobots)[0] + port_file
+        assert shm_bytes_needed(biobots, 1) <= 1.1 * (shm_sizes(biobots)[0] + port_file)  # not wildly above
+    assert shm_bytes_needed(250, 6) == 6 * shm_bytes_needed(250, 1)
 
 
 def test_write_is_idempotent_and_replaces_other_text(tmp_path):

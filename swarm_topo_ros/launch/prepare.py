@@ -21,14 +21,24 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
 import sys
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from swarm_topo_ros.control import schedule as sched
 from swarm_topo_ros.defaults import EXPLORED, ROS
-from swarm_topo_ros.fastdds_profile import DEFAULT_TAG_TOPICS, LOCALHOST_INTERFACES, ensure_profile
+from swarm_topo_ros.fastdds_profile import (
+    DEFAULT_TAG_TOPICS,
+    LOCALHOST_INTERFACES,
+    NO_PROFILE_ENV,
+    SHM_DIR,
+    ensure_profile,
+    profile_configured,
+    shm_bytes_needed,
+    shm_sizes,
+)
 from swarm_topo_ros.launch.options import LaunchOptions
 from swarm_topo_ros.launch.scenario import LaunchError, RunScenario, resolve_scenario
 from swarm_topo_ros.protocol.tag_auth import new_key_file
@@ -182,19 +192,54 @@ def run_tag_shards(opt: LaunchOptions, sc: RunScenario) -> int:
     return shards
 
 
-def child_env(domain_id: int, out: Path, tag_shards: int = 1, biobots: int = ROS.shm_reference_biobots) -> dict:
+def shm_free_bytes(path: str = SHM_DIR) -> int | None:
+    """Free bytes of the shared-memory file system (None: there is none at ``path``)."""
+    try:
+        return int(shutil.disk_usage(path).free)
+    except OSError:
+        return None
+
+
+def shared_memory_choice(biobots: int, participants: int, tag_shards: int) -> tuple[bool, str | None]:
+    """Whether the run's processes get the sized shared-memory transport, and a note when they do not.
+
+    The transport needs :func:`~swarm_topo_ros.fastdds_profile.shm_bytes_needed` of ``SHM_DIR`` (a
+    container's default 64 MB holds it up to about 150 biobots).  Without room, a single-topic run keeps Fast
+    DDS's own transports (it works: barcode latency spikes of seconds after a clustered start); a sharded run
+    is refused (:class:`LaunchError`): with Fast DDS's transports 1000 biobots stalled (docs/ros_graph.md).
+    A profile of the user's (or ``NO_PROFILE_ENV``) is left to decide: nothing is checked.
+    """
+    if profile_configured() or os.environ.get(NO_PROFILE_ENV):
+        return True, None  # the user's profile, or Fast DDS's defaults, decide (ensure_profile writes none)
+    need, free = shm_bytes_needed(biobots, participants), shm_free_bytes()
+    if free is not None and free >= need:
+        return True, None
+    mib = 1024 * 1024
+    have = "no " + SHM_DIR if free is None else f"{free / mib:.0f} MiB free in {SHM_DIR}"
+    why = (f"the shared memory for {biobots} biobots needs about {need / mib:.0f} MiB ({participants} processes x "
+           f"{shm_sizes(biobots)[0] // mib} MiB segment + port file); {have}")
+    if tag_shards > 1:
+        raise LaunchError(f"{why}: a sharded run needs it (give the machine or container more, e.g. "
+                          f"docker run --shm-size={max(1, math.ceil(2 * need / 1024 ** 3))}g)")
+    return False, f"{why}: Fast DDS's own transports instead (expect barcode latency spikes of seconds)"
+
+
+def child_env(domain_id: int, out: Path, tag_shards: int = 1, biobots: int = ROS.shm_reference_biobots,
+              shm_transport: bool = True) -> dict:
     """The children's environment: the run's domain, localhost discovery, ``OUT/ros_log``, this package first,
     and (unless a profile file or another RMW is configured) ``OUT/fastdds_profile.xml``: the package's reader
     limits with no local endpoint matching, which no launched process needs (each one's node reads only
     what other processes publish) and which makes creating the biobots about 3x faster, the tag
-    writers' settings for the run's ``tag_shards`` shard topics, and the shared-memory transport sized for
-    the run's ``biobots`` (``fastdds_profile.shm_sizes``: room for the clustered start's burst), with UDP on
-    localhost as the run's discovery (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT`` must exist."""
+    writers' settings for the run's ``tag_shards`` shard topics, and (``shm_transport``, see
+    :func:`shared_memory_choice`) the shared-memory transport sized for the run's ``biobots``
+    (``fastdds_profile.shm_sizes``: room for the clustered start's burst), with UDP on localhost as the
+    run's discovery (:mod:`swarm_topo_ros.fastdds_profile`).  ``OUT`` must exist."""
     env = dict(os.environ)
     sharded = tag_shards > 1
     ensure_profile(env, ignore_local_endpoints=True, path=out / "fastdds_profile.xml",
                    tag_writer_topics=DEFAULT_TAG_TOPICS + (tag_topics(tag_shards) if sharded else ()),
-                   shm_transport=True, udp_interfaces=LOCALHOST_INTERFACES, shm_biobots=biobots)
+                   shm_transport=shm_transport, udp_interfaces=LOCALHOST_INTERFACES if shm_transport else (),
+                   shm_biobots=biobots)
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_LOG_DIR"] = str((out / "ros_log").resolve())
@@ -257,6 +302,10 @@ def prepare(opt: LaunchOptions) -> RunPlan:
             raise LaunchError(f"--record {opt.record}: the bag directory already exists")
     domain_id = domain_id_of(opt)
     out = Path(opt.out)
+    children = child_specs(opt, sc, out)
+    shm, note = shared_memory_choice(sc.agents, len(children) + 1, shards)  # + the launcher's run monitor
+    if note is not None:
+        sc = replace(sc, notes=(*sc.notes, note))
     (out / "logs").mkdir(parents=True, exist_ok=True)
     (out / "ros_log").mkdir(exist_ok=True)
     for name in ("emulator_timing.json", "controller_timing.json"):  # never an earlier run's
@@ -267,6 +316,6 @@ def prepare(opt: LaunchOptions) -> RunPlan:
     if sc.adaptive is None:
         sched.dump_yaml(sc.phases, out / "schedule.yaml")
     run_timeout = opt.run_timeout if opt.run_timeout is not None else 120.0 + 2.0 * sc.duration
-    return RunPlan(sc, out, domain_id, child_specs(opt, sc, out),
-                   child_env(domain_id, out, shards, sc.agents), run_timeout,
+    return RunPlan(sc, out, domain_id, children,
+                   child_env(domain_id, out, shards, sc.agents, shm), run_timeout,
                    ROS.max_lead_periods * opt.barcode_period)

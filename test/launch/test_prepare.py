@@ -238,3 +238,51 @@ def test_prepare_refuses_before_creating_anything(tmp_path, monkeypatch, setup, 
     with pytest.raises(LaunchError, match=re.escape(message)):
         prepare(options(tmp_path, record=True))
     assert not (tmp_path / "run").exists()
+
+
+def _no_profile(monkeypatch):
+    from swarm_topo_ros.fastdds_profile import NO_PROFILE_ENV, PROFILE_ENV
+
+    for k in (*PROFILE_ENV, NO_PROFILE_ENV, "RMW_IMPLEMENTATION"):
+        monkeypatch.delenv(k, raising=False)
+    monkeypatch.delenv("ROS_DOMAIN_ID", raising=False)
+
+
+def test_without_room_in_dev_shm_a_run_keeps_fast_dds_transports_and_says_so(tmp_path, monkeypatch):
+    from swarm_topo_ros.fastdds_profile import PROFILE_ENV, shm_bytes_needed
+
+    _no_profile(monkeypatch)
+    need = shm_bytes_needed(250, 4)  # base station, controller, emulator + the run monitor
+    monkeypatch.setattr(prep, "shm_free_bytes", lambda path=prep.SHM_DIR: need)
+    plan = prepare(options(tmp_path, scenario="switching"))
+    profile = Path(plan.env[PROFILE_ENV[0]]).read_text()
+    assert "<type>SHM</type>" in profile and "<segment_size>8388608</segment_size>" in profile
+    assert not plan.scenario.notes or "shared memory" not in " ".join(plan.scenario.notes)
+    monkeypatch.setattr(prep, "shm_free_bytes", lambda path=prep.SHM_DIR: need - 1)
+    plan = prepare(options(tmp_path, scenario="switching"))
+    assert "transport_descriptors" not in Path(plan.env[PROFILE_ENV[0]]).read_text()
+    note = plan.scenario.notes[-1]
+    assert note.startswith("the shared memory for 250 biobots needs about 74 MiB (4 processes x 8 MiB segment")
+    assert "MiB free in /dev/shm: Fast DDS's own transports instead" in note and note in plan.headline()
+    monkeypatch.setattr(prep, "shm_free_bytes", lambda path=prep.SHM_DIR: None)
+    assert "no /dev/shm" in prepare(options(tmp_path, scenario="switching")).scenario.notes[-1]
+
+
+def test_without_room_in_dev_shm_a_sharded_run_is_refused_before_creating_anything(tmp_path, monkeypatch):
+    _no_profile(monkeypatch)
+    monkeypatch.setattr(prep, "shm_free_bytes", lambda path=prep.SHM_DIR: 64 * 1024 * 1024)
+    with pytest.raises(LaunchError, match=r"needs about 290 MiB .*a sharded run needs it .*--shm-size=1g"):
+        prepare(options(tmp_path, scenario="switching", agents=500))
+    assert not (tmp_path / "run").exists()
+
+
+def test_a_profile_of_the_users_is_left_to_decide_the_transport(tmp_path, monkeypatch):
+    from swarm_topo_ros.fastdds_profile import PROFILE_ENV
+
+    _no_profile(monkeypatch)
+    mine = tmp_path / "mine.xml"
+    mine.write_text("<profiles/>")
+    monkeypatch.setenv(PROFILE_ENV[0], str(mine))
+    monkeypatch.setattr(prep, "shm_free_bytes", lambda path=prep.SHM_DIR: 0)
+    plan = prepare(options(tmp_path, scenario="switching", agents=500))  # not refused: the user's profile
+    assert plan.env[PROFILE_ENV[0]] == str(mine) and not any("shared memory" in n for n in plan.scenario.notes)
