@@ -179,15 +179,14 @@ class BiobotSwitcher:
     def switch(self, index: int, phase: Phase, t_sim: float) -> None:
         """Set every biobot's tau_exit to ``phase.tau_exit`` at sim time ``t_sim`` s; ``on_switched`` when all
         answered or timed out."""
-        self._switch = SwitchResult(index, phase, t_sim)
         if self.created_tau_exit is not None:
             preset, self.created_tau_exit = self.created_tau_exit, None  # only until the first switch
             if phase.tau_exit == preset:  # every biobot runs it since its creation: no request to make
                 now = time.monotonic()
-                self._switch = None
                 self._complete(SwitchResult(index, phase, t_sim), now, now, sorted(self.biobots), {},
                                "running it since their creation")
                 return
+        self._switch = SwitchResult(index, phase, t_sim)
         if self._services_done:
             self._start_round(phase)
         else:
