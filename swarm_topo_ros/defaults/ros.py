@@ -98,7 +98,7 @@ class RosParams:
     #: that burst): lossless without a missing tag at 2.0 x (docs/ros_graph.md, "Shared memory").
     #: At 250 biobots (8 MiB, 32,768; session 25, docs/ros_graph.md "Shared memory at 250") with Fast
     #: DDS's default transport the first barcode waited 3.3-7.0 s (the barcode latency max; not profiled,
-    #: the same burst), with the sized one 0.48-0.82 s, and the run stepped 35-41 x instead of 25-30 x.
+    #: the same burst), with the sized one 0.48-0.82 s, and the run stepped 36-40 x instead of 25-30 x.
     shm_segment_bytes: int = 128 * 1024 * 1024
     shm_port_queue_capacity: int = 524288
     #: The swarm size ``shm_segment_bytes`` and ``shm_port_queue_capacity`` were measured for.

@@ -216,8 +216,7 @@ class BaseStationNode(Node):
             self._rejected_logged = dict(self.admission.rejected)
             self.get_logger().warning(report)
         confirmed = self.tracker.confirmed
-        if (self.schedule.expect_phases and self.schedule.phases.current is None and confirmed is not None
-                and confirmed >= self.schedule.next_periodic):
+        if self.schedule.waiting_for_first_phase and confirmed is not None and confirmed >= self.schedule.next_periodic:
             self.get_logger().warning(f"sim time {confirmed:g} s is confirmed but no /controller/phase message has "
                                       "come (expect_controller): the periodic barcodes wait for the controller's "
                                       "first phase", throttle_duration_sec=ROS.watchdog_period)

@@ -184,6 +184,11 @@ class BarcodeScheduler:
         return BarcodeJob(t, periodic_window_start(t, self.topology.window, starts), ph.name if ph else "",
                           ph.motion if ph else "", False, phase_start_at(t, starts))
 
+    @property
+    def waiting_for_first_phase(self) -> bool:
+        """``expect_phases`` and no phase message taken yet: no periodic job is released."""
+        return self.expect_phases and self.phases.current is None
+
     def due(self, confirmed: float | None) -> list[BarcodeJob]:
         """Every job whose window is lossless now that sim time ``confirmed`` (s) is: periodic ones up to
         ``confirmed`` (stopping where the phase of ``T`` is not known yet, or, with ``expect_phases``,
@@ -194,7 +199,7 @@ class BarcodeScheduler:
         jobs = []
         while self.next_periodic <= confirmed + TIME_TOL:
             t = self.next_periodic
-            if self.phases.waiting_for_phase(t) or (self.expect_phases and self.phases.current is None):
+            if self.phases.waiting_for_phase(t) or self.waiting_for_first_phase:
                 break  # the phase T belongs to is not known yet: wait for its phase message (deterministic)
             jobs.append(self.periodic_job(t))
             self.next_periodic = round(self.next_periodic + self.period, 9)

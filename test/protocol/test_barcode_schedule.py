@@ -55,7 +55,9 @@ def test_with_a_controller_expected_no_periodic_job_comes_before_its_first_phase
     assert [(j.t_end, j.phase) for j in free.due(20.0)] == [(10.0, ""), (20.0, "")]
     s = BarcodeScheduler(10.0, W40, expect_phases=True)
     assert s.due(20.0) == [] and s.next_periodic == 10.0  # tags confirmed before the phase message came
+    assert s.waiting_for_first_phase and not free.waiting_for_first_phase
     table_ii(s, 1)
+    assert not s.waiting_for_first_phase
     jobs = s.due(20.0)
     assert [(j.t_end, j.phase, j.motion) for j in jobs] == [(10.0, "I", "NM"), (20.0, "I", "NM")]
 
