@@ -9,7 +9,9 @@ confirming (``TopologyParams.confirm_boundary_growth``, on by default since sess
 ``--confirm-merged-components`` lets an interior window with the same loops and more components confirm
 (``TopologyParams.confirm_merged_components``), ``--components-from-agent-groups`` takes one component
 when the agents form one group (``TopologyParams.components_from_agent_groups``); docs/accuracy.md
-"Session 15" to "Session 17".
+"Session 15" to "Session 17".  ``--sequence NM,WF,RW,RW,WF`` runs another motion sequence
+(``AdaptiveParams.sequence``), ``--max-floor S`` caps the interior estimates' feature floor at S s
+(``TopologyParams.max_floor``); docs/accuracy.md "Session 26".
 
 Generated arenas from seed 1000 up (``ArenaGeneratorParams.heldout_first_seed``)
 are held out; tune below it.  D3 runs use Table II's 250 agents.  Prints the
@@ -28,7 +30,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from swarm_topo_ros.defaults import TOPOLOGY
+from swarm_topo_ros.control.adaptive import AdaptiveParams
+from swarm_topo_ros.defaults import MOTION_TAU_EXIT, TOPOLOGY
 from swarm_topo_ros.study.map_study import (
     MAX_DURATION,
     MIN_HOLE,
@@ -84,12 +87,22 @@ def main(argv=None) -> int:
                         "time metric everywhere)")
     p.add_argument("--walk-links", type=int, default=TOPOLOGY.walk_links,
                    help="later events of the same agent each event is linked to under the walk metric")
+    p.add_argument("--sequence", type=lambda v: tuple(m.strip() for m in v.split(",") if m.strip()),
+                   default=AdaptiveParams.sequence,
+                   help="the adaptive policy's motions in order, comma-separated (AdaptiveParams.sequence; "
+                        "after the last it repeats the last two)")
+    p.add_argument("--max-floor", type=float, default=TOPOLOGY.max_floor,
+                   help="s: the significance rule's feature floor is at most this (TopologyParams.max_floor; "
+                        "default: the scale-free floor alone)")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
     try:
         quorum(a.subsamples, a.subsample_quorum)
     except ValueError as exc:
         p.error(str(exc))
+    unknown = [m for m in a.sequence if m not in MOTION_TAU_EXIT]
+    if unknown or len(a.sequence) < 2:
+        p.error(f"--sequence: two or more of {', '.join(MOTION_TAU_EXIT)} (got {','.join(a.sequence)})")
     trials = map_trials(a.first_arena, a.arenas, a.seeds, a.min_hole, a.max_duration)
     trials += d3_trials(a.d3_seeds, a.max_duration, len(trials))
     trials = [dataclasses.replace(t, subsamples=a.subsamples, subsample_quorum=a.subsample_quorum,
@@ -98,7 +111,8 @@ def main(argv=None) -> int:
                                   components_from_agent_groups=a.components_from_agent_groups,
                                   join_met_pieces=a.join_met_pieces,
                                   settle=a.settle, max_encounter_dispersion=a.max_encounter_dispersion,
-                                  walk_metric_motions=a.walk_metric_motions, walk_links=a.walk_links)
+                                  walk_metric_motions=a.walk_metric_motions, walk_links=a.walk_links,
+                                  sequence=a.sequence, max_floor=a.max_floor)
               for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:

@@ -5,6 +5,11 @@ from dataclasses import dataclass
 
 from .paper import MOTION
 
+#: The persistence threshold (s) up to which the resolution datasheet's 200 mm holds (its tuning trials' 95th
+#: percentile with the walk metric, session 23): ``TopologyParams.resolution_reference_threshold`` and the
+#: default ``max_floor``, one number.
+REFERENCE_THRESHOLD = 3.556
+
 
 @dataclass(frozen=True)
 class TopologyParams:
@@ -75,6 +80,15 @@ class TopologyParams:
     #: held-out results in docs/significance.md).  Was 0.25 alone, which
     #: missed every hole smaller than a quarter of a large room's range.
     min_persistence_fraction: float = 0.14
+    #: Largest feature floor of an interior (not wall-following) estimate, s: a component's floor is
+    #: ``min_persistence_fraction`` of its filtration end or this, whichever is smaller.  The scale-free floor grows with the room (its filtration end, the
+    #: metric diameter) while a hole's bar does not (docs/resolution.md "Arena size"), so a large room's
+    #: estimate cannot count holes a small room's resolves; a floor in absolute time keeps the spatial
+    #: resolution.  3.556 s = ``resolution_reference_threshold``, the floor up to which the resolution
+    #: datasheet measured its 200 mm (not fitted anew).  Adopted on fresh held-out maps against a rule
+    #: written first (generator 5450-5509, D3 600-619: docs/accuracy.md "Session 26").  None = the
+    #: scale-free floor alone (before session 26).
+    max_floor: float | None = REFERENCE_THRESHOLD
     #: A feature must be at least this many times longer than the next bar
     #: below it: the features are the bars above the lowest such gap (any
     #: number of them; the old gap rule admitted one).  Chosen as above.
@@ -205,7 +219,7 @@ class TopologyParams:
     #: metric (session 23; 4.16 s, median 3.63 s, with the time metric).  An interior estimate with a
     #: larger threshold resolves proportionally larger holes only (topology/hole_resolution.py; a fit,
     #: checked on held-out seeds and arena sizes in docs/resolution.md).
-    resolution_reference_threshold: float = 3.556
+    resolution_reference_threshold: float = REFERENCE_THRESHOLD
 
 
 TOPOLOGY = TopologyParams()

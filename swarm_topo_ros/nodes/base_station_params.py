@@ -5,7 +5,8 @@ Parameters (read-only after start; defaults from ``defaults.TOPOLOGY`` / ``ROS``
     min_persistence_fraction (double), subsamples (int, >= 1), subsample_quorum (int; 0 = a majority of
     subsamples), confirm_boundary_growth, confirm_merged_components, components_from_agent_groups,
     join_met_pieces (bool), walk_metric_motions (str: comma-separated motions whose windows use the walk
-    metric, default "RW"; "" = the paper's time metric everywhere): the estimate's ``TopologyParams``.
+    metric, default "RW"; "" = the paper's time metric everywhere), max_floor (double, s: the interior
+    estimates' feature floor is at most this; 0 = the scale-free floor alone): the estimate's ``TopologyParams``.
     seed (int): seed of the witness subsample and the first landmark.
     barcode_period (double, s of sim time): period of the periodic barcodes.
     tag_qos_depth (int): depth of the tag subscription when ``tag_keep_all`` is false.
@@ -99,7 +100,10 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
         walk_metric_motions=walk_metric_motions_from(p(
             "walk_metric_motions", ",".join(TOPOLOGY.walk_metric_motions),
             "motions (comma-separated) whose windows weigh an agent's links by the random walk's rms "
-            "displacement, not by time ('' = the paper's time metric everywhere)")))
+            "displacement, not by time ('' = the paper's time metric everywhere)")),
+        max_floor=float(p("max_floor", TOPOLOGY.max_floor or 0.0,
+                          "interior estimates: the feature floor is at most this, s (0 = the scale-free "
+                          "floor alone)")) or None)
     quorum(topology.subsamples, topology.subsample_quorum)  # ValueError naming the setting
     seed = int(p("seed", 0, "seed of the witness subsample and the first landmark"))
     period = float(p("barcode_period", ROS.barcode_period, "sim-time period of the barcodes, s"))
@@ -127,9 +131,10 @@ def declare_base_station_params(node: Node) -> BaseStationParams:
     t = topology
     if not (t.n_events is not None and t.n_events >= 1 and t.n_landmarks >= 1 and t.nu in (0, 1, 2)
             and window > 0 and period > 0 and 0 <= t.min_persistence_fraction <= 1 and depth >= 1
-            and 0 <= tag_lead < math.inf and workers >= 1):
+            and 0 <= tag_lead < math.inf and workers >= 1
+            and (t.max_floor is None or 0 < t.max_floor < math.inf)):
         raise ValueError(f"bad base_station parameters: {t}, barcode_period={period}, "
                          f"tag_qos_depth={depth}, tag_lead={tag_lead} (finite, >= 0), "
-                         f"estimate_workers={workers} (>= 1)")
+                         f"estimate_workers={workers} (>= 1), max_floor (finite, >= 0 s)")
     return BaseStationParams(topology, seed, period, depth, keep_all, tag_lead, in_thread, seed_bag, in_process,
                              workers, tag_key(key_file), shards, expect_controller)

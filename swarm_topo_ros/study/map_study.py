@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarm_topo_ros import defaults
+from swarm_topo_ros.control.adaptive import AdaptiveParams
 
 from .stats import wilson_interval
 
@@ -45,7 +46,8 @@ class MapTrial:
     with more components confirms in the interior (``confirm_merged_components``) and whether one group of
     agents fixes the interior's components (``components_from_agent_groups``) and how long a random walk
     settles before its estimates read events (``settle``, s) and which motions' windows use the walk metric
-    (``walk_metric_motions``, with ``walk_links`` links per event and agent)."""
+    (``walk_metric_motions``, with ``walk_links`` links per event and agent) and the adaptive policy's
+    motion sequence (``AdaptiveParams.sequence``) and the largest feature floor (``max_floor``, s)."""
 
     task_id: int
     arena_seed: int
@@ -65,6 +67,8 @@ class MapTrial:
     max_encounter_dispersion: float | None = defaults.TOPOLOGY.max_encounter_dispersion
     walk_metric_motions: tuple[str, ...] = defaults.TOPOLOGY.walk_metric_motions
     walk_links: int = defaults.TOPOLOGY.walk_links
+    sequence: tuple[str, ...] = AdaptiveParams.sequence
+    max_floor: float | None = defaults.TOPOLOGY.max_floor
 
 
 def map_trials(first_arena: int, n_arenas: int, seeds: list[int], min_hole: float = MIN_HOLE,
@@ -97,7 +101,6 @@ def _arena(trial: MapTrial):
 
 def run_map_trial(trial: MapTrial) -> dict:
     """Run one :class:`MapTrial`; a JSON-native record (map, truth, claims right, times in s)."""
-    from swarm_topo_ros.control.adaptive import AdaptiveParams
     from swarm_topo_ros.protocol.closed_loop import run_loop
     from swarm_topo_ros.sim.arena import ArenaError
     from swarm_topo_ros.sim.explored import arena_unambiguous, hole_diameters
@@ -107,7 +110,7 @@ def run_map_trial(trial: MapTrial) -> dict:
         arena, agents = _arena(trial)
     except ArenaError as exc:
         return {**rec, "error": str(exc)}
-    adaptive = dataclasses.replace(AdaptiveParams(), max_duration=trial.max_duration)
+    adaptive = dataclasses.replace(AdaptiveParams(), max_duration=trial.max_duration, sequence=tuple(trial.sequence))
     topology = dataclasses.replace(defaults.TOPOLOGY, subsamples=trial.subsamples,
                                    subsample_quorum=trial.subsample_quorum,
                                    confirm_boundary_growth=trial.confirm_boundary_growth,
@@ -117,7 +120,7 @@ def run_map_trial(trial: MapTrial) -> dict:
                                    settle=trial.settle,
                                    max_encounter_dispersion=trial.max_encounter_dispersion,
                                    walk_metric_motions=tuple(trial.walk_metric_motions),
-                                   walk_links=trial.walk_links)
+                                   walk_links=trial.walk_links, max_floor=trial.max_floor)
     res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed,
                    judge_windows=True)
     m, truth = res.map, res.explored_map

@@ -42,6 +42,7 @@ from .significance import (
     check_components,
     check_spread,
     confirm,
+    floor_fraction,
     judge,
     known_components,
     vote,
@@ -158,7 +159,7 @@ def _estimate_window(events: Events, params: TopologyParams, t0: float, t1: floa
         sig = check_spread(sig, encounter_dispersion(events, spread_from, t1), params.max_encounter_dispersion)
     # threshold reported: the floor of the component with the most bars (the largest)
     main = max(comps, key=lambda bc: bc.h0.shape[0] + bc.h1.shape[0], default=barcode)
-    threshold = params.min_persistence_fraction * main.filtration_end
+    threshold = floor_fraction(main.filtration_end, params, boundary) * main.filtration_end
     timings["persistence"] = time.perf_counter() - tic
 
     return TopologyEstimate(

@@ -12,7 +12,9 @@ parts that join late), as fractions ``q_1 >= q_2 >= ...`` of ``s``
 
     K = max { k : q_k >= floor  and  q_k >= gap * q_{k+1} }   (0 if none),
 
-``floor = min_persistence_fraction`` and ``gap = feature_gap``.  Any number
+``floor = min_persistence_fraction`` (with ``max_floor`` set, at most
+``max_floor / s`` in the interior: a floor in absolute time, :func:`floor_fraction`) and
+``gap = feature_gap``.  Any number
 of bars may be features (two similar pillars give two similar bars, above
 one gap); bars of the continuum of noise below the cut are not.  This is the
 cut of persistence-based clustering (Chazal, Guibas, Oudot, Skraba, J. ACM
@@ -65,7 +67,7 @@ import numpy as np
 
 from ..defaults import TOPOLOGY, TopologyParams
 
-__all__ = ["ComponentBars", "Significance", "judge", "confirm", "grown_trace", "gap_cut", "check_boundary",
+__all__ = ["ComponentBars", "Significance", "judge", "floor_fraction", "confirm", "grown_trace", "gap_cut", "check_boundary",
            "check_components", "check_spread", "known_components", "vote", "vote_decided", "quorum", "CONFIDENT",
            "UNDETERMINED", "REASONS"]
 
@@ -169,6 +171,15 @@ def gap_cut(q: np.ndarray, floor: float, gap: float, band: float) -> tuple[int, 
     return k, min(margins) - 1.0 if margins else math.inf
 
 
+def floor_fraction(scale: float, params: TopologyParams = TOPOLOGY, boundary: bool = False) -> float:
+    """The feature floor of a component of filtration end ``scale`` (s), as a fraction of it:
+    ``min_persistence_fraction``, or for an interior estimate (not ``boundary``) ``max_floor / scale`` when
+    that is smaller (``max_floor`` set).  Only the interior: the resolution datasheet that gives the cap its
+    meaning (holes resolved at the reference threshold) measured random walks, not wall traces."""
+    f = params.min_persistence_fraction
+    return f if params.max_floor is None or boundary or scale <= 0 else min(f, params.max_floor / scale)
+
+
 def _doubted(sig: Significance, reason: str, betti: tuple[int, int] | None = None) -> Significance:
     """``sig`` undetermined for one more ``reason`` (confidence at most 0.49), with ``betti`` if given."""
     return Significance(sig.betti if betti is None else betti, UNDETERMINED, min(sig.confidence, 0.49),
@@ -197,11 +208,11 @@ def judge(components: list[ComponentBars], n_events: int, n_landmarks: int,
         return Significance((0, 0), UNDETERMINED, 0.0, [REASON_NO_COMPLEX])
     b0 = b1 = 0
     margin = math.inf
-    args = (params.min_persistence_fraction, params.feature_gap, params.ambiguity_band)
     for c in components:
         if c.scale <= 0:  # a single landmark: one component, no bars
             b0 += 1
             continue
+        args = (floor_fraction(c.scale, params, boundary), params.feature_gap, params.ambiguity_band)
         k0, m0 = gap_cut(np.asarray(c.h0) / c.scale, *args)
         k1, m1 = gap_cut(np.asarray(c.h1) / c.scale, *args)
         if boundary and k1 > 1:

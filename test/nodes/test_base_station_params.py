@@ -47,6 +47,13 @@ def test_the_metric_is_a_parameter_and_a_bad_motion_is_refused_with_the_reason(t
         _declare(tmp_path, walk_metric_motions="RW,XX")
 
 
+def test_the_floor_cap_is_a_parameter_and_a_bad_one_is_refused(tmp_path):
+    assert _declare(tmp_path).topology.max_floor == 3.556  # the default since session 26
+    assert _declare(tmp_path, max_floor=0.0).topology.max_floor is None  # 0: the scale-free floor alone
+    with pytest.raises(ValueError, match="max_floor"):
+        _declare(tmp_path, max_floor=-1.0)
+
+
 def test_an_impossible_quorum_is_refused_with_the_reason(tmp_path):
     with pytest.raises(ValueError, match="subsample_quorum must be between 1 and subsamples"):
         _declare(tmp_path, subsamples=3, subsample_quorum=4)

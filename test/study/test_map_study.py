@@ -104,3 +104,29 @@ def test_the_bench_refuses_an_impossible_quorum(tmp_path):
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "subsample_quorum must be between 1 and subsamples (3)" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_a_trial_runs_the_motion_sequence_it_names():
+    """``sequence`` reaches the adaptive policy: a run from a random walk starts with one, and the record says
+    which sequence it ran."""
+    r = run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0, sequence=("RW", "WF")))
+    assert r["sequence"] == ("RW", "WF") and r["phases"][0][0] == "RW"
+    assert {b[1] for b in r["barcodes"] if b[0] <= r["phases"][0][2]} == {"RW"}
+    from swarm_topo_ros.control.adaptive import AdaptiveParams
+
+    assert MapTrial(0, 3, 1, 0, 2).sequence == AdaptiveParams().sequence
+
+
+def test_the_bench_refuses_an_unknown_motion(tmp_path):
+    from bench_support import BENCH
+
+    cmd = [sys.executable, str(BENCH / "map_study.py"), "--sequence", "NM,XX", "--out", str(tmp_path / "x.json")]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "--sequence: two or more of NM, WF, RW (got NM,XX)" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_a_trial_can_cap_the_feature_floor():
+    """``max_floor`` (s) reaches every estimate of the run: no barcode's threshold exceeds it."""
+    r = run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0, max_floor=0.5))
+    assert r["max_floor"] == 0.5 and r["barcodes"] and all(b[4] <= 0.5 for b in r["barcodes"])

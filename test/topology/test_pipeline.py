@@ -295,3 +295,16 @@ def test_walk_metric_applies_to_the_listed_motions_only():
     assert rw.filtration_end < estimate(ev, time_only, 60.0, motion="RW").filtration_end  # a shorter metric
     with pytest.raises(ValueError, match="walk_tau"):
         plan_estimate(ev, dataclasses.replace(p, walk_tau=0.0), 60.0, motion="RW")
+
+
+def test_the_reported_threshold_is_the_capped_floor():
+    """With ``max_floor`` the estimate's threshold (s) is the floor the rule used: the cap where the
+    scale-free floor is larger, as the hole resolution reads it."""
+    from swarm_topo_ros.topology.synthetic import random_walk_stream
+
+    ev = random_walk_stream(n_agents=150, box=800.0, duration=60.0)
+    free = estimate(ev, dataclasses.replace(TOPOLOGY, max_floor=None), seed=0)
+    assert free.threshold > 0.5
+    capped = estimate(ev, dataclasses.replace(TOPOLOGY, max_floor=0.5), seed=0)
+    assert capped.threshold == 0.5
+    assert estimate(ev, dataclasses.replace(TOPOLOGY, max_floor=1e6), seed=0).threshold == free.threshold

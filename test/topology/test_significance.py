@@ -21,6 +21,7 @@ from swarm_topo_ros.topology.significance import (
     ComponentBars,
     Significance,
     confirm,
+    floor_fraction,
     gap_cut,
     grown_trace,
     judge,
@@ -29,7 +30,7 @@ from swarm_topo_ros.topology.significance import (
     vote_decided,
 )
 
-P = dataclasses.replace(TOPOLOGY, min_persistence_fraction=0.14, feature_gap=1.5, ambiguity_band=1.1)
+P = dataclasses.replace(TOPOLOGY, min_persistence_fraction=0.14, feature_gap=1.5, ambiguity_band=1.1, max_floor=None)
 
 
 def comp(h1, h0=(), scale=1.0):
@@ -180,3 +181,28 @@ def test_interior_components_that_merged_since_the_previous_window_confirm():
     assert confirm(one_hole, noisy, merged=True).reasons == [REASON_AMBIGUOUS]
     # the same Betti numbers with a sub-swarm doubt still carry it: that split is the primary's too
     assert confirm(split, split, merged=True).reasons == [REASON_SOCIAL]
+
+
+def test_a_floor_in_absolute_time_caps_the_scale_free_one():
+    """``max_floor`` (s): a large room's floor (a fraction of its filtration end) is at most that many seconds,
+    so a hole's 8 s bar in a 100 s room counts as it would in a small room; a small room keeps its own floor."""
+    # the default: the threshold up to which the resolution datasheet measured its 200 mm, one number
+    assert TOPOLOGY.max_floor == TOPOLOGY.resolution_reference_threshold == 3.556
+    capped = dataclasses.replace(P, max_floor=3.5)
+    assert floor_fraction(100.0, P) == 0.14 and floor_fraction(100.0, capped) == pytest.approx(0.035)
+    assert floor_fraction(20.0, capped) == 0.14  # 0.14 x 20 s = 2.8 s is under the cap
+    big = comp([8.0, 1.0, 0.9], scale=100.0)
+    assert judge([big], 3000, 200, P).betti == (1, 0)
+    sig = judge([big], 3000, 200, capped)
+    assert sig.betti == (1, 1) and sig.verdict == CONFIDENT
+    small = comp([2.0, 0.5], scale=20.0)  # 0.1 of its scale: under the floor either way
+    assert judge([small], 3000, 200, P).betti == judge([small], 3000, 200, capped).betti == (1, 0)
+
+
+def test_the_floor_cap_leaves_wall_traces_alone():
+    """A wall-following estimate keeps the scale-free floor: the cap's meaning (the resolution datasheet) is
+    the interior's."""
+    capped = dataclasses.replace(P, max_floor=3.5)
+    assert floor_fraction(100.0, capped, boundary=True) == 0.14
+    trace = comp([30.0, 8.0, 1.0], scale=100.0)  # one closed curve and a shorter loop
+    assert judge([trace], 3000, 200, capped, boundary=True).betti == judge([trace], 3000, 200, P, boundary=True).betti
