@@ -81,8 +81,8 @@ class TopologyParams:
     #: missed every hole smaller than a quarter of a large room's range.
     min_persistence_fraction: float = 0.14
     #: Largest feature floor of an interior (not wall-following) estimate, s: a component's floor is
-    #: ``min_persistence_fraction`` of its filtration end or this, whichever is smaller.  The scale-free floor grows with the room (its filtration end, the
-    #: metric diameter) while a hole's bar does not (docs/resolution.md "Arena size"), so a large room's
+    #: ``min_persistence_fraction`` of its filtration end or this, whichever is smaller.  The scale-free
+    #: floor grows with the room (its filtration end, the metric diameter) while a hole's bar does not (docs/resolution.md "Arena size"), so a large room's
     #: estimate cannot count holes a small room's resolves; a floor in absolute time keeps the spatial
     #: resolution.  3.556 s = ``resolution_reference_threshold``, the floor up to which the resolution
     #: datasheet measured its 200 mm (not fitted anew).  Adopted on fresh held-out maps against a rule

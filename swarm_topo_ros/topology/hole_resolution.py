@@ -19,7 +19,10 @@ larger threshold resolves holes from
     d_res = resolved_hole_diameter x threshold / resolution_reference_threshold   (mm)
 
 on, and one with a smaller threshold from ``resolved_hole_diameter``
-(nothing finer was shown).  The proportionality is the scale-free rule's
+(nothing finer was shown).  With ``TopologyParams.max_floor`` at the reference
+threshold (the default since session 26) an interior estimate's threshold
+never exceeds it, so it states ``resolved_hole_diameter``; the proportional
+form serves the scale-free floor (``max_floor`` None).  The proportionality is the scale-free rule's
 own; the reference threshold is a fit to the tuning trials, checked on
 held-out seeds and other arena sizes in docs/resolution.md.
 """

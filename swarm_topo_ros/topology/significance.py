@@ -13,8 +13,8 @@ parts that join late), as fractions ``q_1 >= q_2 >= ...`` of ``s``
     K = max { k : q_k >= floor  and  q_k >= gap * q_{k+1} }   (0 if none),
 
 ``floor = min_persistence_fraction`` (with ``max_floor`` set, at most
-``max_floor / s`` in the interior: a floor in absolute time, :func:`floor_fraction`) and
-``gap = feature_gap``.  Any number
+``max_floor / s`` in the interior: a floor in absolute time,
+:func:`floor_fraction`) and ``gap = feature_gap``.  Any number
 of bars may be features (two similar pillars give two similar bars, above
 one gap); bars of the continuum of noise below the cut are not.  This is the
 cut of persistence-based clustering (Chazal, Guibas, Oudot, Skraba, J. ACM
@@ -67,8 +67,8 @@ import numpy as np
 
 from ..defaults import TOPOLOGY, TopologyParams
 
-__all__ = ["ComponentBars", "Significance", "judge", "floor_fraction", "confirm", "grown_trace", "gap_cut", "check_boundary",
-           "check_components", "check_spread", "known_components", "vote", "vote_decided", "quorum", "CONFIDENT",
+__all__ = ["ComponentBars", "Significance", "judge", "floor_fraction", "confirm", "grown_trace", "gap_cut",
+           "check_boundary", "check_components", "check_spread", "known_components", "vote", "vote_decided", "quorum", "CONFIDENT",
            "UNDETERMINED", "REASONS"]
 
 CONFIDENT = "confident"
