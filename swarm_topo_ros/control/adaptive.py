@@ -119,13 +119,14 @@ class AdaptivePolicy:
     finished: bool = False
 
     def motion(self, index: int | None = None) -> str:
-        """Motion of phase ``index`` (default: the current one)."""
+        """Motion of phase ``index`` (default: the current one): after the sequence its last two motions in
+        turn (the last one again, for a sequence of one)."""
         i = self.phase_index if index is None else index
         seq = self.params.sequence
         if i < len(seq):
             return seq[i]
         tail = seq[-2:]
-        return tail[(i - len(seq)) % 2]
+        return tail[(i - len(seq)) % len(tail)]
 
     @property
     def tau_exit(self) -> float:

@@ -325,3 +325,10 @@ def test_a_map_without_a_random_walk_is_not_confident():
     assert "no random walk has explored beyond the start" in m.text
     assert describe_map([ph("NM", (1, 0), 100.0, True), ph("RW", (1, 0), 200.0, True),
                          ph("RW", (1, 0), 300.0, True)]).confident
+
+
+def test_a_sequence_of_one_motion_repeats_it():
+    """``--adaptive sequence=RW`` (the launcher accepts any non-empty sequence): every later phase is a random
+    walk, where the third phase once raised IndexError."""
+    p = AdaptivePolicy(AdaptiveParams(sequence=("RW",)))
+    assert [p.motion(i) for i in range(5)] == ["RW"] * 5
