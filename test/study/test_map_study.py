@@ -127,6 +127,10 @@ def test_the_bench_refuses_an_unknown_motion(tmp_path):
 
 
 def test_a_trial_can_cap_the_feature_floor():
-    """``max_floor`` (s) reaches every estimate of the run: no barcode's threshold exceeds it."""
+    """``max_floor`` (s) reaches every interior estimate of the run: no interior barcode's threshold exceeds
+    it (wall-following estimates keep the scale-free floor)."""
     r = run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0, max_floor=0.5))
-    assert r["max_floor"] == 0.5 and r["barcodes"] and all(b[4] <= 0.5 for b in r["barcodes"])
+    interior = [b for b in r["barcodes"] if b[1] != "WF"]
+    assert r["max_floor"] == 0.5 and interior and all(b[4] <= 0.5 for b in interior)
+    free = run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0, max_floor=None))
+    assert any(b[4] > 0.5 for b in free["barcodes"] if b[1] != "WF")  # the cap did something

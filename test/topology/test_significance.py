@@ -204,5 +204,6 @@ def test_the_floor_cap_leaves_wall_traces_alone():
     the interior's."""
     capped = dataclasses.replace(P, max_floor=3.5)
     assert floor_fraction(100.0, capped, boundary=True) == 0.14
-    trace = comp([30.0, 8.0, 1.0], scale=100.0)  # one closed curve and a shorter loop
-    assert judge([trace], 3000, 200, capped, boundary=True).betti == judge([trace], 3000, 200, P, boundary=True).betti
+    trace = comp([8.0, 1.0], scale=100.0)  # a loop under the scale-free floor, over the cap
+    assert judge([trace], 3000, 200, capped).betti == (1, 1)  # the interior counts it
+    assert judge([trace], 3000, 200, capped, boundary=True).betti == (1, 0)  # a wall trace does not
