@@ -11,7 +11,8 @@ confirming (``TopologyParams.confirm_boundary_growth``, on by default since sess
 when the agents form one group (``TopologyParams.components_from_agent_groups``); docs/accuracy.md
 "Session 15" to "Session 17".  ``--sequence NM,WF,RW,RW,WF`` runs another motion sequence
 (``AdaptiveParams.sequence``), ``--max-floor S`` caps the interior estimates' feature floor at S s
-(``TopologyParams.max_floor``); docs/accuracy.md "Session 26".
+(``TopologyParams.max_floor``); docs/accuracy.md "Session 26".  ``--window-min S`` sets the shortest
+window the event-stream rule may choose (``TopologyParams.window_min``); "Session 27".
 
 Generated arenas from seed 1000 up (``ArenaGeneratorParams.heldout_first_seed``)
 are held out; tune below it.  D3 runs use Table II's 250 agents.  Prints the
@@ -94,6 +95,8 @@ def main(argv=None) -> int:
     p.add_argument("--max-floor", type=float, default=TOPOLOGY.max_floor,
                    help="s: the significance rule's feature floor is at most this (TopologyParams.max_floor; "
                         "default: the scale-free floor alone)")
+    p.add_argument("--window-min", type=float, default=TOPOLOGY.window_min,
+                   help="s: the shortest window the event-stream rule may choose (TopologyParams.window_min)")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args(argv)
     try:
@@ -112,7 +115,7 @@ def main(argv=None) -> int:
                                   join_met_pieces=a.join_met_pieces,
                                   settle=a.settle, max_encounter_dispersion=a.max_encounter_dispersion,
                                   walk_metric_motions=a.walk_metric_motions, walk_links=a.walk_links,
-                                  sequence=a.sequence, max_floor=a.max_floor)
+                                  sequence=a.sequence, max_floor=a.max_floor, window_min=a.window_min)
               for t in trials]
     tic = time.time()
     with Pool(a.workers) as pool:

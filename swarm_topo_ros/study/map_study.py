@@ -47,7 +47,8 @@ class MapTrial:
     agents fixes the interior's components (``components_from_agent_groups``) and how long a random walk
     settles before its estimates read events (``settle``, s) and which motions' windows use the walk metric
     (``walk_metric_motions``, with ``walk_links`` links per event and agent) and the adaptive policy's
-    motion sequence (``AdaptiveParams.sequence``) and the largest feature floor (``max_floor``, s)."""
+    motion sequence (``AdaptiveParams.sequence``) and the largest feature floor (``max_floor``, s) and the
+    shortest window the event-stream rule may choose (``window_min``, s)."""
 
     task_id: int
     arena_seed: int
@@ -69,6 +70,7 @@ class MapTrial:
     walk_links: int = defaults.TOPOLOGY.walk_links
     sequence: tuple[str, ...] = AdaptiveParams.sequence
     max_floor: float | None = defaults.TOPOLOGY.max_floor
+    window_min: float = defaults.TOPOLOGY.window_min
 
 
 def map_trials(first_arena: int, n_arenas: int, seeds: list[int], min_hole: float = MIN_HOLE,
@@ -120,7 +122,8 @@ def run_map_trial(trial: MapTrial) -> dict:
                                    settle=trial.settle,
                                    max_encounter_dispersion=trial.max_encounter_dispersion,
                                    walk_metric_motions=tuple(trial.walk_metric_motions),
-                                   walk_links=trial.walk_links, max_floor=trial.max_floor)
+                                   walk_links=trial.walk_links, max_floor=trial.max_floor,
+                                   window_min=trial.window_min)
     res = run_loop(arena, agents, controller="adaptive", adaptive=adaptive, topology=topology, seed=trial.seed,
                    judge_windows=True)
     m, truth = res.map, res.explored_map

@@ -134,3 +134,16 @@ def test_a_trial_can_cap_the_feature_floor():
     assert r["max_floor"] == 0.5 and interior and all(b[4] <= 0.5 for b in interior)
     free = run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0, max_floor=None))
     assert any(b[4] > 0.5 for b in free["barcodes"] if b[1] != "WF")  # the cap did something
+
+
+def test_a_trial_sets_the_shortest_event_stream_window():
+    """``window_min`` (s) reaches the event-stream rule: every interior window is at least that long unless it
+    starts at its phase's start (the first step, 0.1 s), and the default chooses a shorter one."""
+    def run(**kw):
+        return run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0, sequence=("RW", "WF"), **kw))
+    r = run(window_min=35.0)
+    starts = {0.1} | {p[2] for p in r["phases"]}
+    interior = [b for b in r["barcodes"] if b[1] != "WF"]
+    assert r["window_min"] == 35.0 and interior
+    assert all(b[0] - b[5] >= 35.0 - 1e-6 or min(abs(b[5] - s) for s in starts) < 0.2 for b in interior)
+    assert any(b[0] - b[5] < 35.0 - 1e-6 and b[5] > 0.2 for b in run()["barcodes"])  # the option did something
