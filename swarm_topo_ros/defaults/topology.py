@@ -44,7 +44,10 @@ class TopologyParams:
     #: holes (a 40 s slab hid 200 mm holes that 10-20 s resolve: gen-2/3 in
     #: docs/significance.md).  None = always the whole ``window``.
     window_agent_events: float | None = 8.0
-    #: Shortest window the event-stream rule may choose, s.
+    #: Shortest window the event-stream rule may choose, s.  20 s was judged on 100 fresh held-out maps
+    #: against a rule written first and not adopted: 68 confident maps against 62, but 63/68 right against
+    #: 60/62, and 80 correct maps against 89 (the thicker slab fades 250-300 mm holes; docs/accuracy.md
+    #: "Session 27").
     window_min: float = 10.0
     #: Estimates under these motions read no events from the first ``settle`` s of their phase (s; 0 = from
     #: the phase start).  A random walk starts where the wall followers left the agents, on the walls, and
