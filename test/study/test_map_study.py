@@ -141,9 +141,11 @@ def test_a_trial_sets_the_shortest_event_stream_window():
     starts at its phase's start (the first step, 0.1 s), and the default chooses a shorter one."""
     def run(**kw):
         return run_map_trial(MapTrial(0, 3, 1, 0, 2, max_duration=60.0, sequence=("RW", "WF"), **kw))
+
+    def unclipped_interior(rec):  # interior windows that do not start at their phase's start
+        starts = {0.1} | {p[2] for p in rec["phases"]}
+        return [b for b in rec["barcodes"] if b[1] != "WF" and min(abs(b[5] - s) for s in starts) >= 0.2]
     r = run(window_min=35.0)
-    starts = {0.1} | {p[2] for p in r["phases"]}
-    interior = [b for b in r["barcodes"] if b[1] != "WF"]
-    assert r["window_min"] == 35.0 and interior
-    assert all(b[0] - b[5] >= 35.0 - 1e-6 or min(abs(b[5] - s) for s in starts) < 0.2 for b in interior)
-    assert any(b[0] - b[5] < 35.0 - 1e-6 and b[5] > 0.2 for b in run()["barcodes"])  # the option did something
+    assert r["window_min"] == 35.0 and unclipped_interior(r)
+    assert all(b[0] - b[5] >= 35.0 - 1e-6 for b in unclipped_interior(r))
+    assert any(b[0] - b[5] < 35.0 - 1e-6 for b in unclipped_interior(run()))  # the option did something
